@@ -1,0 +1,105 @@
+"""Controllability, observability and stability (paper section 3, eqs. 25-28)."""
+
+from __future__ import annotations
+
+from enum import Enum
+
+import control
+import numpy as np
+
+from . import _checks
+
+
+class Stability(str, Enum):
+    ASYMPTOTICALLY_STABLE = "asymptotically stable"
+    MARGINALLY_STABLE = "marginally stable"
+    UNSTABLE = "unstable"
+
+    def __str__(self) -> str:
+        return self.value
+
+
+def _matrices(plant, name="plant"):
+    if not isinstance(plant, control.StateSpace):
+        raise TypeError(f"{name} must be a control.StateSpace, got {type(plant).__name__}")
+    return np.asarray(plant.A, float), np.asarray(plant.B, float), np.asarray(plant.C, float)
+
+
+def controllability_matrix(plant) -> np.ndarray:
+    """R = [B, AB, ..., A^(n-1) B] (eq. 25), from python-control's ctrb."""
+    A, B, _ = _matrices(plant)
+    return control.ctrb(A, B)
+
+
+def observability_matrix(plant) -> np.ndarray:
+    """O = [C; CA; ...; CA^(n-1)] (eq. 27), from python-control's obsv."""
+    A, _, C = _matrices(plant)
+    return control.obsv(A, C)
+
+
+def controllability_rank(plant) -> int:
+    """rank(R); the plant is controllable when it equals the number of states (eq. 26)."""
+    return int(np.linalg.matrix_rank(controllability_matrix(plant)))
+
+
+def observability_rank(plant) -> int:
+    """rank(O); the plant is observable when it equals the number of states (eq. 28)."""
+    return int(np.linalg.matrix_rank(observability_matrix(plant)))
+
+
+def eigenvalues(plant) -> np.ndarray:
+    """Eigenvalues of A (the poles), sorted by real part, largest first."""
+    A, _, _ = _matrices(plant)
+    eig = np.linalg.eigvals(A)
+    return eig[np.argsort(-eig.real, kind="stable")]
+
+
+def stability(plant, *, tol: float = 1e-9) -> Stability:
+    """Classify a plant's stability; discrete plants (dt > 0) use the unit circle.
+
+    Continuous: asymptotically stable when every Re(lambda) < 0. Discrete: every |z| < 1.
+    Marginally stable when the eigenvalues on the boundary are semisimple (as many
+    independent eigenvectors as repeats, so no t*e^(lambda t) growth) and the rest are
+    inside. Anything else is unstable.
+    """
+    A, _, _ = _matrices(plant)
+    tol = _checks.positive_scalar(tol, "tol")
+    discrete = control.isdtime(plant, strict=True)
+    eig = np.linalg.eigvals(A)
+    margin = np.abs(eig) - 1.0 if discrete else eig.real  # < 0 inside the stable region
+    if (margin < -tol).all():
+        return Stability.ASYMPTOTICALLY_STABLE
+    if (margin > tol).any():
+        return Stability.UNSTABLE
+    n = A.shape[0]
+    for lam in eig[np.abs(margin) <= tol]:
+        repeats = int(np.sum(np.abs(eig - lam) <= 1e-6 * max(1.0, abs(lam))))
+        independent = n - np.linalg.matrix_rank(A - lam * np.eye(n), tol=1e-8 * max(1.0, np.abs(A).max()))
+        if independent < repeats:
+            return Stability.UNSTABLE
+    return Stability.MARGINALLY_STABLE
+
+
+def _unreached_modes(A, B, *, discrete: bool) -> list:
+    """Eigenvalues outside the stable region that (A, B) cannot move (PBH test).
+
+    python-control has no stabilizability test, so this is written out; WPILib's
+    IsStabilizable is the same test.
+    """
+    n = A.shape[0]
+    bad = []
+    for lam in np.linalg.eigvals(A):
+        outside = abs(lam) >= 1.0 - 1e-12 if discrete else lam.real >= -1e-12
+        if outside and np.linalg.matrix_rank(np.hstack([lam * np.eye(n) - A, B])) < n:
+            bad.append(lam)
+    return bad
+
+
+def is_stabilizable(A, B, *, discrete: bool = True) -> bool:
+    """True when every mode of A outside the stable region is controllable through B."""
+    return not _unreached_modes(np.asarray(A, float), np.asarray(B, float), discrete=discrete)
+
+
+def is_detectable(A, C, *, discrete: bool = True) -> bool:
+    """True when every mode of A outside the stable region shows in the output C x."""
+    return is_stabilizable(np.asarray(A, float).T, np.asarray(C, float).T, discrete=discrete)

@@ -1,0 +1,42 @@
+"""Plant-inversion feedforward, u_k = B_d^+ (r_{k+1} - A_d r_k) (paper eq. 29, section 4.1)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _checks
+from .model import discretize
+
+
+class PlantInversionFeedforward:
+    """WPILib's LinearPlantInversionFeedforward for a continuous plant sampled at ``dt``.
+
+    Eq. 29 must use the discrete A_d and B_d of the sampled plant: the paper's A and B are
+    continuous and would give wrong voltages.
+    """
+
+    def __init__(self, plant, dt: float):
+        sampled = discretize(plant, dt)
+        self.dt = float(dt)
+        self.A_d = np.asarray(sampled.A, float)
+        self.B_d = np.asarray(sampled.B, float)
+        self.B_pinv = np.linalg.pinv(self.B_d)  # Moore-Penrose pseudoinverse B_d^+
+        self.nstates, self.ninputs = self.B_d.shape
+        self.reset()
+
+    def reset(self, r=None) -> None:
+        """Store reference ``r`` (zeros if None) as r_k and zero the last feedforward."""
+        r = np.zeros(self.nstates) if r is None else _checks.vector(r, "r", self.nstates)
+        self.r = r
+        self.uff = np.zeros(self.ninputs)
+
+    def calculate(self, r_next, r=None) -> np.ndarray:
+        """Feedforward in volts to move from r (default: the stored r_k) to ``r_next``.
+
+        Stores ``r_next`` as the next call's r_k, as WPILib does.
+        """
+        r_next = _checks.vector(r_next, "r_next", self.nstates)
+        r = self.r if r is None else _checks.vector(r, "r", self.nstates)
+        self.uff = self.B_pinv @ (r_next - self.A_d @ r)
+        self.r = r_next
+        return self.uff

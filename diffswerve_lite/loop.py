@@ -1,0 +1,78 @@
+"""The paper's section 4.4 loop, as WPILib's LinearSystemLoop."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _checks
+from .feedforward import PlantInversionFeedforward
+from .kalman import KalmanFilter
+from .lqr import LQR
+
+
+def desaturate(u, max_voltage: float) -> np.ndarray:
+    """WPILib's desaturateInputVector: if any |u_i| > max_voltage, scale the whole
+    vector by max_voltage / max|u_i|, which keeps the ratio between the motors.
+    Works on one input (2,) or a (trials, 2) stack."""
+    u = np.asarray(u, float)
+    max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
+    peak = np.max(np.abs(u), axis=-1, keepdims=True)
+    return u * np.where(peak > max_voltage, max_voltage / np.maximum(peak, max_voltage), 1.0)
+
+
+class StateSpaceLoop:
+    """Feedforward + LQR + Kalman filter + voltage limit, stepped as in WPILib.
+
+    Each loop period: ``set_next_r(r)``, ``correct(y)``, ``predict()``, then apply ``u``.
+    """
+
+    def __init__(self, plant, lqr: LQR, kalman: KalmanFilter, feedforward: PlantInversionFeedforward,
+                 max_voltage: float = 12.0):
+        plant = _checks.continuous_plant(plant)
+        for name, obj, cls in (("lqr", lqr, LQR), ("kalman", kalman, KalmanFilter),
+                               ("feedforward", feedforward, PlantInversionFeedforward)):
+            if not isinstance(obj, cls):
+                raise TypeError(f"{name} must be a {cls.__name__}, got {type(obj).__name__}")
+            if obj.dt != lqr.dt:
+                raise ValueError(f"{name}.dt must equal lqr.dt = {lqr.dt}, got {obj.dt}")
+            if obj.B_d.shape != (plant.nstates, plant.ninputs):
+                raise ValueError(f"{name} was designed for another plant shape than plant's")
+        self.plant, self.lqr, self.kalman, self.feedforward = plant, lqr, kalman, feedforward
+        self.max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
+        self.dt = lqr.dt
+        self.reset(np.zeros(plant.nstates))
+
+    @property
+    def xhat(self) -> np.ndarray:
+        return self.kalman.xhat
+
+    def reset(self, x0, trials: int | None = None) -> None:
+        """Start from state x0: estimate x0, feedforward reference x0, next reference 0.
+
+        ``trials=N`` runs N independent estimates side by side, all starting at x0.
+        """
+        n = self.plant.nstates
+        x0 = _checks.vector(x0, "x0", n)
+        if trials is not None and (isinstance(trials, bool) or not isinstance(trials, (int, np.integer))
+                                   or trials < 1):
+            raise ValueError(f"trials must be a positive integer or None, got {trials!r}")
+        xhat0 = x0 if trials is None else np.tile(x0, (int(trials), 1))
+        self.kalman.reset(xhat0)
+        self.feedforward.reset(x0)
+        self.lqr.reset()
+        self.next_r = np.zeros(n)
+        self.u = np.zeros(xhat0.shape[:-1] + (self.plant.ninputs,))
+
+    def set_next_r(self, r) -> None:
+        """The reference the next ``predict`` drives the state towards."""
+        self.next_r = _checks.vector(r, "r", self.plant.nstates)
+
+    def correct(self, y) -> None:
+        """Kalman correction with measurement y and the last applied input ``u``."""
+        self.kalman.correct(self.u, y)
+
+    def predict(self) -> None:
+        """u = desaturate(K (r_next - x_hat) + feedforward(r_next)), then the Kalman prediction."""
+        feedback = self.lqr.calculate(self.kalman.xhat, self.next_r)
+        self.u = desaturate(feedback + self.feedforward.calculate(self.next_r), self.max_voltage)
+        self.kalman.predict(self.u)

@@ -1,0 +1,70 @@
+"""Bryson's rule (eq. 31) and the discrete LQR (eq. 30), paper section 4.2."""
+
+from __future__ import annotations
+
+import control
+from scipy.linalg import fractional_matrix_power
+import numpy as np
+
+from . import _checks
+from .analysis import is_stabilizable
+from .model import discretize
+
+
+def bryson(max_values, name: str = "max_values") -> np.ndarray:
+    """Diagonal weight matrix diag(1 / max_i^2) (eq. 31); an infinite tolerance gets weight 0."""
+    values = _checks.float_array(max_values, name)
+    if values.ndim != 1 or values.size == 0:
+        raise ValueError(f"{name} must be a non-empty 1-D list of tolerances, got shape {values.shape}")
+    if np.isnan(values).any() or (values <= 0.0).any():
+        raise ValueError(f"{name} must hold only positive tolerances (inf allowed), got {values}")
+    return np.diag(1.0 / values**2)  # 1/inf^2 = 0: that state or input is not penalized
+
+
+class LQR:
+    """WPILib's LinearQuadraticRegulator: K from the discrete algebraic Riccati equation.
+
+    x_max: the state error you accept, per state (rad/s, rad/s, rad); inf = don't care.
+    u_max: the control effort you accept, per input (volts); must be finite.
+    dt: the loop period in seconds. The plant is discretized with a zero-order hold first.
+    """
+
+    def __init__(self, plant, x_max, u_max, dt: float):
+        sampled = discretize(plant, dt)
+        A_d, B_d = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
+        n, m = B_d.shape
+        x_max = _checks.vector(x_max, "x_max", n, allow_inf=True)
+        u_max = _checks.vector(u_max, "u_max", m)
+        Q, R = bryson(x_max, "x_max"), bryson(u_max, "u_max")
+        if not is_stabilizable(A_d, B_d):
+            raise ValueError("plant must be stabilizable: a mode outside the unit circle cannot be "
+                             "moved by the inputs (is turn_ratio 0?)")
+        # python-control's dlqr solves the DARE and returns K = (B'SB + R)^-1 B'SA.
+        K, S, _ = control.dlqr(A_d, B_d, Q, R)
+        self.dt, self.A_d, self.B_d, self.Q, self.R = float(dt), A_d, B_d, Q, R
+        self.K, self.S = np.asarray(K, float), np.asarray(S, float)
+        self.u = np.zeros(m)
+
+    @property
+    def closed_loop_eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of A_d - B_d K (inside the unit circle for a stabilizing K)."""
+        return np.linalg.eigvals(self.A_d - self.B_d @ self.K)
+
+    def reset(self) -> None:
+        self.u = np.zeros(self.K.shape[0])
+
+    def calculate(self, x, r) -> np.ndarray:
+        """u = K (r - x) in volts; x may be one state (3,) or a (trials, 3) stack."""
+        x = _checks.batch(x, "x", self.K.shape[1])
+        r = _checks.vector(r, "r", self.K.shape[1])
+        self.u = (r - x) @ self.K.T  # row form: K (r - x) for each trial
+        return self.u
+
+    def latency_compensate(self, delay: float) -> None:
+        """WPILib's latency compensation: K <- K (A_d - B_d K)^(delay/dt) for a measurement
+        that is ``delay`` seconds old."""
+        delay = _checks.finite_scalar(delay, "delay")
+        if delay < 0.0:
+            raise ValueError(f"delay must be zero or positive, got {delay}")
+        closed = self.A_d - self.B_d @ self.K
+        self.K = self.K @ np.real(fractional_matrix_power(closed, delay / self.dt))

@@ -1,0 +1,74 @@
+"""The module's constants and its continuous state-space model (paper section 2).
+
+States x = [v_top, v_bottom, theta] (motor rad/s, motor rad/s, module rad), eq. 3.
+Inputs u = [V_top, V_bottom] (volts), eq. 4. Outputs y = x (C = I, D = 0), eqs. 5, 18, 19.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from . import _checks
+
+STATE_NAMES = ("v_top", "v_bottom", "theta")
+INPUT_NAMES = ("V_top", "V_bottom")
+STATE_UNITS = ("rad/s", "rad/s", "rad")
+
+
+@dataclass(frozen=True)
+class ModuleConstants:
+    """Motor and gearing constants of one differential swerve module (eqs. 22-24).
+
+    kv: motor velocity constant, V per (rad/s) of motor speed (eq. 22).
+    ka: motor acceleration constant, V per (rad/s^2) of motor acceleration (eq. 23).
+    turn_ratio: module rad per motor rad of the common mode, theta_dot = turn_ratio *
+        (v_top + v_bottom) / 2 (eq. 24). Any finite value; 0 makes theta uncontrollable.
+    """
+
+    kv: float = 0.023
+    ka: float = 0.001
+    turn_ratio: float = 1 / 28
+
+    def __post_init__(self):
+        # Frozen dataclass: store the checked float values with object.__setattr__.
+        object.__setattr__(self, "kv", _checks.positive_scalar(self.kv, "kv"))
+        object.__setattr__(self, "ka", _checks.positive_scalar(self.ka, "ka"))
+        object.__setattr__(self, "turn_ratio", _checks.finite_scalar(self.turn_ratio, "turn_ratio"))
+
+    @property
+    def time_constant(self) -> float:
+        """Motor velocity time constant ka/kv in seconds (the pole is at -kv/ka)."""
+        return self.ka / self.kv
+
+    def free_speed(self, voltage: float = 12.0) -> float:
+        """Steady motor speed in rad/s under a constant ``voltage`` (eq. 7 with v_dot = 0)."""
+        return _checks.finite_scalar(voltage, "voltage") / self.kv
+
+
+def plant_model(constants: ModuleConstants | None = None) -> control.StateSpace:
+    """The continuous plant of eqs. 16-21 as a python-control StateSpace."""
+    if constants is None:
+        constants = ModuleConstants()
+    if not isinstance(constants, ModuleConstants):
+        raise TypeError(f"constants must be a ModuleConstants, got {type(constants).__name__}")
+    kv, ka, ratio = constants.kv, constants.ka, constants.turn_ratio
+    A = np.array([[-kv / ka, 0.0, 0.0],  # eq. 13
+                  [0.0, -kv / ka, 0.0],  # eq. 14
+                  [ratio / 2, ratio / 2, 0.0]])  # eq. 15
+    B = np.array([[1 / ka, 0.0],
+                  [0.0, 1 / ka],
+                  [0.0, 0.0]])  # eq. 17
+    C = np.eye(3)  # eq. 18
+    D = np.zeros((3, 2))  # eq. 19
+    return control.ss(A, B, C, D, states=list(STATE_NAMES), inputs=list(INPUT_NAMES),
+                      outputs=list(STATE_NAMES), name="diffswerve_module")
+
+
+def discretize(plant: control.StateSpace, dt: float) -> control.StateSpace:
+    """Zero-order-hold discretization, as WPILib's DiscretizeAB (A_d = e^(A dt))."""
+    plant = _checks.continuous_plant(plant)
+    dt = _checks.positive_scalar(dt, "dt")
+    return control.c2d(plant, dt, method="zoh")

@@ -1,0 +1,51 @@
+"""Open-loop step response (Fig. 1) and forced response (Fig. 2), paper sections 3.4-3.5."""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from . import _checks
+from .model import discretize
+
+# Section 3.5: (samples, V_top, V_bottom) for each phase of the forced input.
+FORCED_PHASES = ((5, 12.0, 12.0), (495, 12.0, -12.0), (500, 0.0, 0.0))
+# Number of input samples applied when each phase ends: index into forced_response states.
+PHASE_ENDS = tuple(int(n) for n in np.cumsum([n for n, _, _ in FORCED_PHASES]))
+
+
+def step_response(plant, t_final: float = 0.5, samples: int = 501) -> control.TimeResponseData:
+    """Unit (1 V) step on each input in turn, from rest, through python-control.
+
+    ``outputs`` has shape (3 outputs, 2 inputs, samples). Scale by a voltage for a
+    bigger step: the plant is linear.
+    """
+    plant = _checks.continuous_plant(plant)
+    t_final = _checks.positive_scalar(t_final, "t_final")
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+        raise ValueError(f"samples must be an integer of at least 2, got {samples!r}")
+    return control.step_response(plant, np.linspace(0.0, t_final, int(samples)))
+
+
+def forced_schedule(dt: float):
+    """The section 3.5 input: 5 samples of 12 V on both motors, 495 of +12/-12 V, 500 of 0 V.
+
+    Returns (t, U): t in seconds, shape (1000,); U in volts, shape (2, 1000).
+    """
+    dt = _checks.positive_scalar(dt, "dt")
+    U = np.hstack([np.tile([[top], [bottom]], n) for n, top, bottom in FORCED_PHASES])
+    return np.arange(U.shape[1]) * dt, U
+
+
+def forced_response(plant, dt: float, x0=None) -> control.TimeResponseData:
+    """Response of the sampled plant (zero-order hold at ``dt``) to ``forced_schedule(dt)``.
+
+    ``states[:, k]`` is the state after k input samples, k = 0..1000, so the response has
+    one sample more than the schedule: the state once the last 0 V sample has acted.
+    """
+    plant = _checks.continuous_plant(plant)
+    t, U = forced_schedule(dt)
+    x0 = np.zeros(plant.nstates) if x0 is None else _checks.vector(x0, "x0", plant.nstates)
+    t = np.append(t, len(t) * dt)
+    U = np.hstack([U, np.zeros((U.shape[0], 1))])  # never acts: it would drive sample 1001
+    return control.forced_response(discretize(plant, dt), t, U, X0=x0)

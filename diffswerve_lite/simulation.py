@@ -1,0 +1,87 @@
+"""Closed-loop simulation of the section 4.4 loop against a (possibly different) true plant."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks
+from .feedforward import PlantInversionFeedforward
+from .kalman import KalmanFilter
+from .loop import StateSpaceLoop
+from .lqr import LQR
+from .model import discretize
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Arrays of a run; with trials=N every array gains a leading trials axis.
+
+    t: (steps,) seconds. x: true state at t[k]. y: noisy measurement of x[k].
+    xhat: the corrected estimate of x[k]. u: volts applied from t[k] to t[k+1].
+    r: the reference set at step k, which u[k] drives x[k+1] towards.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    xhat: np.ndarray
+    u: np.ndarray
+    r: np.ndarray
+    loop: StateSpaceLoop
+
+
+def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
+             state_std=(0.1, 0.1, 0.1), meas_std=(0.01, 0.01, 0.01), max_voltage=12.0,
+             true_plant=None, x0=None, trials=1, seed=0) -> SimulationResult:
+    """Run the paper's loop on ``plant`` (the controller's model) for len(references) steps.
+
+    The true state evolves with ``true_plant`` (default: the model itself), sampled with a
+    zero-order hold; each measurement adds seeded Gaussian noise of std ``meas_std``.
+    With ``trials=N`` the N noisy runs are stepped together as one (N, 3) stack.
+    """
+    plant = _checks.continuous_plant(plant)
+    true_plant = plant if true_plant is None else _checks.continuous_plant(true_plant, "true_plant")
+    if (true_plant.nstates, true_plant.ninputs, true_plant.noutputs) != (
+            plant.nstates, plant.ninputs, plant.noutputs):
+        raise ValueError("true_plant must have the same numbers of states, inputs and outputs as plant")
+    n, p = plant.nstates, plant.noutputs
+    references = _checks.float_array(references, "references")
+    if references.ndim != 2 or references.shape[1] != n or references.shape[0] < 1:
+        raise ValueError(f"references must have shape (steps, {n}), got shape {references.shape}")
+    if not np.isfinite(references).all():
+        raise ValueError("references must hold only finite numbers (no NaN or inf)")
+    meas_std = _checks.positive_vector(meas_std, "meas_std", p)
+    x0 = np.zeros(n) if x0 is None else _checks.vector(x0, "x0", n)
+    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
+        raise ValueError(f"trials must be a positive integer, got {trials!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be an integer, got {type(seed).__name__}")
+
+    loop = StateSpaceLoop(plant, LQR(plant, x_max, u_max, dt),
+                          KalmanFilter(plant, state_std, meas_std, dt),
+                          PlantInversionFeedforward(plant, dt), max_voltage)
+    true_sampled = discretize(true_plant, dt)
+    A, B = np.asarray(true_sampled.A, float), np.asarray(true_sampled.B, float)
+    C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
+
+    steps = references.shape[0]
+    noise = np.random.default_rng(seed).normal(size=(steps, trials, p)) * meas_std
+    xs, ys, xhats, us = (np.empty((steps, trials, k)) for k in (n, p, n, plant.ninputs))
+    x = np.tile(x0, (trials, 1))
+    loop.reset(x0, trials=trials)
+    for k in range(steps):
+        y = x @ C.T + loop.u @ D.T + noise[k]  # measured with the input still applied
+        loop.set_next_r(references[k])
+        loop.correct(y)
+        xs[k], ys[k], xhats[k] = x, y, loop.xhat
+        loop.predict()
+        us[k] = loop.u
+        x = x @ A.T + loop.u @ B.T  # the true plant moves on
+
+    def arrange(a):  # (steps, trials, k) -> (trials, steps, k), or (steps, k) for one trial
+        return a[:, 0] if trials == 1 else a.swapaxes(0, 1)
+
+    return SimulationResult(t=np.arange(steps) * float(dt), x=arrange(xs), y=arrange(ys),
+                            xhat=arrange(xhats), u=arrange(us), r=references.copy(), loop=loop)

@@ -1,0 +1,168 @@
+"""Every design and every closed-loop step agrees with robotpy-wpimath to 1e-9 relative."""
+
+import math
+
+import numpy as np
+import pytest
+from wpimath.controller import LinearPlantInversionFeedforward_3_2
+from wpimath.system import LinearSystem_3_2_1
+
+import diffswerve_lite as ds
+from wpilib_oracle import assert_close, wpilib_loop, wpilib_parts, wpilib_system
+
+# (constants, dt, x_max, u_max, state_std, meas_std): the paper's design first.
+CASES = {
+    "paper": (ds.ModuleConstants(), 0.020, (0.1, 0.1, 0.01), (12, 12), (0.1, 0.1, 0.1),
+              (0.01, 0.01, 0.01)),
+    "fast_loop": (ds.ModuleConstants(kv=0.02, ka=0.003, turn_ratio=1 / 20), 0.005,
+                  (0.5, 0.5, 0.05), (10, 10), (0.5, 0.5, 0.02), (0.05, 0.05, 0.002)),
+    "reversed_ratio": (ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15), 0.010,
+                       (1.0, 2.0, 0.1), (12, 6), (1.0, 1.0, 0.1), (0.02, 0.03, 0.001)),
+    "ignore_velocity": (ds.ModuleConstants(kv=0.018, ka=0.002, turn_ratio=1 / 35), 0.020,
+                        (math.inf, math.inf, 0.02), (12, 12), (0.2, 0.2, 0.05), (0.1, 0.1, 0.01)),
+}
+
+
+@pytest.fixture(params=list(CASES), ids=list(CASES))
+def case(request):
+    constants, dt, x_max, u_max, state_std, meas_std = CASES[request.param]
+    return ds.plant_model(constants), dt, x_max, u_max, state_std, meas_std
+
+
+def test_discretization_matches_linear_system(case):
+    plant, dt, *_ = case
+    system = wpilib_system(plant)
+    sampled = ds.discretize(plant, dt)
+    x, u = np.array([3.0, -1.0, 0.2]), np.array([4.0, 7.5])
+    assert_close(sampled.A @ x + sampled.B @ u, system.calculateX(x, u, dt))
+
+
+def test_lqr_gain_matches(case):
+    plant, dt, x_max, u_max, state_std, meas_std = case
+    _, wp_lqr, _, _ = wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std)
+    lqr = ds.LQR(plant, x_max, u_max, dt)
+    assert_close(lqr.K, wp_lqr.K())
+    x, r = np.array([1.0, -2.0, 0.3]), np.array([0.0, 5.0, 1.0])
+    assert_close(lqr.calculate(x, r), wp_lqr.calculate(x, r))
+
+
+def test_latency_compensation_matches(case):
+    plant, dt, x_max, u_max, state_std, meas_std = case
+    _, wp_lqr, _, _ = wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std)
+    # robotpy binds latencyCompensate for 1- and 2-output plants only; it uses just A and B.
+    one_output = LinearSystem_3_2_1(np.asarray(plant.A), np.asarray(plant.B),
+                                    np.asarray(plant.C)[:1], np.asarray(plant.D)[:1])
+    lqr = ds.LQR(plant, x_max, u_max, dt)
+    lqr.latency_compensate(0.5 * dt)
+    wp_lqr.latencyCompensate(one_output, dt, 0.5 * dt)
+    assert_close(lqr.K, wp_lqr.K())
+
+
+def test_kalman_covariance_and_steps_match(case):
+    plant, dt, x_max, u_max, state_std, meas_std = case
+    _, _, wp_kf, _ = wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std)
+    kf = ds.KalmanFilter(plant, state_std, meas_std, dt)
+    assert_close(kf.P, wp_kf.P())
+    rng = np.random.default_rng(1)
+    for _ in range(20):
+        u, y = rng.normal(size=2) * 6, rng.normal(size=3) * 10
+        kf.correct(u, y)
+        wp_kf.correct(u, y)
+        assert_close(kf.xhat, wp_kf.xhat())
+        assert_close(kf.P, wp_kf.P())
+        kf.predict(u)
+        wp_kf.predict(u, dt)
+        assert_close(kf.xhat, wp_kf.xhat())
+        assert_close(kf.P, wp_kf.P())
+
+
+def test_kalman_steady_gain_is_wpilib_filter_form(case):
+    """K moves the estimate by K (y - C x_hat): compare one correction from x_hat = 0."""
+    plant, dt, x_max, u_max, state_std, meas_std = case
+    _, _, wp_kf, _ = wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std)
+    kf = ds.KalmanFilter(plant, state_std, meas_std, dt)
+    for column in range(3):
+        y = np.eye(3)[column]
+        wp_kf.reset()
+        wp_kf.correct(np.zeros(2), y)
+        assert_close(kf.K[:, column], wp_kf.xhat())
+    assert_close(kf.predictor_gain, kf.A_d @ kf.K)
+
+
+def test_feedforward_matches(case):
+    plant, dt, *_ = case
+    wp_ff = LinearPlantInversionFeedforward_3_2(np.asarray(plant.A), np.asarray(plant.B), dt)
+    ff = ds.PlantInversionFeedforward(plant, dt)
+    r0 = np.array([10.0, -5.0, 0.1])
+    ff.reset(r0)
+    wp_ff.reset(r0)
+    for r_next in ([20.0, -10.0, 0.2], [25.0, 25.0, 0.3], [0.0, 0.0, 0.3]):
+        assert_close(ff.calculate(np.array(r_next)), wp_ff.calculate(np.array(r_next)))
+    assert_close(ff.calculate(np.array([1.0, 2, 3]), r=np.array([0.5, 0.5, 0.5])),
+                 wp_ff.calculate(np.array([0.5, 0.5, 0.5]), np.array([1.0, 2, 3])))
+
+
+def run_both_loops(plant, dt, x_max, u_max, state_std, meas_std, references, max_voltage=12.0):
+    """Step our loop and WPILib's in lockstep on the same true plant and measurements."""
+    wp_loop, _ = wpilib_loop(plant, dt, x_max, u_max, state_std, meas_std, max_voltage)
+    loop = ds.StateSpaceLoop(plant, ds.LQR(plant, x_max, u_max, dt),
+                             ds.KalmanFilter(plant, state_std, meas_std, dt),
+                             ds.PlantInversionFeedforward(plant, dt), max_voltage)
+    sampled = ds.discretize(plant, dt)
+    x0 = np.array([1.0, -1.0, 0.05])
+    loop.reset(x0)
+    wp_loop.reset(x0)
+    rng = np.random.default_rng(7)
+    x, us = x0.copy(), []
+    for r in references:
+        y = x + rng.normal(size=3) * np.asarray(meas_std)
+        loop.set_next_r(r)
+        wp_loop.setNextR(r)
+        loop.correct(y)
+        wp_loop.correct(y)
+        assert_close(loop.xhat, wp_loop.xhat())
+        loop.predict()
+        wp_loop.predict(dt)
+        assert_close(loop.u, wp_loop.U())
+        assert_close(loop.xhat, wp_loop.xhat())
+        us.append(wp_loop.U())
+        x = sampled.A @ x + sampled.B @ wp_loop.U()
+    return np.array(us)
+
+
+def test_closed_loop_matches(case):
+    plant, dt, x_max, u_max, state_std, meas_std = case
+    references = np.tile([5.0, -5.0, 0.5], (150, 1))
+    run_both_loops(plant, dt, x_max, u_max, state_std, meas_std, references)
+
+
+def test_saturating_closed_loop_matches():
+    """A reference far beyond 12 V: both loops scale the whole input vector the same way."""
+    plant, dt, x_max, u_max, state_std, meas_std = (ds.plant_model(), *CASES["paper"][1:])
+    references = np.concatenate([np.tile([600.0, 200.0, 0.0], (60, 1)),
+                                 np.tile([-100.0, 300.0, 2.0], (60, 1))])
+    us = run_both_loops(plant, dt, (0.1, 0.1, 0.001), u_max, state_std, meas_std, references,
+                        max_voltage=10.0)
+    peaks = np.max(np.abs(us), axis=1)
+    assert np.sum(np.isclose(peaks, 10.0)) >= 10, "the trajectory must saturate for many steps"
+
+
+def test_simulate_matches_wpilib_loop(case):
+    """simulate() with one trial equals driving WPILib's loop with the same noise."""
+    plant, dt, x_max, u_max, state_std, meas_std = case
+    references = np.tile([0.0, 0.0, 1.0], (100, 1))
+    result = ds.simulate(plant, dt, references, x_max=x_max, u_max=u_max, state_std=state_std,
+                         meas_std=meas_std, seed=3)
+    wp_loop, _ = wpilib_loop(plant, dt, x_max, u_max, state_std, meas_std)
+    wp_loop.reset(np.zeros(3))
+    sampled = ds.discretize(plant, dt)
+    x = np.zeros(3)
+    for k, r in enumerate(references):
+        assert_close(result.x[k], x)
+        y = result.y[k]
+        wp_loop.setNextR(r)
+        wp_loop.correct(y)
+        assert_close(result.xhat[k], wp_loop.xhat())
+        wp_loop.predict(dt)
+        assert_close(result.u[k], wp_loop.U())
+        x = sampled.A @ x + sampled.B @ wp_loop.U()
