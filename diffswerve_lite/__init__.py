@@ -1,5 +1,7 @@
 """diffswerve_lite: the math of "Differential Swerve State Space Controller Design"."""
 
+from . import plots
+
 from .analysis import (Stability, controllability_matrix, controllability_rank, eigenvalues,
                        is_detectable, is_stabilizable, observability_matrix, observability_rank,
                        stability)
@@ -9,15 +11,16 @@ from .loop import StateSpaceLoop, desaturate
 from .lqr import LQR, bryson
 from .model import INPUT_NAMES, STATE_NAMES, STATE_UNITS, ModuleConstants, discretize, plant_model
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
-from .simulation import SimulationResult, simulate
+from .simulation import SimulationResult, rmse, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "plots",
     "FORCED_PHASES", "INPUT_NAMES", "LQR", "PHASE_ENDS", "STATE_NAMES", "STATE_UNITS",
     "KalmanFilter", "ModuleConstants", "PlantInversionFeedforward", "SimulationResult",
     "Stability", "StateSpaceLoop", "bryson", "controllability_matrix", "controllability_rank",
     "desaturate", "discretize", "discretize_aq", "discretize_r", "eigenvalues", "forced_response",
     "forced_schedule", "is_detectable", "is_stabilizable", "observability_matrix",
-    "observability_rank", "plant_model", "simulate", "stability", "step_response",
+    "observability_rank", "plant_model", "rmse", "simulate", "stability", "step_response",
 ]

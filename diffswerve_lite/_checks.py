@@ -6,6 +6,7 @@ parameter as the caller's signature spells it and says what was expected.
 
 from __future__ import annotations
 
+import math
 import numbers
 
 import control
@@ -34,7 +35,7 @@ def positive_scalar(value, name: str) -> float:
 
 
 def float_array(value, name: str) -> np.ndarray:
-    """Return ``value`` as a float array, or raise TypeError if it is not numeric."""
+    """``value`` as a new float array (never the caller's own), or TypeError if not numeric."""
     if isinstance(value, (str, bytes)) or value is None:
         raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__}")
     try:
@@ -44,36 +45,37 @@ def float_array(value, name: str) -> np.ndarray:
     return array
 
 
+def all_finite(array: np.ndarray) -> bool:
+    # A finite sum of squares means every entry is finite (NaN and inf propagate); only when
+    # it is not (or overflowed) is the slower element-wise test needed. Keeps loops fast.
+    square_sum = array.dot(array) if array.ndim == 1 else np.vdot(array, array)
+    return math.isfinite(square_sum) or bool(np.isfinite(array).all())
+
+
 def vector(value, name: str, length: int, *, allow_inf: bool = False) -> np.ndarray:
     """A 1-D float vector of ``length`` entries, finite unless ``allow_inf``."""
     array = float_array(value, name)
     if array.shape != (length,):
         raise ValueError(f"{name} must have {length} entries, got shape {array.shape}")
-    bad = np.isnan(array) if allow_inf else ~np.isfinite(array)
-    if bad.any():
+    if np.isnan(array).any() if allow_inf else not all_finite(array):
         raise ValueError(f"{name} must hold only finite numbers, got {array}")
     return array
 
 
-def batch(value, name: str, length: int, batch_shape: tuple | None = None) -> np.ndarray:
-    """A finite vector of ``length`` entries, or a (trials, length) stack of them.
+def batch(value, name: str, length: int, trials: int | None = None) -> np.ndarray:
+    """One finite vector (length,), or a stack of trials as columns (length, trials).
 
-    ``batch_shape`` (the leading shape of the estimate it goes with) fixes the
-    shape exactly; None accepts either form.
+    ``trials`` (the estimate's number of columns) fixes the stack's width; None accepts
+    any width. A 1-D vector is always accepted: it applies to every trial.
     """
     array = float_array(value, name)
-    ok = array.ndim in (1, 2) and array.shape[-1] == length
-    if batch_shape is not None:
-        ok = ok and array.shape[:-1] in (batch_shape, ())
+    ok = array.shape == (length,) or (array.ndim == 2 and array.shape[0] == length
+                                       and (trials is None or array.shape[1] == trials))
     if not ok:
-        if batch_shape is None:
-            expected = f"({length},) or (trials, {length})"
-        elif batch_shape == ():
-            expected = f"({length},)"
-        else:
-            expected = f"({length},) or {batch_shape + (length,)}"
-        raise ValueError(f"{name} must have shape {expected}, got shape {array.shape}")
-    if not np.isfinite(array).all():
+        width = "trials" if trials is None else str(trials)
+        raise ValueError(f"{name} must have shape ({length},) or ({length}, {width}), "
+                         f"got shape {array.shape}")
+    if not all_finite(array):
         raise ValueError(f"{name} must hold only finite numbers (no NaN or inf)")
     return array
 
@@ -95,3 +97,8 @@ def continuous_plant(plant, name: str = "plant") -> control.StateSpace:
         if not np.isfinite(getattr(plant, matrix)).all():
             raise ValueError(f"{name}.{matrix} must hold only finite numbers")
     return plant
+
+
+def column_like(v: np.ndarray, like: np.ndarray) -> np.ndarray:
+    """A vector shared by all trials, shaped to broadcast against ``like`` (3,) or (3, trials)."""
+    return v[:, None] if v.ndim == 1 and like.ndim == 2 else v

@@ -37,6 +37,9 @@ class PlantInversionFeedforward:
         """
         r_next = _checks.vector(r_next, "r_next", self.nstates)
         r = self.r if r is None else _checks.vector(r, "r", self.nstates)
-        self.uff = self.B_pinv @ (r_next - self.A_d @ r)
+        return self._calculate(r_next, r)
+
+    def _calculate(self, r_next, r) -> np.ndarray:
+        self.uff = self.B_pinv.dot(r_next - self.A_d.dot(r))  # .dot: @, faster on tiny arrays
         self.r = r_next
         return self.uff

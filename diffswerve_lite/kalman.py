@@ -33,7 +33,7 @@ def discretize_r(R, dt: float) -> np.ndarray:
 
 
 class KalmanFilter:
-    """WPILib's KalmanFilter: time-varying covariance, started at its steady state.
+    """WPILib's KalmanFilter: time-varying covariance P, started at its steady state.
 
     state_std: continuous process noise standard deviations, one per state.
     meas_std: continuous measurement noise standard deviations, one per output.
@@ -41,8 +41,10 @@ class KalmanFilter:
 
     ``K`` is the steady-state gain in filter (a-posteriori) form,
     x_hat+ = x_hat- + K (y - C x_hat- - D u). python-control's ``dlqe`` returns the
-    predictor-form gain L = A_d K instead (see ``predictor_gain``); WPILib uses K.
-    The estimate may be one state (3,) or a (trials, 3) stack; P is shared by all trials.
+    predictor-form gain L = A_d K instead (kept as ``predictor_gain``); WPILib uses K.
+
+    The estimate is one state, shape (3,), or several trials side by side as columns,
+    shape (3, trials), just as WPILib holds a state as a column vector. P is shared.
     """
 
     def __init__(self, plant, state_std, meas_std, dt: float):
@@ -55,40 +57,68 @@ class KalmanFilter:
         self.dt = dt
         self.A_d, self.B_d = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
         self.C, self.D = np.asarray(plant.C, float), np.asarray(plant.D, float)
+        self.has_feedthrough = bool(self.D.any())
         self.Q_c, self.R_c = np.diag(state_std**2), np.diag(meas_std**2)
         _, self.Q_d = discretize_aq(plant.A, self.Q_c, dt)
         self.R_d = discretize_r(self.R_c, dt)
         if not is_detectable(self.A_d, self.C):
             raise ValueError("plant must be detectable: a mode outside the unit circle does not "
                              "show in the measured outputs (check plant.C)")
-        # dlqe solves the filter DARE; its P is the steady-state a-priori covariance.
+        # dlqe solves the filter's DARE; its P is the steady-state a-priori covariance.
         self.predictor_gain, P, _ = control.dlqe(self.A_d, np.eye(n), self.C, self.Q_d, self.R_d)
-        self.P_steady = np.asarray(P, float)
-        self.K = self._gain(self.P_steady)
+        self.P_prior = np.asarray(P, float)
+        self.K = self._gain(self.P_prior)
+        self.P_posterior = self._corrected(self.P_prior, self.K)
         self.reset()
 
     def _gain(self, P) -> np.ndarray:
         S = self.C @ P @ self.C.T + self.R_d
         return np.linalg.solve(S.T, self.C @ P.T).T  # K = P C' S^-1
 
+    def _corrected(self, P, K) -> np.ndarray:
+        I_KC = np.eye(P.shape[0]) - K @ self.C
+        return I_KC @ P @ I_KC.T + K @ self.R_d @ K.T  # Joseph form, as WPILib
+
     def reset(self, x0=None) -> None:
-        """Estimate x0 (zeros if None) and covariance back to the steady state."""
+        """Estimate x0 (zeros if None; (3, trials) for trials) and P back to steady state."""
         n = self.A_d.shape[0]
         self.xhat = np.zeros(n) if x0 is None else _checks.batch(x0, "x0", n)
-        self.P = self.P_steady.copy()
+        self.P = self.P_prior
+        self._steady = "prior"  # P is P_prior, P_posterior or neither (None)
+
+    def _trials(self):
+        return self.xhat.shape[1] if self.xhat.ndim == 2 else 1
 
     def predict(self, u) -> None:
-        """Project the estimate and covariance one dt forward under input u (volts)."""
-        u = _checks.batch(u, "u", self.B_d.shape[1], self.xhat.shape[:-1])
-        self.xhat = self.xhat @ self.A_d.T + u @ self.B_d.T  # A_d x + B_d u, per trial
-        self.P = self.A_d @ self.P @ self.A_d.T + self.Q_d
+        """Project the estimate and P one dt forward under input u (volts)."""
+        u = _checks.batch(u, "u", self.B_d.shape[1], self._trials())
+        self._predict(u)
+
+    # ndarray.dot is the same product as @, about twice as fast on 3-element arrays.
+    def _predict(self, u) -> None:
+        self.xhat = self.A_d.dot(self.xhat) + _checks.column_like(self.B_d.dot(u), self.xhat)
+        if self._steady == "posterior":
+            # At steady state A P+ A' + Q = P_prior (the DARE): skip the arithmetic.
+            self.P, self._steady = self.P_prior, "prior"
+        else:
+            self.P, self._steady = self.A_d @ self.P @ self.A_d.T + self.Q_d, None
 
     def correct(self, u, y) -> None:
-        """Fuse measurement y taken while input u was applied."""
-        batch_shape = self.xhat.shape[:-1]
-        u = _checks.batch(u, "u", self.B_d.shape[1], batch_shape)
-        y = _checks.batch(y, "y", self.C.shape[0], batch_shape)
-        K = self._gain(self.P)
-        self.xhat = self.xhat + (y - self.xhat @ self.C.T - u @ self.D.T) @ K.T
-        I_KC = np.eye(self.P.shape[0]) - K @ self.C
-        self.P = I_KC @ self.P @ I_KC.T + K @ self.R_d @ K.T  # Joseph form, as WPILib
+        """Fuse measurement y (volts of input u were applied meanwhile)."""
+        trials = self._trials()
+        u = _checks.batch(u, "u", self.B_d.shape[1], trials)
+        y = _checks.batch(y, "y", self.C.shape[0], trials)
+        self._correct(u, y)
+
+    def _correct(self, u, y) -> None:
+        if self._steady == "prior":
+            K, P = self.K, self.P_posterior  # the same numbers, already computed
+        else:
+            K = self._gain(self.P)
+            P = self._corrected(self.P, K)
+        innovation = _checks.column_like(y, self.xhat) - self.C.dot(self.xhat)
+        if self.has_feedthrough:
+            innovation = innovation - _checks.column_like(self.D.dot(u), self.xhat)
+        self.xhat = self.xhat + K.dot(innovation)
+        self.P, self._steady = P, ("posterior" if self._steady == "prior" else None)
+

@@ -11,13 +11,21 @@ from .lqr import LQR
 
 
 def desaturate(u, max_voltage: float) -> np.ndarray:
-    """WPILib's desaturateInputVector: if any |u_i| > max_voltage, scale the whole
-    vector by max_voltage / max|u_i|, which keeps the ratio between the motors.
-    Works on one input (2,) or a (trials, 2) stack."""
-    u = np.asarray(u, float)
+    """WPILib's desaturateInputVector: if any |u_i| > max_voltage, scale the whole vector
+    by max_voltage / max|u_i|, which keeps the ratio between the motors.
+
+    u is one input (2,) or trials as columns (2, trials).
+    """
     max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
-    peak = np.max(np.abs(u), axis=-1, keepdims=True)
-    return u * np.where(peak > max_voltage, max_voltage / np.maximum(peak, max_voltage), 1.0)
+    return _desaturate(_checks.float_array(u, "u"), max_voltage)
+
+
+def _desaturate(u: np.ndarray, max_voltage: float) -> np.ndarray:
+    if u.ndim == 1:  # one input vector: plain floats are faster than array reductions
+        peak = max(map(abs, u.tolist()))
+        return u * (max_voltage / peak) if peak > max_voltage else u
+    peak = np.abs(u).max(axis=0)  # per trial (column)
+    return u * np.minimum(1.0, max_voltage / np.maximum(peak, 1e-300))
 
 
 class StateSpaceLoop:
@@ -36,7 +44,7 @@ class StateSpaceLoop:
             if obj.dt != lqr.dt:
                 raise ValueError(f"{name}.dt must equal lqr.dt = {lqr.dt}, got {obj.dt}")
             if obj.B_d.shape != (plant.nstates, plant.ninputs):
-                raise ValueError(f"{name} was designed for another plant shape than plant's")
+                raise ValueError(f"{name} was designed for a plant of another shape than plant")
         self.plant, self.lqr, self.kalman, self.feedforward = plant, lqr, kalman, feedforward
         self.max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
         self.dt = lqr.dt
@@ -44,24 +52,25 @@ class StateSpaceLoop:
 
     @property
     def xhat(self) -> np.ndarray:
+        """The state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
         return self.kalman.xhat
 
     def reset(self, x0, trials: int | None = None) -> None:
         """Start from state x0: estimate x0, feedforward reference x0, next reference 0.
 
-        ``trials=N`` runs N independent estimates side by side, all starting at x0.
+        ``trials=N`` runs N independent estimates side by side, as columns, all from x0.
         """
         n = self.plant.nstates
         x0 = _checks.vector(x0, "x0", n)
         if trials is not None and (isinstance(trials, bool) or not isinstance(trials, (int, np.integer))
                                    or trials < 1):
             raise ValueError(f"trials must be a positive integer or None, got {trials!r}")
-        xhat0 = x0 if trials is None else np.tile(x0, (int(trials), 1))
+        xhat0 = x0 if trials is None else np.tile(x0[:, None], (1, int(trials)))
         self.kalman.reset(xhat0)
         self.feedforward.reset(x0)
         self.lqr.reset()
         self.next_r = np.zeros(n)
-        self.u = np.zeros(xhat0.shape[:-1] + (self.plant.ninputs,))
+        self.u = np.zeros((self.plant.ninputs,) + xhat0.shape[1:])
 
     def set_next_r(self, r) -> None:
         """The reference the next ``predict`` drives the state towards."""
@@ -69,10 +78,13 @@ class StateSpaceLoop:
 
     def correct(self, y) -> None:
         """Kalman correction with measurement y and the last applied input ``u``."""
-        self.kalman.correct(self.u, y)
+        kalman = self.kalman
+        kalman._correct(self.u, _checks.batch(y, "y", kalman.C.shape[0], kalman._trials()))
 
     def predict(self) -> None:
         """u = desaturate(K (r_next - x_hat) + feedforward(r_next)), then the Kalman prediction."""
-        feedback = self.lqr.calculate(self.kalman.xhat, self.next_r)
-        self.u = desaturate(feedback + self.feedforward.calculate(self.next_r), self.max_voltage)
-        self.kalman.predict(self.u)
+        # The pieces' unchecked steps: every value here was checked when it came in.
+        feedback = self.lqr._calculate(self.kalman.xhat, self.next_r)
+        feedforward = self.feedforward._calculate(self.next_r, self.feedforward.r)
+        self.u = _desaturate(feedback + _checks.column_like(feedforward, feedback), self.max_voltage)
+        self.kalman._predict(self.u)

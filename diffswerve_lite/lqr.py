@@ -54,10 +54,13 @@ class LQR:
         self.u = np.zeros(self.K.shape[0])
 
     def calculate(self, x, r) -> np.ndarray:
-        """u = K (r - x) in volts; x may be one state (3,) or a (trials, 3) stack."""
+        """u = K (r - x) in volts; x is one state (3,) or trials as columns (3, trials)."""
         x = _checks.batch(x, "x", self.K.shape[1])
         r = _checks.vector(r, "r", self.K.shape[1])
-        self.u = (r - x) @ self.K.T  # row form: K (r - x) for each trial
+        return self._calculate(x, r)
+
+    def _calculate(self, x, r) -> np.ndarray:
+        self.u = self.K.dot(_checks.column_like(r, x) - x)  # .dot: @, faster on tiny arrays
         return self.u
 
     def latency_compensate(self, delay: float) -> None:

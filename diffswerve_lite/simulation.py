@@ -67,21 +67,29 @@ def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
     C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
 
     steps = references.shape[0]
-    noise = np.random.default_rng(seed).normal(size=(steps, trials, p)) * meas_std
-    xs, ys, xhats, us = (np.empty((steps, trials, k)) for k in (n, p, n, plant.ninputs))
-    x = np.tile(x0, (trials, 1))
+    noise = np.random.default_rng(seed).normal(size=(steps, p, trials)) * meas_std[:, None]
+    # Recorded per step with trials as columns, as the loop holds them.
+    xs, ys, xhats, us = (np.empty((steps, k, trials)) for k in (n, p, n, plant.ninputs))
+    x = np.tile(x0[:, None], (1, trials))
     loop.reset(x0, trials=trials)
     for k in range(steps):
-        y = x @ C.T + loop.u @ D.T + noise[k]  # measured with the input still applied
+        y = C @ x + D @ loop.u + noise[k]  # measured with the last input still applied
         loop.set_next_r(references[k])
         loop.correct(y)
         xs[k], ys[k], xhats[k] = x, y, loop.xhat
         loop.predict()
         us[k] = loop.u
-        x = x @ A.T + loop.u @ B.T  # the true plant moves on
+        x = A @ x + B @ loop.u  # the true plant moves on
 
-    def arrange(a):  # (steps, trials, k) -> (trials, steps, k), or (steps, k) for one trial
-        return a[:, 0] if trials == 1 else a.swapaxes(0, 1)
+    def arrange(a):  # (steps, k, trials) -> (trials, steps, k), or (steps, k) for one trial
+        a = a.transpose(2, 0, 1)
+        return a[0] if trials == 1 else a
 
     return SimulationResult(t=np.arange(steps) * float(dt), x=arrange(xs), y=arrange(ys),
                             xhat=arrange(xhats), u=arrange(us), r=references.copy(), loop=loop)
+
+
+def rmse(a, b, axis: int = -2) -> np.ndarray:
+    """Root-mean-square of a - b along time (axis -2 of a (steps, states) or (trials, steps,
+    states) array), one value per state."""
+    return np.sqrt(np.mean((np.asarray(a, float) - np.asarray(b, float)) ** 2, axis=axis))

@@ -1,0 +1,91 @@
+"""The plotting vocabulary every notebook uses: labelled axes with units, one look."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+from .model import INPUT_NAMES, STATE_NAMES
+
+STATE_LABELS = ("v_top [rad/s]", "v_bottom [rad/s]", "θ [rad]")
+INPUT_LABELS = ("V_top [V]", "V_bottom [V]")
+STYLE = {"figure.figsize": (8.0, 5.0), "figure.dpi": 80, "axes.grid": True, "grid.alpha": 0.3,
+         "axes.spines.top": False, "axes.spines.right": False, "legend.fontsize": "small",
+         "figure.constrained_layout.use": True}
+
+
+def use_style() -> None:
+    """Apply the notebooks' plot style (fixed size, so the figure text nbval sees is stable)."""
+    plt.rcParams.update(STYLE)
+
+
+def _trial(array, trial):
+    return array[trial] if array.ndim == 3 else array
+
+
+def plot_step_response(response, voltage: float = 1.0):
+    """Fig. 1: each output (rows) for a ``voltage`` step on each input (columns)."""
+    fig, axes = plt.subplots(3, 2, sharex=True, figsize=(8.0, 6.0))
+    for j, name in enumerate(INPUT_NAMES):
+        axes[0, j].set_title(f"{voltage:g} V step on {name}")
+        for i, label in enumerate(STATE_LABELS):
+            axes[i, j].plot(response.time, voltage * response.outputs[i, j])
+            axes[i, 0].set_ylabel(label)
+        axes[-1, j].set_xlabel("time [s]")
+    return fig
+
+
+def plot_forced_response(response):
+    """Fig. 2: motor speeds, module angle and the input schedule against time."""
+    fig, (ax_v, ax_theta, ax_u) = plt.subplots(3, 1, sharex=True, figsize=(8.0, 6.0))
+    for i in range(2):
+        ax_v.plot(response.time, response.states[i], label=STATE_NAMES[i])
+        ax_u.step(response.time, response.inputs[i], where="post", label=INPUT_NAMES[i])
+    ax_theta.plot(response.time, response.states[2], color="C2")
+    ax_v.set_ylabel("motor speed [rad/s]")
+    ax_theta.set_ylabel("θ [rad]")
+    ax_u.set_ylabel("voltage [V]")
+    ax_u.set_xlabel("time [s]")
+    ax_v.legend(loc="upper right")
+    ax_u.legend(loc="upper right")
+    return fig
+
+
+def plot_states(result, trial: int = 0, axes=None):
+    """Each state: the true value, the Kalman estimate and the reference, against time."""
+    if axes is None:
+        _, axes = plt.subplots(3, 1, sharex=True, figsize=(8.0, 6.0))
+    x, xhat = _trial(result.x, trial), _trial(result.xhat, trial)
+    for i, ax in enumerate(axes):
+        ax.plot(result.t, result.r[:, i], "k--", lw=1, label="reference")
+        ax.plot(result.t, x[:, i], label="true state")
+        ax.plot(result.t, xhat[:, i], lw=1, alpha=0.8, label="estimate")
+        ax.set_ylabel(STATE_LABELS[i])
+    axes[0].legend(loc="best")
+    axes[-1].set_xlabel("time [s]")
+    return axes[0].figure
+
+
+def plot_inputs(result, max_voltage: float = 12.0, trial: int = 0, ax=None):
+    """Both motor voltages with the ±max_voltage limits."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(8.0, 3.0))
+    u = _trial(result.u, trial)
+    for i, label in enumerate(INPUT_LABELS):
+        ax.step(result.t, u[:, i], where="post", label=label)
+    for limit in (max_voltage, -max_voltage):
+        ax.axhline(limit, color="r", ls=":", lw=1)
+    ax.set_ylim(-1.15 * max_voltage, 1.15 * max_voltage)
+    ax.set_ylabel("voltage [V]")
+    ax.set_xlabel("time [s]")
+    ax.legend(loc="best")
+    return ax.figure
+
+
+def plot_closed_loop(result, max_voltage: float = 12.0, trial: int = 0):
+    """States (with reference and estimate) above the voltages, sharing the time axis."""
+    fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8.0, 8.0),
+                             gridspec_kw={"height_ratios": [1, 1, 1, 0.8]})
+    plot_states(result, trial, axes=axes[:3])
+    axes[2].set_xlabel("")
+    plot_inputs(result, max_voltage, trial, ax=axes[3])
+    return fig
+

@@ -1,0 +1,280 @@
+"""Every rejected call raises ValueError/TypeError naming the parameter, and changes no state."""
+
+import math
+
+import control
+import numpy as np
+import pytest
+
+import diffswerve_lite as ds
+
+DT = 0.02
+NAN, INF = math.nan, math.inf
+
+
+@pytest.fixture
+def plant():
+    return ds.plant_model()
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"kv": NAN}, ValueError, "kv must be finite"),
+    ({"kv": INF}, ValueError, "kv must be finite"),
+    ({"kv": 0.0}, ValueError, "kv must be positive"),
+    ({"ka": -0.001}, ValueError, "ka must be positive"),
+    ({"turn_ratio": INF}, ValueError, "turn_ratio must be finite"),
+    ({"ka": "0.001"}, TypeError, "ka must be a real number"),
+    ({"kv": True}, TypeError, "kv must be a real number"),
+])
+def test_constants(kwargs, error, match):
+    with pytest.raises(error, match=match):
+        ds.ModuleConstants(**kwargs)
+
+
+def test_plant_model_wants_constants():
+    with pytest.raises(TypeError, match="constants must be a ModuleConstants"):
+        ds.plant_model({"kv": 0.023})
+
+
+@pytest.mark.parametrize("dt", [0.0, -0.02, NAN, INF])
+@pytest.mark.parametrize("build", [
+    lambda p, dt: ds.discretize(p, dt),
+    lambda p, dt: ds.PlantInversionFeedforward(p, dt),
+    lambda p, dt: ds.LQR(p, (0.1, 0.1, 0.01), (12, 12), dt),
+    lambda p, dt: ds.KalmanFilter(p, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), dt),
+    lambda p, dt: ds.forced_response(p, dt),
+    lambda p, dt: ds.simulate(p, dt, np.zeros((3, 3))),
+], ids=["discretize", "feedforward", "lqr", "kalman", "forced_response", "simulate"])
+def test_dt(plant, build, dt):
+    with pytest.raises(ValueError, match="dt must be (positive|finite)"):
+        build(plant, dt)
+
+
+def test_dt_type(plant):
+    with pytest.raises(TypeError, match="dt must be a real number"):
+        ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), "0.02")
+
+
+def test_plant_type_and_domain(plant):
+    with pytest.raises(TypeError, match="plant must be a control.StateSpace"):
+        ds.LQR(np.eye(3), (0.1, 0.1, 0.01), (12, 12), DT)
+    with pytest.raises(ValueError, match="plant must be continuous-time"):
+        ds.KalmanFilter(ds.discretize(plant, DT), (0.1,) * 3, (0.01,) * 3, DT)
+
+
+@pytest.mark.parametrize("values, match", [
+    ([0.1, 0.0], "max_values must hold only positive tolerances"),
+    ([-1.0], "max_values must hold only positive tolerances"),
+    ([NAN, 1.0], "max_values must hold only positive tolerances"),
+    ([], "max_values must be a non-empty 1-D"),
+])
+def test_bryson(values, match):
+    with pytest.raises(ValueError, match=match):
+        ds.bryson(values)
+
+
+def test_bryson_type():
+    with pytest.raises(TypeError, match="max_values must be an array of numbers"):
+        ds.bryson("0.1")
+
+
+@pytest.mark.parametrize("x_max, u_max, match", [
+    ((0.1, 0.1), (12, 12), r"x_max must have 3 entries"),
+    ((0.1, 0.1, 0.0), (12, 12), "x_max must hold only positive tolerances"),
+    ((0.1, 0.1, NAN), (12, 12), "x_max must hold only finite numbers"),
+    ((0.1, 0.1, 0.01), (12,), r"u_max must have 2 entries"),
+    ((0.1, 0.1, 0.01), (12, INF), "u_max must hold only finite numbers"),
+    ((0.1, 0.1, 0.01), (12, -12), "u_max must hold only positive tolerances"),
+])
+def test_lqr_tolerances(plant, x_max, u_max, match):
+    with pytest.raises(ValueError, match=match):
+        ds.LQR(plant, x_max, u_max, DT)
+
+
+def test_lqr_uncontrollable_plant():
+    with pytest.raises(ValueError, match="plant must be stabilizable"):
+        ds.LQR(ds.plant_model(ds.ModuleConstants(turn_ratio=0.0)), (0.1, 0.1, 0.01), (12, 12), DT)
+
+
+def test_kalman_undetectable_plant(plant):
+    blind = control.ss(plant.A, plant.B, np.diag([1.0, 1.0, 0.0]), plant.D)  # theta unmeasured
+    with pytest.raises(ValueError, match="plant must be detectable"):
+        ds.KalmanFilter(blind, (0.1,) * 3, (0.01,) * 3, DT)
+
+
+@pytest.mark.parametrize("state_std, meas_std, match", [
+    ((0.1, 0.1, 0.0), (0.01,) * 3, "state_std must hold only positive numbers"),
+    ((0.1, 0.1, -0.1), (0.01,) * 3, "state_std must hold only positive numbers"),
+    ((0.1,) * 3, (0.01, 0.01, INF), "meas_std must hold only finite numbers"),
+    ((0.1,) * 3, (0.01, 0.01), "meas_std must have 3 entries"),
+    ((0.1,) * 4, (0.01,) * 3, "state_std must have 3 entries"),
+])
+def test_kalman_std(plant, state_std, meas_std, match):
+    with pytest.raises(ValueError, match=match):
+        ds.KalmanFilter(plant, state_std, meas_std, DT)
+
+
+BAD_VECTORS = [([1.0, NAN, 0.0], "finite"), ([1.0, INF, 0.0], "finite"), ([1.0, 2.0], "shape"),
+               ([[1.0, 2.0, 3.0]] * 2, "shape")]
+
+
+@pytest.mark.parametrize("bad, what", BAD_VECTORS)
+def test_feedforward_rejects_and_keeps_reference(plant, bad, what):
+    ff = ds.PlantInversionFeedforward(plant, DT)
+    ff.reset([1.0, 2.0, 3.0])
+    ff.calculate([2.0, 2.0, 3.0])
+    before_r, before_u = ff.r.copy(), ff.uff.copy()
+    with pytest.raises(ValueError, match=rf"r_next must .*{what}"):
+        ff.calculate(bad)
+    with pytest.raises(ValueError, match=rf"r must .*{what}"):
+        ff.calculate([1.0, 1.0, 1.0], r=bad)
+    np.testing.assert_array_equal(ff.r, before_r)
+    np.testing.assert_array_equal(ff.uff, before_u)
+
+
+@pytest.fixture
+def kalman(plant):
+    kf = ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT)
+    kf.reset([1.0, 2.0, 3.0])
+    kf.predict([1.0, 1.0])
+    return kf
+
+
+@pytest.mark.parametrize("u, y, name", [
+    ([NAN, 0.0], [0.0, 0.0, 0.0], "u"), ([0.0], [0.0, 0.0, 0.0], "u"),
+    ([0.0, 0.0], [0.0, INF, 0.0], "y"), ([0.0, 0.0], [0.0, 0.0], "y"),
+    ([0.0, 0.0], [[0.0, 0.0, 0.0]] * 2, "y"),
+])
+def test_kalman_correct_rejects_and_keeps_state(kalman, u, y, name):
+    xhat, P = kalman.xhat.copy(), kalman.P.copy()
+    with pytest.raises(ValueError, match=rf"^{name} must "):
+        kalman.correct(u, y)
+    np.testing.assert_array_equal(kalman.xhat, xhat)
+    np.testing.assert_array_equal(kalman.P, P)
+
+
+@pytest.mark.parametrize("u", [[INF, 0.0], [0.0, 0.0, 0.0], "12"])
+def test_kalman_predict_rejects_and_keeps_state(kalman, u):
+    xhat, P = kalman.xhat.copy(), kalman.P.copy()
+    with pytest.raises((ValueError, TypeError), match=r"^u must "):
+        kalman.predict(u)
+    np.testing.assert_array_equal(kalman.xhat, xhat)
+    np.testing.assert_array_equal(kalman.P, P)
+
+
+def test_kalman_reset_rejects_and_keeps_state(kalman):
+    xhat = kalman.xhat.copy()
+    with pytest.raises(ValueError, match="x0 must hold only finite"):
+        kalman.reset([NAN, 0.0, 0.0])
+    np.testing.assert_array_equal(kalman.xhat, xhat)
+
+
+def test_lqr_calculate_rejects_and_keeps_u(plant):
+    lqr = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT)
+    lqr.calculate([0.0, 0.0, 0.0], [1.0, 1.0, 1.0])
+    before = lqr.u.copy()
+    with pytest.raises(ValueError, match="x must hold only finite"):
+        lqr.calculate([NAN, 0.0, 0.0], [1.0, 1.0, 1.0])
+    with pytest.raises(ValueError, match="r must have 3 entries"):
+        lqr.calculate([0.0, 0.0, 0.0], [1.0, 1.0])
+    np.testing.assert_array_equal(lqr.u, before)
+
+
+def test_latency_compensate_rejects_negative_delay(plant):
+    lqr = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT)
+    K = lqr.K.copy()
+    with pytest.raises(ValueError, match="delay must be zero or positive"):
+        lqr.latency_compensate(-0.01)
+    np.testing.assert_array_equal(lqr.K, K)
+
+
+@pytest.fixture
+def loop(plant):
+    lp = ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
+                           ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT),
+                           ds.PlantInversionFeedforward(plant, DT))
+    lp.reset([1.0, 1.0, 0.2])
+    lp.set_next_r([5.0, 5.0, 0.3])
+    lp.correct([1.0, 1.0, 0.2])
+    lp.predict()
+    return lp
+
+
+def snapshot(lp):
+    return (lp.xhat.copy(), lp.kalman.P.copy(), lp.next_r.copy(), lp.u.copy(),
+            lp.feedforward.r.copy())
+
+
+@pytest.mark.parametrize("method, arg, match", [
+    ("set_next_r", [NAN, 0.0, 0.0], "r must hold only finite"),
+    ("set_next_r", [0.0, 0.0], "r must have 3 entries"),
+    ("correct", [0.0, INF, 0.0], "y must hold only finite"),
+    ("correct", [0.0, 0.0, 0.0, 0.0], "y must have shape"),
+    ("reset", [0.0, NAN, 0.0], "x0 must hold only finite"),
+])
+def test_loop_rejects_and_keeps_state(loop, method, arg, match):
+    before = snapshot(loop)
+    with pytest.raises(ValueError, match=match):
+        getattr(loop, method)(arg)
+    for a, b in zip(before, snapshot(loop)):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_loop_reset_rejects_bad_trials(loop):
+    before = snapshot(loop)
+    with pytest.raises(ValueError, match="trials must be a positive integer"):
+        loop.reset([0.0, 0.0, 0.0], trials=0)
+    for a, b in zip(before, snapshot(loop)):
+        np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("max_voltage, error", [(0.0, ValueError), (-12.0, ValueError),
+                                                (NAN, ValueError), ("12", TypeError)])
+def test_max_voltage(plant, max_voltage, error):
+    with pytest.raises(error, match="max_voltage must"):
+        ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
+                          ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT),
+                          ds.PlantInversionFeedforward(plant, DT), max_voltage)
+    with pytest.raises(error, match="max_voltage must"):
+        ds.desaturate([1.0, 2.0], max_voltage)
+    with pytest.raises(error, match="max_voltage must"):
+        ds.simulate(plant, DT, np.zeros((2, 3)), max_voltage=max_voltage)
+
+
+def test_loop_component_types(plant):
+    lqr = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT)
+    with pytest.raises(TypeError, match="kalman must be a KalmanFilter"):
+        ds.StateSpaceLoop(plant, lqr, lqr, ds.PlantInversionFeedforward(plant, DT))
+
+
+@pytest.mark.parametrize("kwargs, error, match", [
+    ({"references": np.zeros((5, 2))}, ValueError, r"references must have shape \(steps, 3\)"),
+    ({"references": np.zeros((0, 3))}, ValueError, r"references must have shape"),
+    ({"references": np.full((5, 3), NAN)}, ValueError, "references must hold only finite"),
+    ({"references": "zeros"}, TypeError, "references must be an array of numbers"),
+    ({"x0": [0.0, NAN, 0.0]}, ValueError, "x0 must hold only finite"),
+    ({"trials": 0}, ValueError, "trials must be a positive integer"),
+    ({"trials": 2.5}, ValueError, "trials must be a positive integer"),
+    ({"seed": "one"}, TypeError, "seed must be an integer"),
+    ({"meas_std": (0.01, 0.0, 0.01)}, ValueError, "meas_std must hold only positive"),
+    ({"true_plant": "plant"}, TypeError, "true_plant must be a control.StateSpace"),
+    ({"true_plant": control.ss(-1.0, 1.0, 1.0, 0.0)}, ValueError, "true_plant must have the same"),
+])
+def test_simulate(plant, kwargs, error, match):
+    args = {"references": np.zeros((5, 3))} | kwargs
+    references = args.pop("references")
+    with pytest.raises(error, match=match):
+        ds.simulate(plant, DT, references, **args)
+
+
+@pytest.mark.parametrize("call, error, match", [
+    (lambda p: ds.step_response(p, t_final=0.0), ValueError, "t_final must be positive"),
+    (lambda p: ds.step_response(p, samples=1), ValueError, "samples must be an integer"),
+    (lambda p: ds.forced_response(p, 0.01, x0=[0.0, NAN, 0.0]), ValueError, "x0 must hold only"),
+    (lambda p: ds.forced_schedule(-1.0), ValueError, "dt must be positive"),
+    (lambda p: ds.stability("plant"), TypeError, "plant must be a control.StateSpace"),
+    (lambda p: ds.controllability_rank(np.eye(3)), TypeError, "plant must be a control.StateSpace"),
+])
+def test_responses_and_analysis(plant, call, error, match):
+    with pytest.raises(error, match=match):
+        call(plant)

@@ -1,0 +1,184 @@
+"""Paper section 4: feedforward (eq. 29), Bryson/LQR (eqs. 30-31), Kalman filter, loop."""
+
+import math
+
+import numpy as np
+import pytest
+
+import diffswerve_lite as ds
+
+DT = 0.02
+
+
+@pytest.fixture
+def plant():
+    return ds.plant_model()
+
+
+def test_bryson_weights():
+    np.testing.assert_allclose(ds.bryson([0.1, 0.1, 0.01]), np.diag([100.0, 100.0, 1e4]))
+    np.testing.assert_allclose(ds.bryson([12, 12]), np.diag([1 / 144, 1 / 144]))
+    np.testing.assert_array_equal(ds.bryson([math.inf, 2.0]), np.diag([0.0, 0.25]))
+
+
+def test_lqr_gain_solves_the_riccati_equation(plant):
+    lqr = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT)
+    A, B, Q, R, S = lqr.A_d, lqr.B_d, lqr.Q, lqr.R, lqr.S
+    residual = A.T @ S @ A - S - A.T @ S @ B @ np.linalg.solve(B.T @ S @ B + R, B.T @ S @ A) + Q
+    assert np.abs(residual).max() < 1e-8 * np.abs(S).max()
+    assert lqr.K.shape == (2, 3)
+    assert np.all(np.abs(lqr.closed_loop_eigenvalues) < 1)
+
+
+def test_lqr_calculate_is_k_times_error(plant):
+    lqr = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT)
+    x, r = np.array([1.0, 2.0, 0.1]), np.array([0.0, 0.0, 1.0])
+    np.testing.assert_allclose(lqr.calculate(x, r), lqr.K @ (r - x))
+    np.testing.assert_allclose(lqr.u, lqr.K @ (r - x))
+    stack = lqr.calculate(np.column_stack([x, r]), r)  # trials as columns
+    np.testing.assert_allclose(stack[:, 0], lqr.K @ (r - x))
+    np.testing.assert_allclose(stack[:, 1], 0.0)
+    lqr.reset()
+    np.testing.assert_array_equal(lqr.u, 0.0)
+
+
+def test_feedforward_holds_a_steady_speed(plant):
+    ff = ds.PlantInversionFeedforward(plant, DT)
+    v = 100.0  # motor rad/s, opposite motors: the wheel spins, theta holds
+    r = np.array([v, -v, 0.0])
+    ff.reset(r)
+    np.testing.assert_allclose(ff.calculate(r), [0.023 * v, -0.023 * v], rtol=1e-9)  # V = kv v
+
+
+def test_feedforward_does_nothing_for_a_bare_theta_step(plant):
+    """The paper's reference (velocities 0, theta stepped) is not reachable in one step."""
+    ff = ds.PlantInversionFeedforward(plant, DT)
+    u = ff.calculate(np.array([0.0, 0.0, math.pi / 2]))
+    assert np.abs(u).max() < 1e-4  # volts, for a 90 degree turn
+
+
+def test_feedforward_uses_discrete_matrices(plant):
+    ff = ds.PlantInversionFeedforward(plant, DT)
+    r, r_next = np.array([0.0, 0.0, 0.0]), np.array([50.0, -50.0, 0.0])  # reachable in one step
+    u = ff.calculate(r_next, r)
+    np.testing.assert_allclose(ff.A_d @ r + ff.B_d @ u, r_next, rtol=1e-9, atol=1e-6)
+    np.testing.assert_allclose(ff.r, r_next)  # stored for the next call
+    u_continuous = np.linalg.pinv(plant.B) @ (r_next - plant.A @ r)
+    assert not np.allclose(u, u_continuous)
+
+
+def test_kalman_gain_and_steady_covariance(plant):
+    kf = ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), DT)
+    assert kf.K.shape == (3, 3)
+    np.testing.assert_allclose(kf.R_d, np.eye(3) * 1e-4 / DT)
+    # P is a fixed point of correct-then-predict.
+    P0 = kf.P.copy()
+    kf.correct(np.zeros(2), np.zeros(3))
+    kf.predict(np.zeros(2))
+    np.testing.assert_allclose(kf.P, P0, rtol=1e-9, atol=1e-15)
+    kf.reset([1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(kf.xhat, [1.0, 2.0, 3.0])
+
+
+def test_van_loan_matches_the_integral():
+    A, Q, dt = np.array([[-3.0, 0.0], [1.0, 0.0]]), np.diag([2.0, 0.5]), 0.1
+    A_d, Q_d = ds.discretize_aq(A, Q, dt)
+    s = np.linspace(0, dt, 2001)
+    from scipy.linalg import expm
+    integrand = np.array([expm(A * t) @ Q @ expm(A * t).T for t in s])
+    np.testing.assert_allclose(Q_d, np.trapezoid(integrand, s, axis=0), rtol=1e-6)
+    np.testing.assert_allclose(A_d, expm(A * dt), rtol=1e-12)
+
+
+def test_kalman_batch_equals_single_runs(plant):
+    kf = ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), DT)
+    ys = np.random.default_rng(0).normal(size=(3, 4))  # four trials as columns
+    kf.reset(np.zeros((3, 4)))
+    kf.correct(np.ones(2), ys)
+    kf.predict(np.ones(2))
+    kf.correct(np.ones(2), ys)
+    stacked = kf.xhat.copy()
+    for i in range(4):
+        kf.reset()
+        kf.correct(np.ones(2), ys[:, i])
+        kf.predict(np.ones(2))
+        kf.correct(np.ones(2), ys[:, i])
+        np.testing.assert_allclose(stacked[:, i], kf.xhat, rtol=1e-12)
+
+
+def test_desaturate_keeps_the_ratio():
+    np.testing.assert_allclose(ds.desaturate([24.0, -6.0], 12.0), [12.0, -3.0])
+    np.testing.assert_allclose(ds.desaturate([5.0, -6.0], 12.0), [5.0, -6.0])
+    # Two trials as columns: the first is scaled by 1/2, the second is inside the limit.
+    np.testing.assert_allclose(ds.desaturate([[24.0, 1.0], [12.0, 2.0]], 12.0),
+                               [[12.0, 1.0], [6.0, 2.0]])
+
+
+def make_loop(plant, max_voltage=12.0):
+    return ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
+                             ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), DT),
+                             ds.PlantInversionFeedforward(plant, DT), max_voltage)
+
+
+def test_loop_reset_and_step(plant):
+    loop = make_loop(plant)
+    loop.reset([1.0, 1.0, 0.5])
+    np.testing.assert_array_equal(loop.xhat, [1.0, 1.0, 0.5])
+    np.testing.assert_array_equal(loop.next_r, 0.0)
+    np.testing.assert_array_equal(loop.feedforward.r, [1.0, 1.0, 0.5])
+    np.testing.assert_array_equal(loop.u, 0.0)
+    loop.set_next_r([200.0, 200.0, 0.5])
+    loop.correct([1.0, 1.0, 0.5])
+    loop.predict()
+    assert np.abs(loop.u).max() == pytest.approx(12.0)  # saturated
+    assert loop.u[0] == pytest.approx(loop.u[1])
+
+
+def test_loop_rejects_components_for_another_period(plant):
+    with pytest.raises(ValueError, match="kalman.dt must equal lqr.dt"):
+        ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
+                          ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), 0.01),
+                          ds.PlantInversionFeedforward(plant, DT))
+
+
+def test_simulate_tracks_a_reachable_reference(plant):
+    r = np.tile([100.0, -100.0, 0.0], (200, 1))
+    result = ds.simulate(plant, DT, r, x0=[100.0, -100.0, 0.0])
+    assert np.abs(result.x[:, 0] - 100.0).max() < 1.0
+    assert result.t[-1] == pytest.approx(199 * DT)
+
+
+def test_simulate_trials_are_independent_and_seeded(plant):
+    r = np.tile([0.0, 0.0, 1.0], (50, 1))
+    a = ds.simulate(plant, DT, r, trials=5, seed=4)
+    b = ds.simulate(plant, DT, r, trials=5, seed=4)
+    c = ds.simulate(plant, DT, r, trials=5, seed=5)
+    assert a.x.shape == (5, 50, 3) and a.u.shape == (5, 50, 2) and a.y.shape == (5, 50, 3)
+    np.testing.assert_array_equal(a.y, b.y)
+    assert not np.allclose(a.y, c.y)
+    assert not np.allclose(a.y[0], a.y[1])
+
+
+def test_simulate_batch_equals_one_trial_with_the_same_noise(plant):
+    """Trial i of a batch equals a single run fed the same noise: the loop is the same code."""
+    r = np.tile([0.0, 0.0, 1.0], (40, 1))
+    batch = ds.simulate(plant, DT, r, trials=3, seed=9)
+    loop = make_loop(plant)
+    sampled = ds.discretize(plant, DT)
+    noise = batch.y - batch.x
+    for i in range(3):
+        loop.reset(np.zeros(3))
+        x = np.zeros(3)
+        for k in range(40):
+            loop.set_next_r(r[k])
+            loop.correct(x + noise[i, k])
+            loop.predict()
+            np.testing.assert_allclose(loop.u, batch.u[i, k], rtol=1e-10, atol=1e-12)
+            x = sampled.A @ x + sampled.B @ loop.u
+
+
+def test_simulate_true_plant_mismatch_leaves_an_error(plant):
+    true = ds.plant_model(ds.ModuleConstants(kv=0.023 * 1.2))
+    r = np.tile([200.0, -200.0, 0.0], (300, 1))
+    result = ds.simulate(plant, DT, r, x0=[200.0, -200.0, 0.0], true_plant=true)
+    assert abs(result.x[-1, 0] - 200.0) > 1.0  # the model error shows as a steady error
