@@ -1,6 +1,6 @@
 """diffswerve_lite: the math of "Differential Swerve State Space Controller Design"."""
 
-from . import plots
+from . import exercises, plots
 
 from .analysis import (Stability, controllability_matrix, controllability_rank, eigenvalues,
                        is_detectable, is_stabilizable, observability_matrix, observability_rank,
@@ -9,18 +9,19 @@ from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r
 from .loop import StateSpaceLoop, desaturate
 from .lqr import LQR, bryson
+from .printing import fmt, print_versions
 from .model import INPUT_NAMES, STATE_NAMES, STATE_UNITS, ModuleConstants, discretize, plant_model
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
-from .simulation import SimulationResult, rmse, simulate
+from .simulation import SimulationResult, rmse, settling_time, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "plots",
+    "exercises", "plots", "fmt", "print_versions",
     "FORCED_PHASES", "INPUT_NAMES", "LQR", "PHASE_ENDS", "STATE_NAMES", "STATE_UNITS",
     "KalmanFilter", "ModuleConstants", "PlantInversionFeedforward", "SimulationResult",
     "Stability", "StateSpaceLoop", "bryson", "controllability_matrix", "controllability_rank",
     "desaturate", "discretize", "discretize_aq", "discretize_r", "eigenvalues", "forced_response",
     "forced_schedule", "is_detectable", "is_stabilizable", "observability_matrix",
-    "observability_rank", "plant_model", "rmse", "simulate", "stability", "step_response",
+    "observability_rank", "plant_model", "rmse", "settling_time", "simulate", "stability", "step_response",
 ]

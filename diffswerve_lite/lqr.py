@@ -50,6 +50,13 @@ class LQR:
         """Eigenvalues of A_d - B_d K (inside the unit circle for a stabilizing K)."""
         return np.linalg.eigvals(self.A_d - self.B_d @ self.K)
 
+    @property
+    def time_constants(self) -> np.ndarray:
+        """Closed-loop time constants in seconds, tau = -dt / ln|z| (0 for a pole at z = 0)."""
+        z = np.abs(self.closed_loop_eigenvalues)
+        with np.errstate(divide="ignore"):
+            return np.where(z > 0, -self.dt / np.log(np.where(z > 0, z, 1.0)), 0.0)
+
     def reset(self) -> None:
         self.u = np.zeros(self.K.shape[0])
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -93,3 +94,14 @@ def rmse(a, b, axis: int = -2) -> np.ndarray:
     """Root-mean-square of a - b along time (axis -2 of a (steps, states) or (trials, steps,
     states) array), one value per state."""
     return np.sqrt(np.mean((np.asarray(a, float) - np.asarray(b, float)) ** 2, axis=axis))
+
+
+def settling_time(t, signal, target: float, band: float = 0.02) -> float:
+    """First time from which ``signal`` stays within ``band`` * |target| of ``target``
+    to the end of the run (inf if it is still outside at the last sample)."""
+    t, signal = np.asarray(t, float), np.asarray(signal, float)
+    outside = np.abs(signal - target) > band * abs(target)
+    if not outside.any():
+        return float(t[0])
+    last = int(np.nonzero(outside)[0][-1])
+    return float(t[last + 1]) if last + 1 < len(t) else math.inf

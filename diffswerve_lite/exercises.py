@@ -1,0 +1,181 @@
+"""Checkers for the notebooks' "Try it" exercises.
+
+Each ``check_...`` takes the student's answer and returns a ``Feedback`` that says whether
+it is right and why. An answer left at None (the student copy's placeholder) gets
+"Not answered yet" instead of an error.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+
+import numpy as np
+
+from .kalman import KalmanFilter
+from .lqr import LQR
+from .model import ModuleConstants, discretize, plant_model
+from .printing import fmt
+from .simulation import settling_time, simulate
+
+
+@dataclass(frozen=True)
+class Feedback:
+    """The verdict on one answer: correct is True, False, or None (not answered yet)."""
+
+    correct: bool | None
+    message: str
+
+    def __str__(self) -> str:
+        return self.message
+
+    def _repr_pretty_(self, p, cycle):  # IPython shows the message, not a dataclass repr
+        p.text(self.message)
+
+
+def _unanswered(answer) -> bool:
+    return answer is None or answer is Ellipsis
+
+
+def _number(answer, expected: float, why: str, *, unit: str = "", rel: float = 1e-3,
+            abs_tol: float = 0.0, digits: int = 4) -> Feedback:
+    if _unanswered(answer):
+        return Feedback(None, "Not answered yet: replace None with your answer.")
+    if isinstance(answer, bool) or not isinstance(answer, numbers.Real) or not math.isfinite(answer):
+        return Feedback(False, f"Expected a finite number, got {answer!r}.")
+    if math.isclose(answer, expected, rel_tol=rel, abs_tol=abs_tol):
+        return Feedback(True, f"Correct: {fmt(expected, digits)}{unit}. {why}")
+    return Feedback(False, f"Not quite: you gave {fmt(answer, digits)}{unit}. Hint: {why}")
+
+
+def _array(answer, expected: np.ndarray, why: str, *, rtol: float = 1e-3, atol: float = 1e-9) -> Feedback:
+    if _unanswered(answer):
+        return Feedback(None, "Not answered yet: replace None with your answer.")
+    try:
+        given = np.asarray(answer, dtype=float)
+    except (TypeError, ValueError):
+        return Feedback(False, f"Expected an array of numbers, got {answer!r}.")
+    if given.shape != expected.shape:
+        return Feedback(False, f"Expected shape {expected.shape}, got shape {given.shape}. {why}")
+    if np.allclose(given, expected, rtol=rtol, atol=atol):
+        return Feedback(True, f"Correct. {why}")
+    worst = np.unravel_index(np.argmax(np.abs(given - expected)), expected.shape)
+    return Feedback(False, f"Not quite: entry {tuple(int(i) for i in worst)} is "
+                           f"{fmt(given[worst])}, expected {fmt(expected[worst])}. Hint: {why}")
+
+
+# 01_model -------------------------------------------------------------------------------
+
+def check_free_speed(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
+    """Motor speed in rad/s that a constant voltage settles at (eq. 7 with v_dot = 0)."""
+    return _number(answer, voltage / constants.kv, "At steady state v_dot = 0, so eq. 7 gives "
+                   "v = V / kv.", unit=" rad/s")
+
+
+def check_turn_rate(answer, constants: ModuleConstants = ModuleConstants(), v_top: float = 100.0,
+                    v_bottom: float = 100.0):
+    """Module turn rate theta_dot in rad/s for given motor speeds (eq. 12)."""
+    expected = constants.turn_ratio * (v_top + v_bottom) / 2
+    return _number(answer, expected, "Eq. 12: theta_dot = turn_ratio * (v_top + v_bottom) / 2.",
+                   unit=" rad/s")
+
+
+def check_a_matrix(answer, constants: ModuleConstants = ModuleConstants(kv=0.02, ka=0.002,
+                                                                         turn_ratio=1 / 20)):
+    """The A matrix of eq. 16 for other constants."""
+    return _array(answer, np.asarray(plant_model(constants).A),
+                  "Eq. 16: -kv/ka on the first two diagonal entries, turn_ratio/2 twice in the last row.")
+
+
+# 02_validation --------------------------------------------------------------------------
+
+def check_rank_without_turn_ratio(answer):
+    """Rank of the controllability matrix when turn_ratio = 0."""
+    from .analysis import controllability_rank
+    expected = controllability_rank(plant_model(ModuleConstants(turn_ratio=0.0)))
+    return _number(answer, expected, "With turn_ratio = 0 no input reaches theta, so the last "
+                   "row of R is zero.", rel=0.0, digits=0)
+
+
+def check_discrete_eigenvalues(answer, dt: float = 0.02):
+    """Eigenvalues of A_d = e^(A dt), sorted from largest to smallest."""
+    expected = np.sort(np.linalg.eigvals(discretize(plant_model(), dt).A).real)[::-1]
+    return _array(answer, expected, f"Each continuous eigenvalue s maps to z = e^(s dt): "
+                  f"e^0 = 1 and e^(-23 * {dt}) = {fmt(math.exp(-23 * dt))}.")
+
+
+# 03_step_and_forced_response -------------------------------------------------------------
+
+def check_theta_ramp_rate(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
+    """Steady ramp rate of theta in rad/s with ``voltage`` on both motors."""
+    expected = constants.turn_ratio * voltage / constants.kv
+    return _number(answer, expected, "Both motors settle at V/kv, so theta_dot = turn_ratio * V/kv "
+                   "and theta keeps growing: an integrator.", unit=" rad/s")
+
+
+def check_time_constant(answer, constants: ModuleConstants = ModuleConstants()):
+    """Time in seconds for a motor to reach 63.2 % of its final speed."""
+    return _number(answer, constants.ka / constants.kv, "The pole is at -kv/ka, so the time "
+                   "constant is ka/kv.", unit=" s")
+
+
+# 04_feedforward_and_lqr ------------------------------------------------------------------
+
+def check_hold_voltage(answer, speed: float = 200.0, dt: float = 0.02):
+    """Feedforward voltages [V_top, V_bottom] that hold v_top = speed, v_bottom = -speed."""
+    from .feedforward import PlantInversionFeedforward
+    r = np.array([speed, -speed, 0.0])
+    ff = PlantInversionFeedforward(plant_model(), dt)
+    ff.reset(r)
+    return _array(answer, ff.calculate(r), "Holding a speed only has to beat the back-EMF: V = kv v.")
+
+
+def check_faster_theta(x_max, target: float = 1.0, dt: float = 0.02):
+    """Bryson state tolerances whose slowest closed-loop time constant is below ``target`` s."""
+    if _unanswered(x_max):
+        return Feedback(None, "Not answered yet: replace None with your x_max.")
+    try:
+        tau = float(LQR(plant_model(), x_max, (12, 12), dt).time_constants.max())
+    except (TypeError, ValueError) as error:
+        return Feedback(False, f"That x_max is not a valid design: {error}")
+    if tau < target:
+        return Feedback(True, f"Correct: the slowest time constant is {fmt(tau, 3)} s, below "
+                              f"{fmt(target, 1)} s.")
+    return Feedback(False, f"Not yet: the slowest time constant is {fmt(tau, 3)} s. Hint: a "
+                           f"smaller theta tolerance weighs theta errors more.")
+
+
+# 05_kalman -------------------------------------------------------------------------------
+
+def check_per_sample_std(answer, meas_std: float = 0.01, dt: float = 0.02):
+    """Per-sample measurement std the filter assumes: sqrt(R_d) = sigma / sqrt(dt)."""
+    return _number(answer, meas_std / math.sqrt(dt), "WPILib's DiscretizeR uses R_d = R / dt, "
+                   "so the per-sample std is sigma / sqrt(dt).", unit=" rad/s")
+
+
+def check_theta_gain(answer, meas_std: float = 0.1, dt: float = 0.02):
+    """K[2, 2] of the Kalman filter with every measurement std set to ``meas_std``."""
+    kf = KalmanFilter(plant_model(), (0.1, 0.1, 0.1), (meas_std,) * 3, dt)
+    return _number(answer, float(kf.K[2, 2]), "Build KalmanFilter(plant, state_std, "
+                   f"({meas_std}, {meas_std}, {meas_std}), dt) and read K[2, 2]: noisier "
+                   "sensors get a smaller gain.")
+
+
+# 06_closed_loop --------------------------------------------------------------------------
+
+def check_settling_time(answer, dt: float = 0.02, steps: int = 1500):
+    """2 % settling time in seconds of the paper's loop for a 90 degree turn."""
+    references = np.tile([0.0, 0.0, math.pi / 2], (steps, 1))
+    result = simulate(plant_model(), dt, references)
+    expected = settling_time(result.t, result.x[:, 2], math.pi / 2)
+    return _number(answer, expected, "Run simulate with a 90 degree theta reference and find the "
+                   "last time theta is outside 2 % of pi/2.", unit=" s", rel=0.0, abs_tol=0.05)
+
+
+def check_peak_voltage(answer, max_voltage: float = 6.0, dt: float = 0.02):
+    """Peak |u| when the loop asks for v_top = 400, v_bottom = -400 rad/s with 6 V allowed."""
+    references = np.tile([400.0, -400.0, 0.0], (100, 1))
+    result = simulate(plant_model(), dt, references, max_voltage=max_voltage)
+    return _number(answer, float(np.abs(result.u).max()), "desaturate scales the whole input "
+                   "vector so its largest entry is max_voltage.", unit=" V")
