@@ -1,0 +1,42 @@
+"""Every figure labels its axes with units."""
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+import diffswerve_lite as ds  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def close_figures():
+    yield
+    plt.close("all")
+
+
+def units_of(fig):
+    return [ax.get_ylabel() for ax in fig.axes if ax.get_ylabel()]
+
+
+def test_step_and_forced_response_figures():
+    plant = ds.plant_model()
+    fig = ds.plots.plot_step_response(ds.step_response(plant), voltage=12.0)
+    assert len(fig.axes) == 6 and units_of(fig) == ["v_top [rad/s]", "v_bottom [rad/s]", "θ [rad]"]
+    assert fig.axes[0].get_title() == "12 V step on V_top"
+    fig = ds.plots.plot_forced_response(ds.forced_response(plant, 0.02))
+    assert units_of(fig) == ["motor speed [rad/s]", "θ [rad]", "voltage [V]"]
+    assert fig.axes[-1].get_xlabel() == "time [s]"
+
+
+def test_closed_loop_figure_shows_limits_and_trial():
+    plant = ds.plant_model()
+    result = ds.simulate(plant, 0.02, np.tile([500.0, -500.0, 0.0], (30, 1)), trials=3, seed=0)
+    fig = ds.plots.plot_closed_loop(result, max_voltage=12.0, trial=2)
+    assert units_of(fig) == ["v_top [rad/s]", "v_bottom [rad/s]", "θ [rad]", "voltage [V]"]
+    true_line = fig.axes[0].get_lines()[1]
+    np.testing.assert_array_equal(true_line.get_ydata(), result.x[2, :, 0])
+    limits = sorted(line.get_ydata()[0] for line in fig.axes[3].get_lines()[2:])
+    assert limits == [-12.0, 12.0]
