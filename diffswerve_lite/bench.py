@@ -1,10 +1,13 @@
-"""Benchmark: python -m diffswerve_lite.bench [--steps N] [--trials N]
+"""Benchmarks: python -m diffswerve_lite.bench [loop|notebooks] [options]
 
-Measures, in one run on this machine, the paper's loop at dt = 20 ms:
+loop (default): the paper's loop at dt = 20 ms, in one run on this machine:
 - our StateSpaceLoop stepped from Python (one trajectory), and simulate(trials=1);
 - simulate(trials=N), per trial-step;
 - WPILib's LinearSystemLoop_3_2_3 (robotpy-wpimath) stepped from Python;
-and prints the ratios the package issue sets targets for.
+and the ratios the package issue sets targets for.
+
+notebooks: the notebook suite under strict nbval, serially, against a floor of as many bare
+notebooks that only import numpy, control, matplotlib and the package.
 """
 
 from __future__ import annotations
@@ -37,12 +40,7 @@ def drive(loop_step, sampled, references, noise):
         x = sampled.A @ x + sampled.B @ loop_step(r, x + e)
 
 
-def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=2000)
-    parser.add_argument("--trials", type=int, default=1000)
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args(argv)
+def bench_loop(args) -> dict:
     plant = plant_model()
     sampled = discretize(plant, DT)
     references = np.tile([0.0, 0.0, np.pi / 2], (args.steps, 1))
@@ -96,6 +94,69 @@ def main(argv=None) -> dict:
     for name, value in figures.items():
         print(f"  {name:48s} {value:10.3f}")
     return figures
+
+
+FLOOR_SOURCE = """%matplotlib inline
+import numpy as np
+import control
+import matplotlib.pyplot as plt
+import diffswerve_lite"""
+
+
+def _time_nbval(paths, cwd) -> float:
+    import subprocess
+    import sys
+    from pathlib import Path
+    repo = Path(__file__).resolve().parent.parent
+    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
+               "--nbval", "--nbval-current-env", "--nbval-sanitize-with",
+               str(repo / "tests" / "nbval_sanitize.cfg"), *map(str, paths)]
+    start = time.perf_counter()
+    done = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if done.returncode != 0:
+        raise SystemExit(f"nbval failed:\n{done.stdout[-2000:]}")
+    return elapsed
+
+
+def bench_notebooks(args) -> dict:
+    import tempfile
+    from pathlib import Path
+
+    import nbformat
+
+    from .classroom import execute, notebook_paths
+    notebooks = notebook_paths()
+    with tempfile.TemporaryDirectory() as tmp:
+        floors = []
+        for i in range(len(notebooks)):
+            nb = nbformat.v4.new_notebook()
+            nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+            nb.cells = [nbformat.v4.new_code_cell(FLOOR_SOURCE)]
+            execute(nb, Path(tmp))
+            path = Path(tmp) / f"floor_{i:02d}.ipynb"
+            nbformat.write(nb, path)
+            floors.append(path)
+        suite = min(_time_nbval(notebooks, tmp) for _ in range(args.repeats))
+        floor = min(_time_nbval(floors, tmp) for _ in range(args.repeats))
+    n = len(notebooks)
+    figures = {"notebooks": n, "suite [s]": suite, "suite per notebook [s]": suite / n,
+               "floor [s]": floor, "floor per notebook [s]": floor / n,
+               "suite / floor (target <= 1.5)": suite / floor}
+    print(f"notebook suite under nbval, serial, best of {args.repeats}")
+    for name, value in figures.items():
+        print(f"  {name:32s} {value:8.2f}")
+    return figures
+
+
+def main(argv=None) -> dict:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("what", nargs="?", choices=("loop", "notebooks"), default="loop")
+    parser.add_argument("--steps", type=int, default=2000, help="loop: closed-loop steps")
+    parser.add_argument("--trials", type=int, default=1000, help="loop: Monte Carlo trials")
+    parser.add_argument("--repeats", type=int, default=5, help="runs; the best one counts")
+    args = parser.parse_args(argv)
+    return bench_notebooks(args) if args.what == "notebooks" else bench_loop(args)
 
 
 if __name__ == "__main__":
