@@ -7,19 +7,22 @@ from .analysis import (Stability, controllability_matrix, controllability_rank, 
                        stability)
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r
-from .loop import StateSpaceLoop, desaturate
+from .loop import InputErrorLoop, StateSpaceLoop, desaturate
 from .lqr import LQR, bryson
 from .printing import fmt, print_versions
-from .model import INPUT_NAMES, STATE_NAMES, STATE_UNITS, ModuleConstants, discretize, plant_model
+from .model import (INPUT_NAMES, STATE_NAMES, STATE_UNITS, ModuleConstants, augment_with_input_error,
+                    discretize, plant_model)
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
 from .simulation import SimulationResult, rmse, settling_time, simulate
+from .turning import IMPROVED_DESIGN, TurnPlan, optimize_module_state, profiled_turn, time_optimal_turn
 
 __version__ = "0.1.0"
 
 __all__ = [
     "exercises", "plots", "fmt", "print_versions",
     "FORCED_PHASES", "INPUT_NAMES", "LQR", "PHASE_ENDS", "STATE_NAMES", "STATE_UNITS",
-    "KalmanFilter", "ModuleConstants", "PlantInversionFeedforward", "SimulationResult",
+    "IMPROVED_DESIGN", "InputErrorLoop", "KalmanFilter", "ModuleConstants", "TurnPlan", "augment_with_input_error",
+    "optimize_module_state", "profiled_turn", "time_optimal_turn", "PlantInversionFeedforward", "SimulationResult",
     "Stability", "StateSpaceLoop", "bryson", "controllability_matrix", "controllability_rank",
     "desaturate", "discretize", "discretize_aq", "discretize_r", "eigenvalues", "forced_response",
     "forced_schedule", "is_detectable", "is_stabilizable", "observability_matrix",

@@ -28,24 +28,42 @@ def _desaturate(u: np.ndarray, max_voltage: float) -> np.ndarray:
     return u * np.minimum(1.0, max_voltage / np.maximum(peak, 1e-300))
 
 
+FEEDBACK_REFERENCES = ("next", "current")
+
+
 class StateSpaceLoop:
     """Feedforward + LQR + Kalman filter + voltage limit, stepped as in WPILib.
 
     Each loop period: ``set_next_r(r)``, ``correct(y)``, ``predict()``, then apply ``u``.
+
+    feedback_reference="next" (default) is WPILib's LinearSystemLoop: the LQR acts on
+    r_{k+1} - x_hat_k. "current" acts on r_k - x_hat_k instead, the reference the state should
+    be at now; on a fast profile that stops the LQR from pushing on top of the feedforward
+    (notebook 07). In WPILib that is LinearQuadraticRegulator and the feedforward called
+    separately.
     """
 
+    extra_states = 0  # states the Kalman filter holds beyond the plant's (InputErrorLoop: 2)
+
     def __init__(self, plant, lqr: LQR, kalman: KalmanFilter, feedforward: PlantInversionFeedforward,
-                 max_voltage: float = 12.0):
+                 max_voltage: float = 12.0, feedback_reference: str = "next"):
         plant = _checks.continuous_plant(plant)
-        for name, obj, cls in (("lqr", lqr, LQR), ("kalman", kalman, KalmanFilter),
-                               ("feedforward", feedforward, PlantInversionFeedforward)):
+        if feedback_reference not in FEEDBACK_REFERENCES:
+            raise ValueError(f"feedback_reference must be 'next' or 'current', got {feedback_reference!r}")
+        self.feedback_reference = feedback_reference
+        self.plant = plant
+        n, m = plant.nstates, plant.ninputs
+        for name, obj, cls, shape in (("lqr", lqr, LQR, (n, m)),
+                                      ("kalman", kalman, KalmanFilter, (n + self.extra_states, m)),
+                                      ("feedforward", feedforward, PlantInversionFeedforward, (n, m))):
             if not isinstance(obj, cls):
                 raise TypeError(f"{name} must be a {cls.__name__}, got {type(obj).__name__}")
             if obj.dt != lqr.dt:
                 raise ValueError(f"{name}.dt must equal lqr.dt = {lqr.dt}, got {obj.dt}")
-            if obj.B_d.shape != (plant.nstates, plant.ninputs):
-                raise ValueError(f"{name} was designed for a plant of another shape than plant")
-        self.plant, self.lqr, self.kalman, self.feedforward = plant, lqr, kalman, feedforward
+            if obj.B_d.shape != shape:
+                raise ValueError(f"{name} was designed for a plant with {obj.B_d.shape[0]} states, "
+                                 f"expected {shape[0]}")
+        self.lqr, self.kalman, self.feedforward = lqr, kalman, feedforward
         self.max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
         self.dt = lqr.dt
         self.reset(np.zeros(plant.nstates))
@@ -53,7 +71,7 @@ class StateSpaceLoop:
     @property
     def xhat(self) -> np.ndarray:
         """The state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
-        return self.kalman.xhat
+        return self.kalman.xhat[:self.plant.nstates]
 
     def reset(self, x0, trials: int | None = None) -> None:
         """Start from state x0: estimate x0, feedforward reference x0, next reference 0.
@@ -65,7 +83,8 @@ class StateSpaceLoop:
         if trials is not None and (isinstance(trials, bool) or not isinstance(trials, (int, np.integer))
                                    or trials < 1):
             raise ValueError(f"trials must be a positive integer or None, got {trials!r}")
-        xhat0 = x0 if trials is None else np.tile(x0[:, None], (1, int(trials)))
+        xhat0 = np.concatenate([x0, np.zeros(self.extra_states)])
+        xhat0 = xhat0 if trials is None else np.tile(xhat0[:, None], (1, int(trials)))
         self.kalman.reset(xhat0)
         self.feedforward.reset(x0)
         self.lqr.reset()
@@ -82,9 +101,37 @@ class StateSpaceLoop:
         kalman._correct(self.u, _checks.batch(y, "y", kalman.C.shape[0], kalman._trials()))
 
     def predict(self) -> None:
-        """u = desaturate(K (r_next - x_hat) + feedforward(r_next)), then the Kalman prediction."""
+        """u = desaturate(K (r_next - x_hat) + feedforward(r_next)), then the Kalman prediction.
+
+        With feedback_reference="current" the feedback is K (r - x_hat), r the previous r_next.
+        """
         # The pieces' unchecked steps: every value here was checked when it came in.
-        feedback = self.lqr._calculate(self.kalman.xhat, self.next_r)
+        r_feedback = self.next_r if self.feedback_reference == "next" else self.feedforward.r
+        feedback = self.lqr._calculate(self.xhat, r_feedback)
         feedforward = self.feedforward._calculate(self.next_r, self.feedforward.r)
-        self.u = _desaturate(feedback + _checks.column_like(feedforward, feedback), self.max_voltage)
+        u = feedback + _checks.column_like(feedforward, feedback) - self._input_correction()
+        self.u = _desaturate(u, self.max_voltage)
         self.kalman._predict(self.u)
+
+    def _input_correction(self):
+        return 0.0
+
+
+class InputErrorLoop(StateSpaceLoop):
+    """StateSpaceLoop whose Kalman filter also estimates an input error e (volts per motor)
+    and subtracts it from u, removing the steady-state error a wrong model leaves.
+
+    ``kalman`` must be built on ``augment_with_input_error(plant)``.
+    """
+
+    @property
+    def extra_states(self) -> int:
+        return self.plant.ninputs
+
+    @property
+    def input_error(self) -> np.ndarray:
+        """The estimated input error in volts: (2,), or (2, trials)."""
+        return self.kalman.xhat[self.plant.nstates:]
+
+    def _input_correction(self):
+        return self.input_error

@@ -72,3 +72,20 @@ def discretize(plant: control.StateSpace, dt: float) -> control.StateSpace:
     plant = _checks.continuous_plant(plant)
     dt = _checks.positive_scalar(dt, "dt")
     return control.c2d(plant, dt, method="zoh")
+
+
+def augment_with_input_error(plant: control.StateSpace) -> control.StateSpace:
+    """The plant with one more state per input: e, the volts the model misses on that input.
+
+    x_dot = A x + B (u + e), e_dot = 0, y = C x + D u. A Kalman filter on this plant estimates
+    e, and the loop subtracts it (WPILib's input-error estimation): a 20 % error in kv, say,
+    becomes an input error the loop cancels instead of a steady-state error.
+    """
+    plant = _checks.continuous_plant(plant)
+    n, m = plant.nstates, plant.ninputs
+    A = np.block([[plant.A, plant.B], [np.zeros((m, n + m))]])
+    B = np.vstack([plant.B, np.zeros((m, m))])
+    C = np.hstack([plant.C, np.zeros((plant.noutputs, m))])
+    return control.ss(A, B, C, plant.D, states=list(plant.state_labels) + [f"{u}_error" for u in plant.input_labels],
+                      inputs=list(plant.input_labels), outputs=list(plant.output_labels),
+                      name=f"{plant.name}_with_input_error")

@@ -10,9 +10,9 @@ import numpy as np
 from . import _checks
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter
-from .loop import StateSpaceLoop
+from .loop import InputErrorLoop, StateSpaceLoop
 from .lqr import LQR
-from .model import discretize
+from .model import augment_with_input_error, discretize
 
 
 @dataclass(frozen=True)
@@ -35,12 +35,20 @@ class SimulationResult:
 
 def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
              state_std=(0.1, 0.1, 0.1), meas_std=(0.01, 0.01, 0.01), max_voltage=12.0,
-             true_plant=None, x0=None, trials=1, seed=0) -> SimulationResult:
+             true_plant=None, x0=None, trials=1, seed=0, feedback_reference="next",
+             input_error_std=None, measurement_delay=0.0, latency_compensation=False) -> SimulationResult:
     """Run the paper's loop on ``plant`` (the controller's model) for len(references) steps.
 
     The true state evolves with ``true_plant`` (default: the model itself), sampled with a
     zero-order hold; each measurement adds seeded Gaussian noise of std ``meas_std``.
-    With ``trials=N`` the N noisy runs are stepped together as one (N, 3) stack.
+    With ``trials=N`` the N noisy runs are stepped together, as columns of one (3, N) estimate.
+
+    Beyond the paper (notebook 07):
+    - ``feedback_reference`` is passed to StateSpaceLoop ("next" is WPILib's loop).
+    - ``input_error_std`` (volts, one per input) switches to an InputErrorLoop whose Kalman
+      filter also estimates the input error, with that process noise std.
+    - ``measurement_delay`` (seconds, a multiple of dt): each measurement is that old.
+    - ``latency_compensation``: apply WPILib's LQR latency compensation for that delay.
     """
     plant = _checks.continuous_plant(plant)
     true_plant = plant if true_plant is None else _checks.continuous_plant(true_plant, "true_plant")
@@ -59,10 +67,25 @@ def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
         raise ValueError(f"trials must be a positive integer, got {trials!r}")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer, got {type(seed).__name__}")
+    dt = _checks.positive_scalar(dt, "dt")
+    delay = _checks.finite_scalar(measurement_delay, "measurement_delay")
+    delay_steps = int(round(delay / dt))
+    if delay < 0.0 or not math.isclose(delay_steps * dt, delay, rel_tol=1e-9, abs_tol=1e-12):
+        raise ValueError(f"measurement_delay must be a non-negative multiple of dt = {dt}, got {delay}")
 
-    loop = StateSpaceLoop(plant, LQR(plant, x_max, u_max, dt),
-                          KalmanFilter(plant, state_std, meas_std, dt),
-                          PlantInversionFeedforward(plant, dt), max_voltage)
+    lqr = LQR(plant, x_max, u_max, dt)
+    if latency_compensation:
+        lqr.latency_compensate(delay)
+    if input_error_std is None:
+        loop = StateSpaceLoop(plant, lqr, KalmanFilter(plant, state_std, meas_std, dt),
+                              PlantInversionFeedforward(plant, dt), max_voltage, feedback_reference)
+    else:
+        input_error_std = _checks.positive_vector(input_error_std, "input_error_std", plant.ninputs)
+        state_std = _checks.positive_vector(state_std, "state_std", n)
+        kalman = KalmanFilter(augment_with_input_error(plant), np.concatenate([state_std, input_error_std]),
+                              meas_std, dt)
+        loop = InputErrorLoop(plant, lqr, kalman, PlantInversionFeedforward(plant, dt), max_voltage,
+                              feedback_reference)
     true_sampled = discretize(true_plant, dt)
     A, B = np.asarray(true_sampled.A, float), np.asarray(true_sampled.B, float)
     C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
@@ -73,8 +96,11 @@ def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
     xs, ys, xhats, us = (np.empty((steps, k, trials)) for k in (n, p, n, plant.ninputs))
     x = np.tile(x0[:, None], (1, trials))
     loop.reset(x0, trials=trials)
+    x_start = x.copy()
     for k in range(steps):
-        y = C @ x + D @ loop.u + noise[k]  # measured with the last input still applied
+        # What the sensors see: the state delay_steps samples ago (before the start: x0).
+        seen = x if delay_steps == 0 else xs[k - delay_steps] if k >= delay_steps else x_start
+        y = C @ seen + D @ loop.u + noise[k]  # measured with the last input still applied
         loop.set_next_r(references[k])
         loop.correct(y)
         xs[k], ys[k], xhats[k] = x, y, loop.xhat

@@ -182,3 +182,25 @@ def test_simulate_true_plant_mismatch_leaves_an_error(plant):
     r = np.tile([200.0, -200.0, 0.0], (300, 1))
     result = ds.simulate(plant, DT, r, x0=[200.0, -200.0, 0.0], true_plant=true)
     assert abs(result.x[-1, 0] - 200.0) > 1.0  # the model error shows as a steady error
+
+
+def test_current_reference_feedback_tracks_a_consistent_profile_exactly(plant):
+    """With feedback on r_k the loop lands on the profile; WPILib's r_{k+1} form pushes twice."""
+    r = ds.profiled_turn(ds.ModuleConstants(), DT, math.pi / 2, hold=0.1)
+    quiet = dict(meas_std=(1e-9,) * 3, x_max=(1.0, 1.0, 0.002))
+    current = ds.simulate(plant, DT, r, feedback_reference="current", **quiet)
+    np.testing.assert_allclose(current.x[1:], r[:-1], atol=1e-4)
+    nxt = ds.simulate(plant, DT, r, feedback_reference="next", **quiet)
+    assert np.abs(nxt.x[1:, 0] - r[:-1, 0]).max() > 10.0  # rad/s of overshoot
+
+
+def test_input_error_loop_needs_the_augmented_filter(plant):
+    lqr, ff = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT), ds.PlantInversionFeedforward(plant, DT)
+    with pytest.raises(ValueError, match="kalman was designed for a plant with 3 states, expected 5"):
+        ds.InputErrorLoop(plant, lqr, ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT), ff)
+    augmented = ds.augment_with_input_error(plant)
+    assert augmented.state_labels[3:] == ["V_top_error", "V_bottom_error"]
+    loop = ds.InputErrorLoop(plant, lqr, ds.KalmanFilter(augmented, (0.1,) * 3 + (1.0, 1.0), (0.01,) * 3, DT), ff)
+    loop.reset([1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(loop.xhat, [1.0, 2.0, 3.0])
+    np.testing.assert_array_equal(loop.input_error, [0.0, 0.0])
