@@ -1,6 +1,8 @@
 """diffswerve_lite: the math of "Differential Swerve State Space Controller Design"."""
 
-from . import exercises, plots
+__version__ = "0.1.0"  # before the imports: robot and printing read it
+
+from . import exercises, plots, robot
 
 from .analysis import (Stability, controllability_matrix, controllability_rank, eigenvalues,
                        is_detectable, is_stabilizable, observability_matrix, observability_rank,
@@ -13,18 +15,18 @@ from .printing import fmt, print_versions
 from .model import (INPUT_NAMES, STATE_NAMES, STATE_UNITS, ModuleConstants, augment_with_input_error,
                     discretize, plant_model)
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
-from .simulation import SimulationResult, rmse, settling_time, simulate
+from .simulation import (TURN_SUMMARY_HEADER, SimulationResult, TurnSummary, rmse, settling_time, simulate,
+                         turn_summary)
 from .turning import IMPROVED_DESIGN, TurnPlan, optimize_module_state, profiled_turn, time_optimal_turn
 
-__version__ = "0.1.0"
 
 __all__ = [
-    "exercises", "plots", "fmt", "print_versions",
+    "exercises", "plots", "robot", "fmt", "print_versions",
     "FORCED_PHASES", "INPUT_NAMES", "LQR", "PHASE_ENDS", "STATE_NAMES", "STATE_UNITS",
     "IMPROVED_DESIGN", "InputErrorLoop", "KalmanFilter", "ModuleConstants", "TurnPlan", "augment_with_input_error",
     "optimize_module_state", "profiled_turn", "time_optimal_turn", "PlantInversionFeedforward", "SimulationResult",
     "Stability", "StateSpaceLoop", "bryson", "controllability_matrix", "controllability_rank",
     "desaturate", "discretize", "discretize_aq", "discretize_r", "eigenvalues", "forced_response",
     "forced_schedule", "is_detectable", "is_stabilizable", "observability_matrix",
-    "observability_rank", "plant_model", "rmse", "settling_time", "simulate", "stability", "step_response",
+    "observability_rank", "plant_model", "rmse", "settling_time", "simulate", "TURN_SUMMARY_HEADER", "TurnSummary", "turn_summary", "stability", "step_response",
 ]

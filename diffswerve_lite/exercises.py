@@ -179,3 +179,23 @@ def check_peak_voltage(answer, max_voltage: float = 6.0, dt: float = 0.02):
     result = simulate(plant_model(), dt, references, max_voltage=max_voltage)
     return _number(answer, float(np.abs(result.u).max()), "desaturate scales the whole input "
                    "vector so its largest entry is max_voltage.", unit=" V")
+
+
+# 07_beyond_the_paper ---------------------------------------------------------------------
+
+def check_optimal_turn_time(answer, angle_degrees: float = 45.0, dt: float = 0.02):
+    """Least time (s) for a 45 degree turn from rest with 12 V, paper constants."""
+    from .turning import time_optimal_turn
+    expected = time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees)).time
+    return _number(answer, expected, "Call ds.time_optimal_turn(constants, dt, math.radians(45)) and read "
+                   ".time: the smallest horizon whose LP is feasible, times dt.", unit=" s")
+
+
+def check_optimized_state(answer, angle_degrees: float = 170.0, speed: float = 2.0):
+    """(angle in degrees, wheel speed) to command for 170 degrees at 2 m/s from 0 degrees."""
+    if _unanswered(answer):
+        return Feedback(None, "Not answered yet: replace None with (angle_degrees, speed).")
+    from .turning import optimize_module_state
+    angle, new_speed = optimize_module_state(math.radians(angle_degrees), speed, 0.0)
+    return _array(answer, np.array([math.degrees(angle), new_speed]), "Turning 170 degrees is the same "
+                  "as turning -10 degrees with the wheel reversed.")

@@ -41,13 +41,23 @@ class StateSpaceLoop:
     be at now; on a fast profile that stops the LQR from pushing on top of the feedforward
     (notebook 07). In WPILib that is LinearQuadraticRegulator and the feedforward called
     separately.
+
+    measurement_delay_steps=d > 0 makes the estimate delay-aware: each measurement is taken
+    to be of the state d samples ago. The Kalman filter then runs d samples behind, fusing
+    each measurement with the estimate of that older state, and the current estimate is its
+    prediction through the d inputs applied since.
     """
 
     extra_states = 0  # states the Kalman filter holds beyond the plant's (InputErrorLoop: 2)
 
     def __init__(self, plant, lqr: LQR, kalman: KalmanFilter, feedforward: PlantInversionFeedforward,
-                 max_voltage: float = 12.0, feedback_reference: str = "next"):
+                 max_voltage: float = 12.0, feedback_reference: str = "next",
+                 measurement_delay_steps: int = 0):
         plant = _checks.continuous_plant(plant)
+        if (isinstance(measurement_delay_steps, bool) or not isinstance(measurement_delay_steps, (int, np.integer))
+                or measurement_delay_steps < 0):
+            raise ValueError(f"measurement_delay_steps must be a non-negative integer, got {measurement_delay_steps!r}")
+        self.measurement_delay_steps = int(measurement_delay_steps)
         if feedback_reference not in FEEDBACK_REFERENCES:
             raise ValueError(f"feedback_reference must be 'next' or 'current', got {feedback_reference!r}")
         self.feedback_reference = feedback_reference
@@ -71,6 +81,8 @@ class StateSpaceLoop:
     @property
     def xhat(self) -> np.ndarray:
         """The state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
+        if self.measurement_delay_steps:
+            return self._xhat_now
         return self.kalman.xhat[:self.plant.nstates]
 
     def reset(self, x0, trials: int | None = None) -> None:
@@ -90,6 +102,11 @@ class StateSpaceLoop:
         self.lqr.reset()
         self.next_r = np.zeros(n)
         self.u = np.zeros((self.plant.ninputs,) + xhat0.shape[1:])
+        if self.measurement_delay_steps:
+            # Before the start the plant sat at x0, held by the input that keeps it there.
+            hold = self.feedforward.B_pinv @ (x0 - self.feedforward.A_d @ x0)
+            self._recent_u = [hold] * self.measurement_delay_steps  # u_{k-d} .. u_{k-1}
+            self._xhat_now = self.kalman.xhat[:n]
 
     def set_next_r(self, r) -> None:
         """The reference the next ``predict`` drives the state towards."""
@@ -98,7 +115,15 @@ class StateSpaceLoop:
     def correct(self, y) -> None:
         """Kalman correction with measurement y and the last applied input ``u``."""
         kalman = self.kalman
-        kalman._correct(self.u, _checks.batch(y, "y", kalman.C.shape[0], kalman._trials()))
+        y = _checks.batch(y, "y", kalman.C.shape[0], kalman._trials())
+        if not self.measurement_delay_steps:
+            kalman._correct(self.u, y)
+            return
+        kalman._correct(self._recent_u[0], y)  # y is of the state d samples ago
+        x = kalman.xhat[:self.plant.nstates]
+        for u in self._recent_u:  # bring that estimate up to now
+            x = self.feedforward.A_d.dot(x) + _checks.column_like(self.feedforward.B_d.dot(u), x)
+        self._xhat_now = x
 
     def predict(self) -> None:
         """u = desaturate(K (r_next - x_hat) + feedforward(r_next)), then the Kalman prediction.
@@ -111,7 +136,13 @@ class StateSpaceLoop:
         feedforward = self.feedforward._calculate(self.next_r, self.feedforward.r)
         u = feedback + _checks.column_like(feedforward, feedback) - self._input_correction()
         self.u = _desaturate(u, self.max_voltage)
-        self.kalman._predict(self.u)
+        if not self.measurement_delay_steps:
+            self.kalman._predict(self.u)
+            return
+        self.kalman._predict(self._recent_u.pop(0))  # the lagging filter moves one sample on
+        self._recent_u.append(self.u)
+        x = self._xhat_now
+        self._xhat_now = self.feedforward.A_d.dot(x) + _checks.column_like(self.feedforward.B_d.dot(self.u), x)
 
     def _input_correction(self):
         return 0.0

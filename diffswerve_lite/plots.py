@@ -54,8 +54,10 @@ def plot_states(result, trial: int = 0, axes=None):
     if axes is None:
         _, axes = plt.subplots(3, 1, sharex=True, figsize=(8.0, 6.0))
     x, xhat = _trial(result.x, trial), _trial(result.xhat, trial)
+    # r[k] is the reference for the next sample: draw it where the state should meet it.
+    dt = result.t[1] - result.t[0] if len(result.t) > 1 else 0.0
     for i, ax in enumerate(axes):
-        ax.plot(result.t, result.r[:, i], "k--", lw=1, label="reference")
+        ax.plot(result.t + dt, result.r[:, i], "k--", lw=1, label="reference")
         ax.plot(result.t, x[:, i], label="true state")
         ax.plot(result.t, xhat[:, i], lw=1, alpha=0.8, label="estimate")
         ax.set_ylabel(STATE_LABELS[i])

@@ -36,7 +36,8 @@ class SimulationResult:
 def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
              state_std=(0.1, 0.1, 0.1), meas_std=(0.01, 0.01, 0.01), max_voltage=12.0,
              true_plant=None, x0=None, trials=1, seed=0, feedback_reference="next",
-             input_error_std=None, measurement_delay=0.0, latency_compensation=False) -> SimulationResult:
+             input_error_std=None, measurement_delay=0.0, latency_compensation=False,
+             delay_aware_estimate=False) -> SimulationResult:
     """Run the paper's loop on ``plant`` (the controller's model) for len(references) steps.
 
     The true state evolves with ``true_plant`` (default: the model itself), sampled with a
@@ -49,6 +50,8 @@ def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
       filter also estimates the input error, with that process noise std.
     - ``measurement_delay`` (seconds, a multiple of dt): each measurement is that old.
     - ``latency_compensation``: apply WPILib's LQR latency compensation for that delay.
+    - ``delay_aware_estimate``: tell the loop's estimator about the delay (StateSpaceLoop's
+      measurement_delay_steps).
     """
     plant = _checks.continuous_plant(plant)
     true_plant = plant if true_plant is None else _checks.continuous_plant(true_plant, "true_plant")
@@ -76,16 +79,18 @@ def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
     lqr = LQR(plant, x_max, u_max, dt)
     if latency_compensation:
         lqr.latency_compensate(delay)
+    loop_options = {"feedback_reference": feedback_reference,
+                    "measurement_delay_steps": delay_steps if delay_aware_estimate else 0}
     if input_error_std is None:
         loop = StateSpaceLoop(plant, lqr, KalmanFilter(plant, state_std, meas_std, dt),
-                              PlantInversionFeedforward(plant, dt), max_voltage, feedback_reference)
+                              PlantInversionFeedforward(plant, dt), max_voltage, **loop_options)
     else:
         input_error_std = _checks.positive_vector(input_error_std, "input_error_std", plant.ninputs)
         state_std = _checks.positive_vector(state_std, "state_std", n)
         kalman = KalmanFilter(augment_with_input_error(plant), np.concatenate([state_std, input_error_std]),
                               meas_std, dt)
         loop = InputErrorLoop(plant, lqr, kalman, PlantInversionFeedforward(plant, dt), max_voltage,
-                              feedback_reference)
+                              **loop_options)
     true_sampled = discretize(true_plant, dt)
     A, B = np.asarray(true_sampled.A, float), np.asarray(true_sampled.B, float)
     C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
@@ -131,3 +136,37 @@ def settling_time(t, signal, target: float, band: float = 0.02) -> float:
         return float(t[0])
     last = int(np.nonzero(outside)[0][-1])
     return float(t[last + 1]) if last + 1 < len(t) else math.inf
+
+
+@dataclass(frozen=True)
+class TurnSummary:
+    """How a simulated turn went; with several trials, the worst trial for each figure."""
+
+    settling_time: float  # s, 2 % band around the angle (inf: not within the run)
+    overshoot: float  # % of the angle
+    peak_voltage: float  # V
+    wheel_speed_error: float  # motor rad/s, largest |(v_top - v_bottom)/2 - w| during the run
+    final_wheel_speed_error: float  # motor rad/s, at the end of the run
+
+    def row(self) -> str:
+        settle = "not settled" if math.isinf(self.settling_time) else f"{self.settling_time:.3f} s"
+        return (f"{settle:>12s} {self.overshoot:8.2f} % {self.peak_voltage:7.2f} V "
+                f"{self.wheel_speed_error:9.2f} {self.final_wheel_speed_error:9.3f}")
+
+
+TURN_SUMMARY_HEADER = "  settle 2 %   overshoot    peak |u|   max |dw|  final |dw|"
+
+
+def turn_summary(result: SimulationResult, angle: float, wheel_speed: float = 0.0) -> TurnSummary:
+    """Settling time, overshoot, peak voltage and wheel-speed errors of a turn by ``angle``
+    (from theta = 0) while the wheel should spin at ``wheel_speed``."""
+    x = result.x if result.x.ndim == 3 else result.x[None]
+    u = result.u if result.u.ndim == 3 else result.u[None]
+    sign = 1.0 if angle >= 0 else -1.0
+    wheel_error = np.abs((x[..., 0] - x[..., 1]) / 2 - wheel_speed)
+    return TurnSummary(
+        settling_time=max(settling_time(result.t, trial[:, 2], angle) for trial in x),
+        overshoot=float(max(0.0, (sign * x[..., 2]).max() / abs(angle) - 1.0) * 100) if angle else 0.0,
+        peak_voltage=float(np.abs(u).max()),
+        wheel_speed_error=float(wheel_error.max()),
+        final_wheel_speed_error=float(wheel_error[:, -1].max()))

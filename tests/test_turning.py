@@ -119,18 +119,32 @@ def test_input_error_estimation_removes_the_kv_error():
     np.testing.assert_allclose(fixed.loop.input_error.ravel(), [-0.2 * c.kv * w, 0.2 * c.kv * w], rtol=0.1)
 
 
-def test_measurement_delay_and_latency_compensation():
-    c, dt = PAPER, 0.005
-    r = ds.profiled_turn(c, dt, math.pi / 2)
-    args = dict(x_max=(1.0, 1.0, 0.002), feedback_reference="current", seed=0)
-    on_time = ds.simulate(ds.plant_model(c), dt, r, **args)
-    late = ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.02, **args)
-    mended = ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.02, latency_compensation=True, **args)
-    overshoot = [res.x[:, 2].max() - math.pi / 2 for res in (on_time, late, mended)]
-    assert overshoot[1] > overshoot[0]  # the delay hurts
-    assert overshoot[2] < overshoot[1]  # compensation helps
+def test_measurement_delay_and_its_compensations():
+    c, dt, angle = PAPER, 0.005, math.pi / 2
+    r = ds.profiled_turn(c, dt, angle)
+    args = dict(ds.IMPROVED_DESIGN, trials=5, seed=0)
+    on_time = ds.turn_summary(ds.simulate(ds.plant_model(c), dt, r, **args), angle)
+    late = ds.turn_summary(ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.02, **args), angle)
+    lqr_fix = ds.turn_summary(ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.02,
+                                          latency_compensation=True, **args), angle)
+    aware = ds.turn_summary(ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.02,
+                                        delay_aware_estimate=True, **args), angle)
+    assert late.overshoot > on_time.overshoot + 5  # the delay hurts the tight loop
+    assert lqr_fix.overshoot > on_time.overshoot + 1  # WPILib's gain fix does not cure a measurement delay
+    assert aware.settling_time == pytest.approx(on_time.settling_time)  # the delay-aware estimate does
+    assert aware.overshoot < on_time.overshoot + 0.5
     with pytest.raises(ValueError, match="measurement_delay must be a non-negative multiple of dt"):
         ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.0123)
+
+
+def test_delay_aware_loop_equals_the_undelayed_loop_without_noise():
+    """With perfect measurements, knowing the delay recovers the on-time estimate exactly."""
+    c, dt = PAPER, 0.02
+    r = ds.profiled_turn(c, dt, 1.0, wheel_speed=50.0)
+    quiet = dict(meas_std=(1e-12,) * 3, x0=[50.0, -50.0, 0.0], feedback_reference="current")
+    on_time = ds.simulate(ds.plant_model(c), dt, r, **quiet)
+    aware = ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.06, delay_aware_estimate=True, **quiet)
+    np.testing.assert_allclose(aware.x, on_time.x, atol=1e-6)
 
 
 def test_delayed_measurement_is_the_old_state():
