@@ -2,7 +2,7 @@
 
 __version__ = "0.1.0"  # before the imports: robot and printing read it
 
-from . import exercises, plots, robot
+from . import exercises, interactive, plots, robot
 
 from .analysis import (Stability, controllability_matrix, controllability_rank, eigenvalues,
                        is_detectable, is_stabilizable, observability_matrix, observability_rank,
@@ -21,7 +21,7 @@ from .turning import IMPROVED_DESIGN, TurnPlan, optimize_module_state, profiled_
 
 
 __all__ = [
-    "exercises", "plots", "robot", "fmt", "print_versions",
+    "exercises", "interactive", "plots", "robot", "fmt", "print_versions",
     "FORCED_PHASES", "INPUT_NAMES", "LQR", "PHASE_ENDS", "STATE_NAMES", "STATE_UNITS",
     "IMPROVED_DESIGN", "InputErrorLoop", "KalmanFilter", "ModuleConstants", "TurnPlan", "augment_with_input_error",
     "optimize_module_state", "profiled_turn", "time_optimal_turn", "PlantInversionFeedforward", "SimulationResult",

@@ -8,6 +8,9 @@ and the ratios the package issue sets targets for.
 
 notebooks: the notebook suite under strict nbval, serially, against a floor of as many bare
 notebooks that only import numpy, control, matplotlib and the package.
+
+widgets: the slider callbacks of notebooks 04-06, from new slider values to the redrawn PNG
+and text (target: at most 150 ms).
 """
 
 from __future__ import annotations
@@ -149,14 +152,46 @@ def bench_notebooks(args) -> dict:
     return figures
 
 
+def bench_widgets(args) -> dict:
+    from . import interactive
+    cases = {
+        "04 lqr_explorer": (interactive.lqr_explorer, [dict(velocity_tolerance=v, theta_tolerance=q, dt=d)
+                                                      for v, q, d in ((1.0, 0.005, 0.01), (0.1, 0.01, 0.02),
+                                                                      (20.0, 0.001, 0.005))]),
+        "05 kalman_explorer": (interactive.kalman_explorer, [dict(state_std=s, meas_std=m, seed=k)
+                                                            for s, m, k in ((0.5, 0.05, 3), (0.1, 0.01, 0),
+                                                                            (0.01, 0.2, 7))]),
+        "06 loop_explorer": (interactive.loop_explorer, [dict(meas_std=m, max_voltage=v, seed=k)
+                                                        for m, v, k in ((0.05, 8.0, 2), (0.01, 12.0, 1),
+                                                                        (0.2, 4.0, 5))]),
+    }
+    from .plots import use_style
+    use_style()  # the notebooks' look: same figure cost
+    figures = {}
+    print(f"slider callbacks (new values -> redrawn PNG and text), {args.repeats} runs of each of 3 settings")
+    for name, (make, settings) in cases.items():
+        explorer = make()
+        times = []
+        for setting in settings:
+            for _ in range(args.repeats):
+                start = time.perf_counter()
+                explorer.update(**setting)
+                times.append(time.perf_counter() - start)
+        figures[f"{name} median [ms]"] = float(np.median(times)) * 1000
+        figures[f"{name} slowest [ms]"] = max(times) * 1000
+        print(f"  {name:22s} median {np.median(times) * 1000:6.1f} ms, slowest {max(times) * 1000:6.1f} ms"
+              f"   (target <= 150)")
+    return figures
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", nargs="?", choices=("loop", "notebooks"), default="loop")
+    parser.add_argument("what", nargs="?", choices=("loop", "notebooks", "widgets"), default="loop")
     parser.add_argument("--steps", type=int, default=2000, help="loop: closed-loop steps")
     parser.add_argument("--trials", type=int, default=1000, help="loop: Monte Carlo trials")
     parser.add_argument("--repeats", type=int, default=5, help="runs; the best one counts")
     args = parser.parse_args(argv)
-    return bench_notebooks(args) if args.what == "notebooks" else bench_loop(args)
+    return {"loop": bench_loop, "notebooks": bench_notebooks, "widgets": bench_widgets}[args.what](args)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,9 @@
 """Notebook tools: python -m diffswerve_lite.classroom COMMAND
 
-  refresh          re-execute every notebook in notebooks/ in place (stored outputs, counts 1..N)
+  refresh [NB...]  re-execute the notebooks in notebooks/ in place (stored outputs, counts 1..N)
+  slides OUTDIR    one reveal.js slide deck (HTML) per notebook; setup and solution cells skipped
+  student OUTDIR   student copies: no cells tagged "solution", no outputs; each runs top to bottom
+  html OUTDIR      every notebook, with its stored outputs, as standalone HTML for reading
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ import sys
 REPO = pathlib.Path(__file__).resolve().parent.parent
 NOTEBOOKS = REPO / "notebooks"
 CELL_TIMEOUT = 120  # seconds, as nbval's --nbval-cell-timeout
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
 
 def notebook_paths(folder: pathlib.Path = NOTEBOOKS) -> list[pathlib.Path]:
@@ -32,9 +36,52 @@ def refresh(paths) -> None:
     for path in paths:
         nb = nbformat.read(path, as_version=4)
         execute(nb, path.parent)
-        nb.metadata.pop("widgets", None)  # widget state changes every run and is not needed
+        # Widgets only live in a running kernel: their stored view (a random model id) would
+        # change every run and show "model not found" when opened. Keep the text outputs.
+        nb.metadata.pop("widgets", None)
+        for cell in nb.cells:
+            if cell.cell_type == "code":
+                cell.outputs = [o for o in cell.outputs if WIDGET_VIEW not in o.get("data", {})]
         nbformat.write(nb, path)
         print(f"refreshed {path.relative_to(REPO) if path.is_relative_to(REPO) else path}")
+
+
+def student_copy(nb):
+    """A copy without the cells tagged ``solution`` and without outputs, ready to hand out."""
+    import copy
+    nb = copy.deepcopy(nb)
+    nb.cells = [c for c in nb.cells if "solution" not in c.get("metadata", {}).get("tags", [])]
+    for cell in nb.cells:
+        if cell.cell_type == "code":
+            cell.outputs, cell.execution_count = [], None
+    return nb
+
+
+def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
+    """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html"."""
+    import nbformat
+    outdir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for path in paths:
+        nb = nbformat.read(path, as_version=4)
+        if kind == "student":
+            target = outdir / path.name
+            nbformat.write(student_copy(nb), target)
+        else:
+            from nbconvert import HTMLExporter, SlidesExporter
+            if kind == "slides":
+                # reveal.js from its CDN, as nbconvert does by default; setup and solution cells
+                # carry slide_type "skip" in the notebooks.
+                exporter = SlidesExporter(reveal_scroll=True)
+                target = outdir / f"{path.stem}.slides.html"
+            else:
+                exporter = HTMLExporter()
+                target = outdir / f"{path.stem}.html"
+            body, _ = exporter.from_notebook_node(nb)
+            target.write_text(body, encoding="utf-8")
+        written.append(target)
+        print(f"wrote {target}")
+    return written
 
 
 def main(argv=None) -> int:
@@ -44,9 +91,14 @@ def main(argv=None) -> int:
     p_refresh = sub.add_parser("refresh", help="re-execute the notebooks in place")
     p_refresh.add_argument("notebooks", nargs="*", type=pathlib.Path,
                            help="notebooks to refresh (default: all in notebooks/)")
+    for kind, text in (("slides", "reveal.js slide decks"), ("student", "student copies without solutions"),
+                       ("html", "standalone HTML with outputs")):
+        sub.add_parser(kind, help=text).add_argument("outdir", type=pathlib.Path)
     args = parser.parse_args(argv)
     if args.command == "refresh":
         refresh([p.resolve() for p in args.notebooks] or notebook_paths())
+    else:
+        export(notebook_paths(), args.outdir, args.command)
     return 0
 
 
