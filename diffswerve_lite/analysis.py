@@ -80,24 +80,19 @@ def stability(plant, *, tol: float = 1e-9) -> Stability:
     return Stability.MARGINALLY_STABLE
 
 
-def _unreached_modes(A, B, *, discrete: bool) -> list:
-    """Eigenvalues outside the stable region that (A, B) cannot move (PBH test).
+def is_stabilizable(A, B, *, discrete: bool = True) -> bool:
+    """True when every mode of A outside the stable region is controllable through B.
 
-    python-control has no stabilizability test, so this is written out; WPILib's
-    IsStabilizable is the same test.
+    The PBH test: rank [lambda I - A, B] = n for each such eigenvalue lambda. python-control
+    has no stabilizability test, so it is written out; WPILib's IsStabilizable is the same.
     """
+    A, B = np.asarray(A, float), np.asarray(B, float)
     n = A.shape[0]
-    bad = []
     for lam in np.linalg.eigvals(A):
         outside = abs(lam) >= 1.0 - 1e-12 if discrete else lam.real >= -1e-12
         if outside and np.linalg.matrix_rank(np.hstack([lam * np.eye(n) - A, B])) < n:
-            bad.append(lam)
-    return bad
-
-
-def is_stabilizable(A, B, *, discrete: bool = True) -> bool:
-    """True when every mode of A outside the stable region is controllable through B."""
-    return not _unreached_modes(np.asarray(A, float), np.asarray(B, float), discrete=discrete)
+            return False
+    return True
 
 
 def is_detectable(A, C, *, discrete: bool = True) -> bool:

@@ -13,11 +13,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .analysis import controllability_rank
+from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter
 from .lqr import LQR
 from .model import ModuleConstants, discretize, plant_model
 from .printing import fmt
 from .simulation import settling_time, simulate
+from .turning import optimize_module_state, time_optimal_turn
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,6 @@ def check_a_matrix(answer, constants: ModuleConstants = ModuleConstants(kv=0.02,
 
 def check_rank_without_turn_ratio(answer):
     """Rank of the controllability matrix when turn_ratio = 0."""
-    from .analysis import controllability_rank
     expected = controllability_rank(plant_model(ModuleConstants(turn_ratio=0.0)))
     return _number(answer, expected, "With turn_ratio = 0 no input reaches theta, so the last "
                    "row of R is zero.", rel=0.0, digits=0)
@@ -124,7 +126,6 @@ def check_time_constant(answer, constants: ModuleConstants = ModuleConstants()):
 
 def check_hold_voltage(answer, speed: float = 200.0, dt: float = 0.02):
     """Feedforward voltages [V_top, V_bottom] that hold v_top = speed, v_bottom = -speed."""
-    from .feedforward import PlantInversionFeedforward
     r = np.array([speed, -speed, 0.0])
     ff = PlantInversionFeedforward(plant_model(), dt)
     ff.reset(r)
@@ -185,7 +186,6 @@ def check_peak_voltage(answer, max_voltage: float = 6.0, dt: float = 0.02):
 
 def check_optimal_turn_time(answer, angle_degrees: float = 45.0, dt: float = 0.02):
     """Least time (s) for a 45 degree turn from rest with 12 V, paper constants."""
-    from .turning import time_optimal_turn
     expected = time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees)).time
     return _number(answer, expected, "Call ds.time_optimal_turn(constants, dt, math.radians(45)) and read "
                    ".time: the smallest horizon whose LP is feasible, times dt.", unit=" s")
@@ -195,7 +195,6 @@ def check_optimized_state(answer, angle_degrees: float = 170.0, speed: float = 2
     """(angle in degrees, wheel speed) to command for 170 degrees at 2 m/s from 0 degrees."""
     if _unanswered(answer):
         return Feedback(None, "Not answered yet: replace None with (angle_degrees, speed).")
-    from .turning import optimize_module_state
     angle, new_speed = optimize_module_state(math.radians(angle_degrees), speed, 0.0)
     return _array(answer, np.array([math.degrees(angle), new_speed]), "Turning 170 degrees is the same "
                   "as turning -10 degrees with the wheel reversed.")
