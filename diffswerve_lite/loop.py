@@ -122,7 +122,7 @@ class StateSpaceLoop:
         kalman._correct(self._recent_u[0], y)  # y is of the state d samples ago
         x = kalman.xhat[:self.plant.nstates]
         for u in self._recent_u:  # bring that estimate up to now
-            x = self.feedforward.A_d.dot(x) + _checks.column_like(self.feedforward.B_d.dot(u), x)
+            x = self._model_step(x, u)
         self._xhat_now = x
 
     def predict(self) -> None:
@@ -134,18 +134,27 @@ class StateSpaceLoop:
         r_feedback = self.next_r if self.feedback_reference == "next" else self.feedforward.r
         feedback = self.lqr._calculate(self.xhat, r_feedback)
         feedforward = self.feedforward._calculate(self.next_r, self.feedforward.r)
-        u = feedback + _checks.column_like(feedforward, feedback) - self._input_correction()
+        u = feedback + _checks.column_like(feedforward, feedback)
+        error = self._input_correction()
+        if error is not None:
+            u = u - error
         self.u = _desaturate(u, self.max_voltage)
         if not self.measurement_delay_steps:
             self.kalman._predict(self.u)
             return
         self.kalman._predict(self._recent_u.pop(0))  # the lagging filter moves one sample on
         self._recent_u.append(self.u)
-        x = self._xhat_now
-        self._xhat_now = self.feedforward.A_d.dot(x) + _checks.column_like(self.feedforward.B_d.dot(self.u), x)
+        self._xhat_now = self._model_step(self._xhat_now, self.u)
+
+    def _model_step(self, x, u):
+        """A_d x + B_d (u + e_hat): the model's next state, with the estimated input error."""
+        error = self._input_correction()
+        if error is not None:
+            u = _checks.column_like(u, error) + error
+        return self.feedforward.A_d.dot(x) + _checks.column_like(self.feedforward.B_d.dot(u), x)
 
     def _input_correction(self):
-        return 0.0
+        return None  # InputErrorLoop: the estimated input error
 
 
 class InputErrorLoop(StateSpaceLoop):
