@@ -36,7 +36,9 @@ def test_closed_loop_figure_shows_limits_and_trial():
     result = ds.simulate(plant, 0.02, np.tile([500.0, -500.0, 0.0], (30, 1)), trials=3, seed=0)
     fig = ds.plots.plot_closed_loop(result, max_voltage=12.0, trial=2)
     assert units_of(fig) == ["v_top [rad/s]", "v_bottom [rad/s]", "θ [rad]", "voltage [V]"]
-    true_line = fig.axes[0].get_lines()[1]
+    reference_line, true_line = fig.axes[0].get_lines()[:2]
     np.testing.assert_array_equal(true_line.get_ydata(), result.x[2, :, 0])
+    # r[k] is the reference for sample k + 1, so it is drawn one period later.
+    np.testing.assert_allclose(reference_line.get_xdata(), result.t + 0.02)
     limits = sorted(line.get_ydata()[0] for line in fig.axes[3].get_lines()[2:])
     assert limits == [-12.0, 12.0]
