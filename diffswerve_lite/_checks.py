@@ -34,6 +34,13 @@ def positive_scalar(value, name: str) -> float:
     return value
 
 
+def count(value, name: str, minimum: int, expected: str) -> int:
+    """An integer of at least ``minimum`` (bools refused); the message says ``expected``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{name} must be {expected}, got {value!r}")
+    return int(value)
+
+
 def float_array(value, name: str) -> np.ndarray:
     """``value`` as a new float array (never the caller's own), or TypeError if not numeric."""
     if isinstance(value, (str, bytes)) or value is None:

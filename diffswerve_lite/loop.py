@@ -54,10 +54,8 @@ class StateSpaceLoop:
                  max_voltage: float = 12.0, feedback_reference: str = "next",
                  measurement_delay_steps: int = 0):
         plant = _checks.continuous_plant(plant)
-        if (isinstance(measurement_delay_steps, bool) or not isinstance(measurement_delay_steps, (int, np.integer))
-                or measurement_delay_steps < 0):
-            raise ValueError(f"measurement_delay_steps must be a non-negative integer, got {measurement_delay_steps!r}")
-        self.measurement_delay_steps = int(measurement_delay_steps)
+        self.measurement_delay_steps = _checks.count(measurement_delay_steps, "measurement_delay_steps", 0,
+                                                     "a non-negative integer")
         if feedback_reference not in FEEDBACK_REFERENCES:
             raise ValueError(f"feedback_reference must be 'next' or 'current', got {feedback_reference!r}")
         self.feedback_reference = feedback_reference
@@ -92,11 +90,10 @@ class StateSpaceLoop:
         """
         n = self.plant.nstates
         x0 = _checks.vector(x0, "x0", n)
-        if trials is not None and (isinstance(trials, bool) or not isinstance(trials, (int, np.integer))
-                                   or trials < 1):
-            raise ValueError(f"trials must be a positive integer or None, got {trials!r}")
+        if trials is not None:
+            trials = _checks.count(trials, "trials", 1, "a positive integer or None")
         xhat0 = np.concatenate([x0, np.zeros(self.extra_states)])
-        xhat0 = xhat0 if trials is None else np.tile(xhat0[:, None], (1, int(trials)))
+        xhat0 = xhat0 if trials is None else np.tile(xhat0[:, None], (1, trials))
         self.kalman.reset(xhat0)
         self.feedforward.reset(x0)
         self.lqr.reset()

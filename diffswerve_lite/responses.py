@@ -22,9 +22,8 @@ def step_response(plant, t_final: float = 0.5, samples: int = 501) -> control.Ti
     """
     plant = _checks.continuous_plant(plant)
     t_final = _checks.positive_scalar(t_final, "t_final")
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
-        raise ValueError(f"samples must be an integer of at least 2, got {samples!r}")
-    return control.step_response(plant, np.linspace(0.0, t_final, int(samples)))
+    samples = _checks.count(samples, "samples", 2, "an integer of at least 2")
+    return control.step_response(plant, np.linspace(0.0, t_final, samples))
 
 
 def forced_schedule(dt: float):

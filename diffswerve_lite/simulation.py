@@ -66,8 +66,7 @@ def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
         raise ValueError("references must hold only finite numbers (no NaN or inf)")
     meas_std = _checks.positive_vector(meas_std, "meas_std", p)
     x0 = np.zeros(n) if x0 is None else _checks.vector(x0, "x0", n)
-    if isinstance(trials, bool) or not isinstance(trials, (int, np.integer)) or trials < 1:
-        raise ValueError(f"trials must be a positive integer, got {trials!r}")
+    trials = _checks.count(trials, "trials", 1, "a positive integer")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer, got {type(seed).__name__}")
     dt = _checks.positive_scalar(dt, "dt")
