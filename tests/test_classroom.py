@@ -32,9 +32,9 @@ def test_every_notebook_has_slideshow_metadata_with_setup_and_solutions_skipped(
         assert all("slide_type" in c["metadata"].get("slideshow", {}) for c in cells), path.name
         assert cells[0]["metadata"]["slideshow"]["slide_type"] == "slide"
         for cell in cells:
-            source = "".join(cell["source"])
-            if "solution" in cell["metadata"].get("tags", []) or source.startswith("# NBVAL_IGNORE_OUTPUT\n%matplotlib"):
-                assert cell["metadata"]["slideshow"]["slide_type"] == "skip", (path.name, source[:40])
+            tags = cell["metadata"].get("tags", [])
+            if "solution" in tags or "setup" in tags:
+                assert cell["metadata"]["slideshow"]["slide_type"] == "skip", (path.name, cell["source"][:40])
 
 
 def test_slides(tmp_path):

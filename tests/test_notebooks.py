@@ -3,6 +3,7 @@
 import json
 import os
 import pathlib
+import re
 import shutil
 import subprocess
 import sys
@@ -51,9 +52,26 @@ class TestFresh:
                 assert any(t in tags for t in RAISES) or "NBVAL_RAISES_EXCEPTION" in source
 
     def test_setup_cell_comes_first(self, path):
-        first = "".join(code_cells(load(path))[0]["source"])
-        assert first.startswith("# NBVAL_IGNORE_OUTPUT\n%matplotlib inline")
-        assert "ds.print_versions()" in first
+        first = code_cells(load(path))[0]
+        assert {"setup", "nbval-ignore-output"} <= set(first["metadata"].get("tags", []))
+        assert "".join(first["source"]).startswith("%matplotlib inline")
+        assert "ds.print_versions()" in "".join(first["source"])
+
+    def test_no_test_plumbing_in_what_students_see(self, path):
+        for cell in load(path)["cells"]:
+            assert "NBVAL_" not in "".join(cell["source"]), "use an nbval-* cell tag, not a comment marker"
+
+    def test_kernelspec_is_the_one_ipykernel_writes(self, path):
+        # Any other display name is rewritten on opening, which marks the notebook modified.
+        assert load(path)["metadata"]["kernelspec"] == {
+            "display_name": "Python 3 (ipykernel)", "language": "python", "name": "python3"}
+
+    def test_one_tag_per_display_block(self, path):
+        # MathJax refuses a second \tag in one block ("Multiple \tag") and shows raw TeX.
+        for i, cell in enumerate(load(path)["cells"]):
+            if cell["cell_type"] == "markdown":
+                for block in re.findall(r"\$\$(.*?)\$\$", "".join(cell["source"]), re.S):
+                    assert block.count("\\tag") <= 1, f"cell {i}: two \\tag in one $$ block"
 
     def test_each_exercise_has_a_placeholder_solution_and_check(self, path):
         cells = code_cells(load(path))
