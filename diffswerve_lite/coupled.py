@@ -1,0 +1,202 @@
+"""Beyond the paper's model: coupled inertia and static friction (notebook 09).
+
+The paper's eqs. 10-11 give each motor its own copy of eq. 7 with one K_a. In a differential the
+two motors drive one load through two modes:
+
+- the common mode s = (v_top + v_bottom) / 2 turns the module (eq. 12); it is loaded by the
+  module's rotational inertia about its steering axis;
+- the differential mode d = (v_top - v_bottom) / 2 spins the wheel; it is loaded by the wheel and
+  by the robot's mass the wheel pushes.
+
+Each mode obeys eq. 6 on its own, V_mode = K_v v_mode + K_a,mode a_mode, with its own
+acceleration constant. We take those two acceleration constants as the parameters (not the
+inertias): they are what a SysId run per mode measures (both motors the same voltage, then
+opposite voltages), in the same units as the paper's K_a, V per (rad/s^2) of motor
+acceleration. Each is R / K_t times the inertia one motor sees in that mode at its shaft, so a
+heavier mode has the larger K_a. K_v, the back-EMF, belongs to the motor and is the same in
+both modes.
+
+In motor coordinates that is V = K_v v + M v_dot with the acceleration matrix
+M = [[a + b, a - b], [a - b, a + b]] / 2 (a = K_a,common, b = K_a,differential), so
+A = -K_v M^-1 and B = M^-1 carry off-diagonal terms: the motors are coupled. With a = b the
+matrix is K_a I and the model is exactly the paper's.
+
+Static friction K_s (WPILib's SimpleMotorFeedforward kS, in volts per motor) makes the plant
+nonlinear: each moving motor loses K_s volts against its direction of motion. ``FrictionPlant``
+steps that exactly enough for a simulation; see ``SampledFrictionPlant.step``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from . import _checks
+from .model import INPUT_NAMES, STATE_NAMES, ModuleConstants, discretize
+
+
+@dataclass(frozen=True)
+class CoupledConstants:
+    """Physical constants of one module with coupled modes and static friction.
+
+    kv: V per (rad/s) of motor speed, both motors, both modes (eq. 22).
+    ka_common: V per (rad/s^2) of common-mode (steering) motor acceleration.
+    ka_differential: V per (rad/s^2) of differential-mode (driving) motor acceleration.
+    turn_ratio: module rad per motor rad of the common mode (eq. 24).
+    ks: static-friction voltage per motor, V (0: no friction, the plant is linear).
+    """
+
+    kv: float = 0.023
+    ka_common: float = 0.001
+    ka_differential: float = 0.001
+    turn_ratio: float = 1 / 28
+    ks: float = 0.0
+
+    def __post_init__(self):
+        for name in ("kv", "ka_common", "ka_differential"):
+            object.__setattr__(self, name, _checks.positive_scalar(getattr(self, name), name))
+        object.__setattr__(self, "turn_ratio", _checks.finite_scalar(self.turn_ratio, "turn_ratio"))
+        ks = _checks.finite_scalar(self.ks, "ks")
+        if ks < 0.0:
+            raise ValueError(f"ks must be zero or positive (volts), got {ks}")
+        object.__setattr__(self, "ks", ks)
+
+    @classmethod
+    def from_mode_ratio(cls, mode_ratio: float, base: ModuleConstants | None = None,
+                        ks: float = 0.0) -> "CoupledConstants":
+        """Constants whose ka_differential / ka_common is ``mode_ratio``, around ``base``'s K_a:
+        ka_common = ka / sqrt(ratio), ka_differential = ka * sqrt(ratio) (their geometric mean
+        stays the paper's ka, so neither mode is favoured)."""
+        base = ModuleConstants() if base is None else base
+        if not isinstance(base, ModuleConstants):
+            raise TypeError(f"base must be a ModuleConstants, got {type(base).__name__}")
+        ratio = _checks.positive_scalar(mode_ratio, "mode_ratio")
+        root = math.sqrt(ratio)
+        return cls(kv=base.kv, ka_common=base.ka / root, ka_differential=base.ka * root,
+                   turn_ratio=base.turn_ratio, ks=ks)
+
+    @property
+    def mode_ratio(self) -> float:
+        """ka_differential / ka_common: above 1 the wheel is harder to spin up than to steer."""
+        return self.ka_differential / self.ka_common
+
+    @property
+    def acceleration_matrix(self) -> np.ndarray:
+        """M in V = K_v v + M v_dot (motor coordinates), V per (rad/s^2)."""
+        a, b = self.ka_common, self.ka_differential
+        return np.array([[a + b, a - b], [a - b, a + b]]) / 2
+
+    def paper_constants(self) -> ModuleConstants:
+        """The paper's uncoupled model closest to this one: one K_a for both modes, equal to
+        ka_common (the mode that steers)."""
+        return ModuleConstants(kv=self.kv, ka=self.ka_common, turn_ratio=self.turn_ratio)
+
+
+def coupled_plant_model(constants: CoupledConstants | None = None) -> control.StateSpace:
+    """The linear part of the coupled model: x = [v_top, v_bottom, theta], u = [V_top, V_bottom].
+
+    v_dot = M^-1 (V - K_v v) and theta_dot = turn_ratio (v_top + v_bottom) / 2 (eq. 12); K_s is
+    left out (it is not linear; ``FrictionPlant`` adds it). Still a 3-state, 2-input, 3-output
+    model with C = I, D = 0, so every WPILib tool takes it as a LinearSystem_3_2_3.
+    """
+    constants = CoupledConstants() if constants is None else constants
+    if not isinstance(constants, CoupledConstants):
+        raise TypeError(f"constants must be a CoupledConstants, got {type(constants).__name__}")
+    M_inv = np.linalg.inv(constants.acceleration_matrix)
+    A = np.zeros((3, 3))
+    A[:2, :2] = -constants.kv * M_inv
+    A[2, :2] = constants.turn_ratio / 2  # eq. 15
+    B = np.vstack([M_inv, np.zeros((1, 2))])
+    return control.ss(A, B, np.eye(3), np.zeros((3, 2)), states=list(STATE_NAMES),
+                      inputs=list(INPUT_NAMES), outputs=list(STATE_NAMES), name="coupled_module")
+
+
+class FrictionPlant:
+    """The true plant of a simulation: the coupled linear model plus K_s per motor.
+
+    ``simulate(..., true_plant=FrictionPlant(constants))`` steps it with ``sampled(dt).step``.
+    """
+
+    def __init__(self, constants: CoupledConstants):
+        if not isinstance(constants, CoupledConstants):
+            raise TypeError(f"constants must be a CoupledConstants, got {type(constants).__name__}")
+        self.constants = constants
+        self.linear = coupled_plant_model(constants)
+        self.nstates, self.ninputs, self.noutputs = 3, 2, 3
+        self.C, self.D = np.eye(3), np.zeros((3, 2))
+
+    def sampled(self, dt: float) -> "SampledFrictionPlant":
+        return SampledFrictionPlant(self, dt)
+
+    def __repr__(self) -> str:
+        c = self.constants
+        return (f"FrictionPlant(kv={c.kv}, ka_common={c.ka_common}, ka_differential={c.ka_differential}, "
+                f"turn_ratio={c.turn_ratio}, ks={c.ks})")
+
+
+class SampledFrictionPlant:
+    """One loop period of the friction plant, for states held as columns (3,) or (3, trials).
+
+    Discretization: the linear part by the zero-order hold, x_next = A_d x + B_d (u - f), with
+    the friction voltage f (one per motor) held over the sample next to u. f is chosen
+    implicitly, against each motor's motion at the END of the sample (Coulomb friction, as in
+    time-stepping rigid-body simulators):
+    - a motor that ends the sample moving gets f = K_s sign(v_next);
+    - a motor that ends it at exactly 0 gets whatever |f| <= K_s holds it there: a motor at rest
+      breaks away only when the rest of the input beats K_s, and a coasting motor that friction
+      would reverse within the sample stops at 0 instead: friction never pushes. So there is
+      no chattering through zero, however coarse dt is.
+    With the two motors coupled, that is a box-constrained problem in f (the 2x2 B_d block is
+    symmetric positive definite, so it has one solution); it is solved exactly by trying the
+    nine combinations of (+K_s, -K_s, held at 0) per motor.
+    """
+
+    _CASES = [(a, b) for a in (1.0, -1.0, 0.0) for b in (1.0, -1.0, 0.0)]  # +ks, -ks, held at 0
+
+    def __init__(self, plant: FrictionPlant, dt: float):
+        self.dt = _checks.positive_scalar(dt, "dt")
+        sampled = discretize(plant.linear, self.dt)
+        self.A_d, self.B_d = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
+        self.ks = plant.constants.ks
+
+    def friction(self, x, u) -> np.ndarray:
+        """The friction voltage per motor held over the next sample, shaped like u."""
+        x, u = np.asarray(x, float), np.asarray(u, float)
+        w = self.A_d[:2] @ x + self.B_d[:2] @ u  # the motor speeds at the end without friction
+        if self.ks == 0.0:
+            return np.zeros_like(u)
+        Bv, ks = self.B_d[:2], self.ks
+        tol = 1e-12 * (1.0 + np.abs(w).max())
+        chosen = np.full(w.shape, np.nan)
+        for case in self._CASES:
+            f = np.array(case, float).reshape((2,) + (1,) * (w.ndim - 1)) * ks * np.ones_like(w)
+            held = [i for i in range(2) if case[i] == 0.0]
+            if held:  # solve v_next = 0 for the held motors' friction
+                moving = [i for i in range(2) if case[i] != 0.0]
+                rhs = w[held] - (Bv[np.ix_(held, moving)] @ f[moving] if moving else 0.0)
+                f[held] = np.linalg.solve(Bv[np.ix_(held, held)], rhs.reshape(len(held), -1)).reshape(rhs.shape)
+            v_next = w - Bv @ f
+            ok = np.ones(w.shape[1:], bool)
+            for i in range(2):
+                if case[i] == 0.0:
+                    ok &= np.abs(f[i]) <= ks + tol
+                else:
+                    ok &= case[i] * v_next[i] >= -tol  # still moving the way friction opposes
+            new = ok & np.isnan(chosen[0])
+            chosen = np.where(new, f, chosen)
+        if np.isnan(chosen).any():  # cannot happen for a positive definite B_d block
+            raise RuntimeError("friction step: no consistent friction voltage (please report)")
+        return np.clip(chosen, -ks, ks)
+
+    def step(self, x, u) -> np.ndarray:
+        x, u = np.asarray(x, float), np.asarray(u, float)
+        if self.ks == 0.0:
+            return self.A_d @ x + self.B_d @ u
+        f = self.friction(x, u)
+        x_next = self.A_d @ x + self.B_d @ (u - f)
+        held = np.abs(f) < self.ks * (1 - 1e-12)  # strictly inside the box: held at rest
+        x_next[:2] = np.where(held, 0.0, x_next[:2])
+        return x_next

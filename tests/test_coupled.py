@@ -1,0 +1,130 @@
+"""The coupled, friction-aware model (notebook 09): reduction to the paper's, physics, WPILib."""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import diffswerve_lite as ds
+from diffswerve_lite.coupled import CoupledConstants, FrictionPlant, coupled_plant_model
+
+
+@pytest.mark.parametrize("kv, ka, ratio", [(0.023, 0.001, 1 / 28), (0.02, 0.003, -1 / 15), (0.05, 0.0004, 1 / 9)])
+def test_equal_mode_constants_reduce_to_the_papers_model(kv, ka, ratio):
+    coupled = coupled_plant_model(CoupledConstants(kv=kv, ka_common=ka, ka_differential=ka, turn_ratio=ratio))
+    paper = ds.plant_model(ds.ModuleConstants(kv=kv, ka=ka, turn_ratio=ratio))
+    for name in "ABCD":
+        np.testing.assert_allclose(getattr(coupled, name), getattr(paper, name), rtol=1e-12, atol=1e-12)
+
+
+def test_each_mode_obeys_eq_6_with_its_own_ka():
+    c = CoupledConstants(kv=0.023, ka_common=0.0006, ka_differential=0.0025)
+    plant = coupled_plant_model(c)
+    A, B = np.asarray(plant.A), np.asarray(plant.B)
+    common, differential = np.array([1.0, 1.0]), np.array([1.0, -1.0])
+    for mode, ka in ((common, c.ka_common), (differential, c.ka_differential)):
+        # both motors at speed 1 in the mode, 1 V in the mode: a = (V - kv v) / ka in that mode
+        accel = A[:2, :2] @ mode + B[:2] @ mode
+        np.testing.assert_allclose(accel, mode * (1.0 - c.kv) / ka, rtol=1e-12)
+    assert A[0, 1] != 0.0 and B[0, 1] != 0.0  # coupled
+    assert c.mode_ratio == pytest.approx(0.0025 / 0.0006)
+
+
+def test_from_mode_ratio_keeps_the_geometric_mean():
+    c = CoupledConstants.from_mode_ratio(3.0)
+    assert c.mode_ratio == pytest.approx(3.0)
+    assert math.sqrt(c.ka_common * c.ka_differential) == pytest.approx(0.001)
+    assert CoupledConstants.from_mode_ratio(1.0).ka_common == pytest.approx(0.001)
+
+
+@pytest.mark.parametrize("bad, error", [({"ka_common": 0.0}, ValueError), ({"ks": -0.1}, ValueError),
+                                        ({"kv": "a"}, TypeError), ({"ka_differential": math.nan}, ValueError)])
+def test_bad_constants_are_refused(bad, error):
+    with pytest.raises(error, match=next(iter(bad))):
+        CoupledConstants(**bad)
+
+
+def test_bad_plant_arguments_are_refused():
+    with pytest.raises(TypeError, match="constants"):
+        coupled_plant_model(ds.ModuleConstants())
+    with pytest.raises(TypeError, match="constants"):
+        FrictionPlant("no")
+    with pytest.raises(ValueError, match="mode_ratio"):
+        CoupledConstants.from_mode_ratio(-1.0)
+    with pytest.raises(ValueError, match="dt"):
+        FrictionPlant(CoupledConstants()).sampled(0.0)
+
+
+def test_without_friction_the_step_is_the_zero_order_hold():
+    c = CoupledConstants.from_mode_ratio(2.0)
+    plant, dt = coupled_plant_model(c), 0.02
+    block = scipy.linalg.expm(np.block([[plant.A, plant.B], [np.zeros((2, 5))]]) * dt)
+    x, u = np.array([30.0, -5.0, 0.4]), np.array([3.0, -7.0])
+    np.testing.assert_allclose(FrictionPlant(c).sampled(dt).step(x, u), block[:3, :3] @ x + block[:3, 3:] @ u,
+                               rtol=1e-12)
+
+
+def test_static_friction_holds_a_motor_below_ks_and_loses_ks_when_moving():
+    step = FrictionPlant(CoupledConstants(ks=0.3)).sampled(0.02).step
+    x = np.zeros(3)
+    for _ in range(50):
+        x = step(x, np.array([0.25, 0.25]))  # below ks on both motors: stuck
+    assert np.array_equal(x, np.zeros(3))
+    for _ in range(200):
+        x = step(x, np.array([1.3, 1.3]))  # 1 V left after friction: v -> 1 / kv
+    np.testing.assert_allclose(x[:2], [1.0 / 0.023] * 2, rtol=1e-6)
+
+
+def test_friction_stops_a_coasting_motor_at_zero_without_chattering():
+    step = FrictionPlant(CoupledConstants.from_mode_ratio(3.0, ks=0.3)).sampled(0.02).step
+    x, speeds = np.array([20.0, -3.0, 0.0]), []
+    for _ in range(100):
+        x = step(x, np.zeros(2))
+        speeds.append(x[:2].copy())
+    speeds = np.array(speeds)
+    assert np.array_equal(speeds[-1], [0.0, 0.0])
+    for motor in range(2):  # each speed reaches 0 and stays: never through zero and back
+        signs = np.sign(speeds[:, motor])
+        assert np.all(np.diff(signs[signs != 0]) == 0)
+
+
+def test_friction_step_handles_trials_as_columns():
+    step = FrictionPlant(CoupledConstants(ks=0.2)).sampled(0.01).step
+    x = np.array([[0.0, 5.0], [0.0, -5.0], [0.0, 1.0]])
+    u = np.array([[0.1, 0.0], [0.5, 0.0]])
+    both = step(x, u)
+    for k in range(2):
+        np.testing.assert_allclose(both[:, k], step(x[:, k].copy(), u[:, k].copy()), rtol=1e-14)
+
+
+def test_coupled_model_matches_wpilib_as_a_3_2_3_system():
+    pytest.importorskip("wpimath")
+    from wpimath.controller import LinearPlantInversionFeedforward_3_2, LinearQuadraticRegulator_3_2
+    from wpimath.estimator import KalmanFilter_3_2_3
+    from wpimath.system import LinearSystem_3_2_3
+
+    plant, dt = coupled_plant_model(CoupledConstants.from_mode_ratio(2.5)), 0.02
+    A, B, C, D = (np.asarray(getattr(plant, m), float) for m in "ABCD")
+    system = LinearSystem_3_2_3(A, B, C, D)
+    sampled = ds.discretize(plant, dt)
+    x, u = np.array([3.0, -1.0, 0.2]), np.array([4.0, 7.5])
+
+    def close(ours, theirs):
+        theirs = np.asarray(theirs, float)
+        assert np.max(np.abs(np.asarray(ours) - theirs)) <= 1e-9 * np.max(np.abs(theirs))
+
+    close(sampled.A @ x + sampled.B @ u, system.calculateX(x, u, dt))
+    close(ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), dt).K,
+          LinearQuadraticRegulator_3_2(A, B, (0.1, 0.1, 0.01), (12, 12), dt).K())
+    kf, wp_kf = ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, dt), KalmanFilter_3_2_3(system, (0.1,) * 3, (0.01,) * 3, dt)
+    close(kf.P, wp_kf.P())
+    for column in range(3):  # one correction from x_hat = 0 moves the estimate by K's column
+        wp_kf.reset()
+        wp_kf.correct(np.zeros(2), np.eye(3)[column])
+        close(kf.K[:, column], wp_kf.xhat())
+    ff, wp_ff = ds.PlantInversionFeedforward(plant, dt), LinearPlantInversionFeedforward_3_2(A, B, dt)
+    r0, r1 = np.array([10.0, -20.0, 0.1]), np.array([40.0, 5.0, 0.2])
+    ff.reset(r0)
+    wp_ff.reset(r0)
+    close(ff.calculate(r1), wp_ff.calculate(r1))
