@@ -68,6 +68,15 @@ def _array(answer, expected: np.ndarray, why: str, *, rtol: float = 1e-3, atol: 
                            f"{fmt(given[worst])}, expected {fmt(expected[worst])}. Hint: {why}")
 
 
+# 00_start_here --------------------------------------------------------------------------
+
+def check_pseudoinverse(answer):
+    """The Moore-Penrose pseudoinverse B+ of the paper's B (eq. 17), a 2x3 matrix."""
+    return _array(answer, np.linalg.pinv(np.asarray(plant_model().B, float)),
+                  "B has independent columns, so B+ = (B^T B)^-1 B^T: 1/1000 = 0.001 on the diagonal, "
+                  "and a zero column for theta, which no input moves directly.", atol=1e-12)
+
+
 # 01_model -------------------------------------------------------------------------------
 
 def check_free_speed(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
