@@ -1,32 +1,51 @@
-"""diffswerve_lite: the math of "Differential Swerve State Space Controller Design"."""
+"""diffswerve_lite: the math of "Differential Swerve State Space Controller Design".
 
-__version__ = "0.1.0"  # before the imports: robot and printing read it
+``import diffswerve_lite`` loads only the math (numpy, scipy, python-control). The notebook
+tools, ``exercises``, ``interactive``, ``plots``, ``robot``, ``classroom`` and ``bench``, load
+on first use (``ds.plots.use_style()`` imports matplotlib's pyplot then, not before).
+"""
 
-from . import exercises, interactive, plots, robot
+import importlib
+
+__version__ = "0.1.0"
 
 from .analysis import (Stability, controllability_matrix, controllability_rank, eigenvalues,
                        is_detectable, is_stabilizable, observability_matrix, observability_rank,
                        stability)
+from .design import IMPROVED_DESIGN, PAPER_DESIGN, Design
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r
 from .loop import InputErrorLoop, StateSpaceLoop, desaturate
 from .lqr import LQR, bryson
-from .printing import fmt, print_versions
 from .model import (INPUT_NAMES, STATE_NAMES, STATE_UNITS, ModuleConstants, augment_with_input_error,
                     discretize, plant_model)
+from .printing import fmt, print_versions
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
 from .simulation import (TURN_SUMMARY_HEADER, SimulationResult, TurnSummary, rmse, settling_time, simulate,
                          turn_summary)
-from .turning import IMPROVED_DESIGN, TurnPlan, optimize_module_state, profiled_turn, time_optimal_turn
+from .turning import TurnPlan, optimize_module_state, profiled_turn, time_optimal_turn
+
+NOTEBOOK_TOOLS = ("bench", "classroom", "exercises", "interactive", "plots", "robot")
+
+
+def __getattr__(name):
+    # PEP 562: a notebook tool is imported the first time it is asked for.
+    if name in NOTEBOOK_TOOLS:
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(NOTEBOOK_TOOLS))
 
 
 __all__ = [
-    "exercises", "interactive", "plots", "robot", "fmt", "print_versions",
-    "FORCED_PHASES", "INPUT_NAMES", "LQR", "PHASE_ENDS", "STATE_NAMES", "STATE_UNITS",
-    "IMPROVED_DESIGN", "InputErrorLoop", "KalmanFilter", "ModuleConstants", "TurnPlan", "augment_with_input_error",
-    "optimize_module_state", "profiled_turn", "time_optimal_turn", "PlantInversionFeedforward", "SimulationResult",
-    "Stability", "StateSpaceLoop", "bryson", "controllability_matrix", "controllability_rank",
-    "desaturate", "discretize", "discretize_aq", "discretize_r", "eigenvalues", "forced_response",
-    "forced_schedule", "is_detectable", "is_stabilizable", "observability_matrix",
-    "observability_rank", "plant_model", "rmse", "settling_time", "simulate", "TURN_SUMMARY_HEADER", "TurnSummary", "turn_summary", "stability", "step_response",
+    "FORCED_PHASES", "IMPROVED_DESIGN", "INPUT_NAMES", "LQR", "PAPER_DESIGN", "PHASE_ENDS", "STATE_NAMES",
+    "STATE_UNITS", "TURN_SUMMARY_HEADER", "Design", "InputErrorLoop", "KalmanFilter", "ModuleConstants",
+    "PlantInversionFeedforward", "SimulationResult", "Stability", "StateSpaceLoop", "TurnPlan", "TurnSummary",
+    "augment_with_input_error", "bryson", "controllability_matrix", "controllability_rank", "desaturate",
+    "discretize", "discretize_aq", "discretize_r", "eigenvalues", "fmt", "forced_response", "forced_schedule",
+    "is_detectable", "is_stabilizable", "observability_matrix", "observability_rank", "optimize_module_state",
+    "plant_model", "print_versions", "profiled_turn", "rmse", "settling_time", "simulate", "stability",
+    "step_response", "time_optimal_turn", "turn_summary",
 ]

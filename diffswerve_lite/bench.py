@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from . import KalmanFilter, LQR, PlantInversionFeedforward, StateSpaceLoop, plant_model, simulate
+from . import Design, KalmanFilter, LQR, PlantInversionFeedforward, StateSpaceLoop, plant_model, simulate
 from .model import discretize
 
 X_MAX, U_MAX, STATE_STD, MEAS_STD, DT = (0.1, 0.1, 0.01), (12, 12), (0.1,) * 3, (0.01,) * 3, 0.020
@@ -81,10 +81,11 @@ def bench_loop(args) -> dict:
         drive(wpilib_step, sampled, references, noise)
 
     steps, trials = args.steps, args.trials
+    design = Design(dt=DT, x_max=X_MAX, u_max=U_MAX, state_std=STATE_STD, meas_std=MEAS_STD)
     t_ours = best_of(args.repeats, run_ours) / steps
     t_wpilib = best_of(args.repeats, run_wpilib) / steps
-    t_single = best_of(args.repeats, lambda: simulate(plant, DT, references)) / steps
-    t_batch = best_of(args.repeats, lambda: simulate(plant, DT, references, trials=trials)) / (steps * trials)
+    t_single = best_of(args.repeats, lambda: simulate(plant, references, design)) / steps
+    t_batch = best_of(args.repeats, lambda: simulate(plant, references, design, trials=trials)) / (steps * trials)
     figures = {
         "our loop, one trajectory [us/step]": t_ours * 1e6,
         "simulate(trials=1) [us/step]": t_single * 1e6,

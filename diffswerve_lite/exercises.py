@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .analysis import controllability_rank
+from .design import Design
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter
 from .lqr import LQR
@@ -168,7 +169,7 @@ def check_theta_gain(answer, meas_std: float = 0.1, dt: float = 0.02):
 def check_settling_time(answer, dt: float = 0.02, steps: int = 1500):
     """2 % settling time in seconds of the paper's loop for a 90 degree turn."""
     references = np.tile([0.0, 0.0, math.pi / 2], (steps, 1))
-    result = simulate(plant_model(), dt, references)
+    result = simulate(plant_model(), references, Design(dt=dt))
     expected = settling_time(result.t, result.x[:, 2], math.pi / 2)
     return _number(answer, expected, "Run simulate with a 90 degree theta reference and find the "
                    "last time theta is outside 2 % of pi/2.", unit=" s", rel=0.0, abs_tol=0.05)
@@ -177,7 +178,7 @@ def check_settling_time(answer, dt: float = 0.02, steps: int = 1500):
 def check_peak_voltage(answer, max_voltage: float = 6.0, dt: float = 0.02):
     """Peak |u| when the loop asks for v_top = 400, v_bottom = -400 rad/s with 6 V allowed."""
     references = np.tile([400.0, -400.0, 0.0], (100, 1))
-    result = simulate(plant_model(), dt, references, max_voltage=max_voltage)
+    result = simulate(plant_model(), references, Design(dt=dt, max_voltage=max_voltage))
     return _number(answer, float(np.abs(result.u).max()), "desaturate scales the whole input "
                    "vector so its largest entry is max_voltage.", unit=" V")
 

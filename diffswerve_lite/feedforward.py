@@ -30,16 +30,17 @@ class PlantInversionFeedforward:
         self.r = r
         self.uff = np.zeros(self.ninputs)
 
-    def calculate(self, r_next, r=None) -> np.ndarray:
+    def calculate(self, r_next, r=None, *, trusted: bool = False) -> np.ndarray:
         """Feedforward in volts to move from r (default: the stored r_k) to ``r_next``.
 
-        Stores ``r_next`` as the next call's r_k, as WPILib does.
+        Stores ``r_next`` as the next call's r_k, as WPILib does. ``trusted=True`` skips the
+        input checks: for a caller, such as the loop, whose references are already checked.
         """
-        r_next = _checks.vector(r_next, "r_next", self.nstates)
-        r = self.r if r is None else _checks.vector(r, "r", self.nstates)
-        return self._calculate(r_next, r)
-
-    def _calculate(self, r_next, r) -> np.ndarray:
+        if not trusted:
+            r_next = _checks.vector(r_next, "r_next", self.nstates)
+            r = None if r is None else _checks.vector(r, "r", self.nstates)
+        if r is None:
+            r = self.r
         self.uff = self.B_pinv.dot(r_next - self.A_d.dot(r))  # .dot: @, faster on tiny arrays
         self.r = r_next
         return self.uff

@@ -16,6 +16,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .design import Design
 from .lqr import LQR
 from .model import plant_model
 from .plots import INPUT_LABELS, STATE_LABELS
@@ -109,7 +110,8 @@ def _kalman_figure(fig):
 
     def redraw(state_std, meas_std, seed):
         references = np.tile([0.0, 0.0, TURN], (150, 1))
-        run = simulate(plant, DT, references, state_std=(state_std,) * 3, meas_std=(meas_std,) * 3, seed=seed)
+        run = simulate(plant, references, Design(dt=DT, state_std=(state_std,) * 3, meas_std=(meas_std,) * 3),
+                       seed=seed)
         for (measured, estimated, true), i in zip(lines, (0, 2)):
             measured.set_data(run.t, run.y[:, i])
             estimated.set_data(run.t, run.xhat[:, i])
@@ -139,7 +141,8 @@ def _loop_figure(fig):
     ax_u.legend(loc="upper right")
 
     def redraw(meas_std, max_voltage, seed):
-        run = simulate(plant, DT, references, meas_std=(meas_std,) * 3, max_voltage=max_voltage, seed=seed)
+        run = simulate(plant, references, Design(dt=DT, meas_std=(meas_std,) * 3, max_voltage=max_voltage),
+                       seed=seed)
         wheel.set_data(run.t, (run.x[:, 0] - run.x[:, 1]) / 2)
         theta.set_data(run.t, run.x[:, 2])
         for line, column in zip(u_lines, run.u.T):

@@ -86,16 +86,20 @@ class KalmanFilter:
         self.P = self.P_prior
         self._steady = "prior"  # P is P_prior, P_posterior or neither (None)
 
-    def _trials(self):
+    @property
+    def trials(self) -> int:
+        """How many estimates are held side by side (columns of ``xhat``); 1 for a (3,) estimate."""
         return self.xhat.shape[1] if self.xhat.ndim == 2 else 1
 
-    def predict(self, u) -> None:
-        """Project the estimate and P one dt forward under input u (volts)."""
-        u = _checks.batch(u, "u", self.B_d.shape[1], self._trials())
-        self._predict(u)
+    def predict(self, u, *, trusted: bool = False) -> None:
+        """Project the estimate and P one dt forward under input u (volts).
 
-    # ndarray.dot is the same product as @, about twice as fast on 3-element arrays.
-    def _predict(self, u) -> None:
+        ``trusted=True`` skips the input checks: for a caller, such as the loop, whose u is
+        already a checked float array of the right shape.
+        """
+        if not trusted:
+            u = _checks.batch(u, "u", self.B_d.shape[1], self.trials)
+        # ndarray.dot is the same product as @, about twice as fast on 3-element arrays.
         self.xhat = self.A_d.dot(self.xhat) + _checks.column_like(self.B_d.dot(u), self.xhat)
         if self._steady == "posterior":
             # At steady state A P+ A' + Q = P_prior (the DARE): skip the arithmetic.
@@ -103,14 +107,14 @@ class KalmanFilter:
         else:
             self.P, self._steady = self.A_d @ self.P @ self.A_d.T + self.Q_d, None
 
-    def correct(self, u, y) -> None:
-        """Fuse measurement y (volts of input u were applied meanwhile)."""
-        trials = self._trials()
-        u = _checks.batch(u, "u", self.B_d.shape[1], trials)
-        y = _checks.batch(y, "y", self.C.shape[0], trials)
-        self._correct(u, y)
+    def correct(self, u, y, *, trusted: bool = False) -> None:
+        """Fuse measurement y (volts of input u were applied meanwhile).
 
-    def _correct(self, u, y) -> None:
+        ``trusted=True`` skips the input checks (see ``predict``).
+        """
+        if not trusted:
+            u = _checks.batch(u, "u", self.B_d.shape[1], self.trials)
+            y = _checks.batch(y, "y", self.C.shape[0], self.trials)
         if self._steady == "prior":
             K, P = self.K, self.P_posterior  # the same numbers, already computed
         else:

@@ -112,11 +112,11 @@ class StateSpaceLoop:
     def correct(self, y) -> None:
         """Kalman correction with measurement y and the last applied input ``u``."""
         kalman = self.kalman
-        y = _checks.batch(y, "y", kalman.C.shape[0], kalman._trials())
+        y = _checks.batch(y, "y", kalman.C.shape[0], kalman.trials)
         if not self.measurement_delay_steps:
-            kalman._correct(self.u, y)
+            kalman.correct(self.u, y, trusted=True)
             return
-        kalman._correct(self._recent_u[0], y)  # y is of the state d samples ago
+        kalman.correct(self._recent_u[0], y, trusted=True)  # y is of the state d samples ago
         x = kalman.xhat[:self.plant.nstates]
         for u in self._recent_u:  # bring that estimate up to now
             x = self._model_step(x, u)
@@ -127,19 +127,19 @@ class StateSpaceLoop:
 
         With feedback_reference="current" the feedback is K (r - x_hat), r the previous r_next.
         """
-        # The pieces' unchecked steps: every value here was checked when it came in.
+        # trusted=True: every value here was checked when it came in.
         r_feedback = self.next_r if self.feedback_reference == "next" else self.feedforward.r
-        feedback = self.lqr._calculate(self.xhat, r_feedback)
-        feedforward = self.feedforward._calculate(self.next_r, self.feedforward.r)
+        feedback = self.lqr.calculate(self.xhat, r_feedback, trusted=True)
+        feedforward = self.feedforward.calculate(self.next_r, self.feedforward.r, trusted=True)
         u = feedback + _checks.column_like(feedforward, feedback)
         error = self._input_correction()
         if error is not None:
             u = u - error
         self.u = _desaturate(u, self.max_voltage)
         if not self.measurement_delay_steps:
-            self.kalman._predict(self.u)
+            self.kalman.predict(self.u, trusted=True)
             return
-        self.kalman._predict(self._recent_u.pop(0))  # the lagging filter moves one sample on
+        self.kalman.predict(self._recent_u.pop(0), trusted=True)  # the lagging filter moves one sample on
         self._recent_u.append(self.u)
         self._xhat_now = self._model_step(self._xhat_now, self.u)
 

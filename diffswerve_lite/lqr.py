@@ -60,13 +60,15 @@ class LQR:
     def reset(self) -> None:
         self.u = np.zeros(self.K.shape[0])
 
-    def calculate(self, x, r) -> np.ndarray:
-        """u = K (r - x) in volts; x is one state (3,) or trials as columns (3, trials)."""
-        x = _checks.batch(x, "x", self.K.shape[1])
-        r = _checks.vector(r, "r", self.K.shape[1])
-        return self._calculate(x, r)
+    def calculate(self, x, r, *, trusted: bool = False) -> np.ndarray:
+        """u = K (r - x) in volts; x is one state (3,) or trials as columns (3, trials).
 
-    def _calculate(self, x, r) -> np.ndarray:
+        ``trusted=True`` skips the input checks: for a caller, such as the loop, whose x and r
+        are already checked float arrays.
+        """
+        if not trusted:
+            x = _checks.batch(x, "x", self.K.shape[1])
+            r = _checks.vector(r, "r", self.K.shape[1])
         self.u = self.K.dot(_checks.column_like(r, x) - x)  # .dot: @, faster on tiny arrays
         return self.u
 

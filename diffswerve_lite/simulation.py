@@ -8,11 +8,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _checks
-from .feedforward import PlantInversionFeedforward
-from .kalman import KalmanFilter
-from .loop import InputErrorLoop, StateSpaceLoop
-from .lqr import LQR
-from .model import augment_with_input_error, discretize
+from .design import PAPER_DESIGN, Design, delay_in_steps
+from .loop import StateSpaceLoop
+from .model import discretize
 
 
 @dataclass(frozen=True)
@@ -33,27 +31,19 @@ class SimulationResult:
     loop: StateSpaceLoop
 
 
-def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
-             state_std=(0.1, 0.1, 0.1), meas_std=(0.01, 0.01, 0.01), max_voltage=12.0,
-             true_plant=None, x0=None, trials=1, seed=0, feedback_reference="next",
-             input_error_std=None, measurement_delay=0.0, latency_compensation=False,
-             delay_aware_estimate=False) -> SimulationResult:
-    """Run the paper's loop on ``plant`` (the controller's model) for len(references) steps.
+def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=None, x0=None, trials=1,
+             seed=0, measurement_delay=0.0) -> SimulationResult:
+    """Run ``design``'s loop on ``plant`` (the controller's model) for len(references) steps.
 
-    The true state evolves with ``true_plant`` (default: the model itself), sampled with a
-    zero-order hold; each measurement adds seeded Gaussian noise of std ``meas_std``.
-    With ``trials=N`` the N noisy runs are stepped together, as columns of one (3, N) estimate.
-
-    Beyond the paper (notebook 07):
-    - ``feedback_reference`` is passed to StateSpaceLoop ("next" is WPILib's loop).
-    - ``input_error_std`` (volts, one per input) switches to an InputErrorLoop whose Kalman
-      filter also estimates the input error, with that process noise std.
-    - ``measurement_delay`` (seconds, a multiple of dt): each measurement is that old.
-    - ``latency_compensation``: apply WPILib's LQR latency compensation for that delay.
-    - ``delay_aware_estimate``: tell the loop's estimator about the delay (StateSpaceLoop's
-      measurement_delay_steps).
+    The scenario: the true state evolves with ``true_plant`` (default: the model itself),
+    sampled with a zero-order hold, from ``x0`` (default: rest); each measurement adds seeded
+    Gaussian noise of the design's ``meas_std`` and is ``measurement_delay`` seconds old (a
+    multiple of dt). With ``trials=N`` the N noisy runs are stepped together, as columns of
+    one (3, N) estimate.
     """
     plant = _checks.continuous_plant(plant)
+    if not isinstance(design, Design):
+        raise TypeError(f"design must be a Design, got {type(design).__name__}")
     true_plant = plant if true_plant is None else _checks.continuous_plant(true_plant, "true_plant")
     if (true_plant.nstates, true_plant.ninputs, true_plant.noutputs) != (
             plant.nstates, plant.ninputs, plant.noutputs):
@@ -64,32 +54,14 @@ def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
         raise ValueError(f"references must have shape (steps, {n}), got shape {references.shape}")
     if not np.isfinite(references).all():
         raise ValueError("references must hold only finite numbers (no NaN or inf)")
-    meas_std = _checks.positive_vector(meas_std, "meas_std", p)
     x0 = np.zeros(n) if x0 is None else _checks.vector(x0, "x0", n)
     trials = _checks.count(trials, "trials", 1, "a positive integer")
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer, got {type(seed).__name__}")
-    dt = _checks.positive_scalar(dt, "dt")
-    delay = _checks.finite_scalar(measurement_delay, "measurement_delay")
-    delay_steps = int(round(delay / dt))
-    if delay < 0.0 or not math.isclose(delay_steps * dt, delay, rel_tol=1e-9, abs_tol=1e-12):
-        raise ValueError(f"measurement_delay must be a non-negative multiple of dt = {dt}, got {delay}")
-
-    lqr = LQR(plant, x_max, u_max, dt)
-    if latency_compensation:
-        lqr.latency_compensate(delay)
-    loop_options = {"feedback_reference": feedback_reference,
-                    "measurement_delay_steps": delay_steps if delay_aware_estimate else 0}
-    if input_error_std is None:
-        loop = StateSpaceLoop(plant, lqr, KalmanFilter(plant, state_std, meas_std, dt),
-                              PlantInversionFeedforward(plant, dt), max_voltage, **loop_options)
-    else:
-        input_error_std = _checks.positive_vector(input_error_std, "input_error_std", plant.ninputs)
-        state_std = _checks.positive_vector(state_std, "state_std", n)
-        kalman = KalmanFilter(augment_with_input_error(plant), np.concatenate([state_std, input_error_std]),
-                              meas_std, dt)
-        loop = InputErrorLoop(plant, lqr, kalman, PlantInversionFeedforward(plant, dt), max_voltage,
-                              **loop_options)
+    dt = design.dt
+    delay_steps = delay_in_steps(measurement_delay, dt)
+    loop = design.loop(plant, measurement_delay)
+    meas_std = np.asarray(design.meas_std)
     true_sampled = discretize(true_plant, dt)
     A, B = np.asarray(true_sampled.A, float), np.asarray(true_sampled.B, float)
     C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
@@ -116,7 +88,7 @@ def simulate(plant, dt, references, *, x_max=(0.1, 0.1, 0.01), u_max=(12, 12),
         a = a.transpose(2, 0, 1)
         return a[0] if trials == 1 else a
 
-    return SimulationResult(t=np.arange(steps) * float(dt), x=arrange(xs), y=arrange(ys),
+    return SimulationResult(t=np.arange(steps) * dt, x=arrange(xs), y=arrange(ys),
                             xhat=arrange(xhats), u=arrange(us), r=references.copy(), loop=loop)
 
 

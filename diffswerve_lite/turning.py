@@ -21,11 +21,6 @@ from .model import ModuleConstants, discretize, plant_model
 
 MAX_STEPS = 100_000  # a turn that needs longer than this is treated as unreachable
 
-# The design of notebook 07: simulate(plant, dt, profiled_turn(...), **IMPROVED_DESIGN).
-# Tight tolerances, feedback on the current reference, input-error estimation.
-IMPROVED_DESIGN = {"x_max": (1.0, 1.0, 0.002), "feedback_reference": "current",
-                   "input_error_std": (5.0, 5.0)}
-
 
 @dataclass(frozen=True)
 class TurnPlan:

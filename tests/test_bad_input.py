@@ -43,8 +43,8 @@ def test_plant_model_wants_constants():
     lambda p, dt: ds.LQR(p, (0.1, 0.1, 0.01), (12, 12), dt),
     lambda p, dt: ds.KalmanFilter(p, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), dt),
     lambda p, dt: ds.forced_response(p, dt),
-    lambda p, dt: ds.simulate(p, dt, np.zeros((3, 3))),
-], ids=["discretize", "feedforward", "lqr", "kalman", "forced_response", "simulate"])
+    lambda p, dt: ds.Design(dt=dt),
+], ids=["discretize", "feedforward", "lqr", "kalman", "forced_response", "design"])
 def test_dt(plant, build, dt):
     with pytest.raises(ValueError, match="dt must be (positive|finite)"):
         build(plant, dt)
@@ -238,7 +238,7 @@ def test_max_voltage(plant, max_voltage, error):
     with pytest.raises(error, match="max_voltage must"):
         ds.desaturate([1.0, 2.0], max_voltage)
     with pytest.raises(error, match="max_voltage must"):
-        ds.simulate(plant, DT, np.zeros((2, 3)), max_voltage=max_voltage)
+        ds.Design(max_voltage=max_voltage)
 
 
 def test_loop_component_types(plant):
@@ -256,7 +256,9 @@ def test_loop_component_types(plant):
     ({"trials": 0}, ValueError, "trials must be a positive integer"),
     ({"trials": 2.5}, ValueError, "trials must be a positive integer"),
     ({"seed": "one"}, TypeError, "seed must be an integer"),
-    ({"meas_std": (0.01, 0.0, 0.01)}, ValueError, "meas_std must hold only positive"),
+    ({"design": {"dt": 0.02}}, TypeError, "design must be a Design"),
+    ({"measurement_delay": 0.0123}, ValueError, "measurement_delay must be a whole number of loop periods"),
+    ({"measurement_delay": -0.02}, ValueError, "measurement_delay must be zero or positive"),
     ({"true_plant": "plant"}, TypeError, "true_plant must be a control.StateSpace"),
     ({"true_plant": control.ss(-1.0, 1.0, 1.0, 0.0)}, ValueError, "true_plant must have the same"),
 ])
@@ -264,7 +266,7 @@ def test_simulate(plant, kwargs, error, match):
     args = {"references": np.zeros((5, 3))} | kwargs
     references = args.pop("references")
     with pytest.raises(error, match=match):
-        ds.simulate(plant, DT, references, **args)
+        ds.simulate(plant, references, **args)
 
 
 @pytest.mark.parametrize("call, error, match", [
@@ -278,3 +280,19 @@ def test_simulate(plant, kwargs, error, match):
 def test_responses_and_analysis(plant, call, error, match):
     with pytest.raises(error, match=match):
         call(plant)
+
+
+@pytest.mark.parametrize("changes, error, match", [
+    ({"meas_std": (0.01, 0.0, 0.01)}, ValueError, "meas_std must hold only positive"),
+    ({"state_std": (0.1, 0.1)}, ValueError, "state_std must have 3 entries"),
+    ({"x_max": (0.1, NAN, 0.01)}, ValueError, "x_max must hold only finite"),
+    ({"u_max": (12.0, INF)}, ValueError, "u_max must hold only finite"),
+    ({"input_error_std": (1.0, 0.0)}, ValueError, "input_error_std must hold only positive"),
+    ({"feedback_reference": "later"}, ValueError, "feedback_reference must be 'next' or 'current'"),
+    ({"latency_compensation": 1}, TypeError, "latency_compensation must be True or False"),
+    ({"loop_period": 0.01}, TypeError, "Design has no field loop_period"),
+])
+def test_design(changes, error, match):
+    with pytest.raises(error, match=match):
+        ds.PAPER_DESIGN.replace(**changes)
+    assert ds.PAPER_DESIGN == ds.Design()  # a rejected change leaves the design as it was

@@ -143,16 +143,16 @@ def test_loop_rejects_components_for_another_period(plant):
 
 def test_simulate_tracks_a_reachable_reference(plant):
     r = np.tile([100.0, -100.0, 0.0], (200, 1))
-    result = ds.simulate(plant, DT, r, x0=[100.0, -100.0, 0.0])
+    result = ds.simulate(plant, r, x0=[100.0, -100.0, 0.0])
     assert np.abs(result.x[:, 0] - 100.0).max() < 1.0
     assert result.t[-1] == pytest.approx(199 * DT)
 
 
 def test_simulate_trials_are_independent_and_seeded(plant):
     r = np.tile([0.0, 0.0, 1.0], (50, 1))
-    a = ds.simulate(plant, DT, r, trials=5, seed=4)
-    b = ds.simulate(plant, DT, r, trials=5, seed=4)
-    c = ds.simulate(plant, DT, r, trials=5, seed=5)
+    a = ds.simulate(plant, r, trials=5, seed=4)
+    b = ds.simulate(plant, r, trials=5, seed=4)
+    c = ds.simulate(plant, r, trials=5, seed=5)
     assert a.x.shape == (5, 50, 3) and a.u.shape == (5, 50, 2) and a.y.shape == (5, 50, 3)
     np.testing.assert_array_equal(a.y, b.y)
     assert not np.allclose(a.y, c.y)
@@ -162,7 +162,7 @@ def test_simulate_trials_are_independent_and_seeded(plant):
 def test_simulate_batch_equals_one_trial_with_the_same_noise(plant):
     """Trial i of a batch equals a single run fed the same noise: the loop is the same code."""
     r = np.tile([0.0, 0.0, 1.0], (40, 1))
-    batch = ds.simulate(plant, DT, r, trials=3, seed=9)
+    batch = ds.simulate(plant, r, trials=3, seed=9)
     loop = make_loop(plant)
     sampled = ds.discretize(plant, DT)
     noise = batch.y - batch.x
@@ -180,17 +180,17 @@ def test_simulate_batch_equals_one_trial_with_the_same_noise(plant):
 def test_simulate_true_plant_mismatch_leaves_an_error(plant):
     true = ds.plant_model(ds.ModuleConstants(kv=0.023 * 1.2))
     r = np.tile([200.0, -200.0, 0.0], (300, 1))
-    result = ds.simulate(plant, DT, r, x0=[200.0, -200.0, 0.0], true_plant=true)
+    result = ds.simulate(plant, r, x0=[200.0, -200.0, 0.0], true_plant=true)
     assert abs(result.x[-1, 0] - 200.0) > 1.0  # the model error shows as a steady error
 
 
 def test_current_reference_feedback_tracks_a_consistent_profile_exactly(plant):
     """With feedback on r_k the loop lands on the profile; WPILib's r_{k+1} form pushes twice."""
     r = ds.profiled_turn(ds.ModuleConstants(), DT, math.pi / 2, hold=0.1)
-    quiet = dict(meas_std=(1e-9,) * 3, x_max=(1.0, 1.0, 0.002))
-    current = ds.simulate(plant, DT, r, feedback_reference="current", **quiet)
+    quiet = ds.Design(dt=DT, meas_std=(1e-9,) * 3, x_max=(1.0, 1.0, 0.002))
+    current = ds.simulate(plant, r, quiet.replace(feedback_reference="current"))
     np.testing.assert_allclose(current.x[1:], r[:-1], atol=1e-4)
-    nxt = ds.simulate(plant, DT, r, feedback_reference="next", **quiet)
+    nxt = ds.simulate(plant, r, quiet.replace(feedback_reference="next"))
     assert np.abs(nxt.x[1:, 0] - r[:-1, 0]).max() > 10.0  # rad/s of overshoot
 
 

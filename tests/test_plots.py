@@ -33,7 +33,7 @@ def test_step_and_forced_response_figures():
 
 def test_closed_loop_figure_shows_limits_and_trial():
     plant = ds.plant_model()
-    result = ds.simulate(plant, 0.02, np.tile([500.0, -500.0, 0.0], (30, 1)), trials=3, seed=0)
+    result = ds.simulate(plant, np.tile([500.0, -500.0, 0.0], (30, 1)), trials=3, seed=0)
     fig = ds.plots.plot_closed_loop(result, max_voltage=12.0, trial=2)
     assert units_of(fig) == ["v_top [rad/s]", "v_bottom [rad/s]", "θ [rad]", "voltage [V]"]
     reference_line, true_line = fig.axes[0].get_lines()[:2]

@@ -6,36 +6,38 @@ import numpy as np
 import pytest
 
 import diffswerve_lite as ds
-from diffswerve_lite.robot import RobotDesign, java_code, python_code
+from diffswerve_lite.robot import java_code, python_code
 from wpilib_oracle import assert_close
 
-DESIGNS = [RobotDesign(),
-           RobotDesign(constants=ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15), dt=0.01)]
+CASES = [(ds.ModuleConstants(), ds.IMPROVED_DESIGN),
+         (ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15), ds.IMPROVED_DESIGN.replace(dt=0.01))]
 
 
-def load(design):
+def load(constants, design):
     namespace = {}
-    exec(compile(python_code(design), "<robot code>", "exec"), namespace)
+    exec(compile(python_code(constants, design), "<robot code>", "exec"), namespace)
     return namespace
 
 
-@pytest.mark.parametrize("design", DESIGNS, ids=["paper_constants", "other_constants"])
-def test_robotpy_code_has_our_gains(design):
-    controller = load(design)["DiffSwerveModuleController"]()
-    lqr_k, kalman_k = design.gains()
+@pytest.mark.parametrize("constants, design", CASES, ids=["paper_constants", "other_constants"])
+def test_robotpy_code_has_our_gains(constants, design):
+    controller = load(constants, design)["DiffSwerveModuleController"]()
+    plant = ds.plant_model(constants)
+    lqr_k = design.lqr(plant).K
+    kf = ds.KalmanFilter(plant, design.state_std, design.meas_std, design.dt)  # no input-error state yet
     assert_close(controller.lqr.K(), lqr_k)
-    kf = ds.KalmanFilter(ds.plant_model(design.constants), design.state_std, design.meas_std, design.dt)
     assert_close(controller.kalman.P(), kf.P)
-    assert f"{kalman_k[2, 2]:.6f}" in python_code(design) and f"{lqr_k[0, 2]:.6f}" in java_code(design)
+    assert f"{kf.K[2, 2]:.6f}" in python_code(constants, design)
+    assert f"{lqr_k[0, 2]:.6f}" in java_code(constants, design)
 
 
-@pytest.mark.parametrize("design", DESIGNS, ids=["paper_constants", "other_constants"])
+@pytest.mark.parametrize("constants, design", CASES, ids=["paper_constants", "other_constants"])
 @pytest.mark.parametrize("fraction", [0.0, 0.25])
-def test_robotpy_code_turns_fast_and_matches_our_loop(design, fraction):
-    c, dt = design.constants, design.dt
+def test_robotpy_code_turns_fast_and_matches_our_loop(constants, design, fraction):
+    c, dt = constants, design.dt
     w = fraction * c.free_speed()
     x0 = np.array([w, -w, 0.0])
-    controller = load(design)["DiffSwerveModuleController"](x0)
+    controller = load(constants, design)["DiffSwerveModuleController"](x0)
     controller.set_goal(math.pi / 2, w)
     plant = ds.plant_model(c)
     ours = ds.StateSpaceLoop(plant, ds.LQR(plant, design.x_max, design.u_max, dt),
@@ -63,14 +65,14 @@ def test_robotpy_code_turns_fast_and_matches_our_loop(design, fraction):
 
 
 def test_robotpy_code_reverses_instead_of_turning_more_than_90_degrees():
-    controller = load(RobotDesign())["DiffSwerveModuleController"]()
+    controller = load(ds.ModuleConstants(), ds.IMPROVED_DESIGN)["DiffSwerveModuleController"]()
     controller.set_goal(math.radians(170), 100.0)
     assert controller.goal.position == pytest.approx(math.radians(-10))
     assert controller.wheel_speed == -100.0
 
 
 def test_java_code_mirrors_the_python_code():
-    java = java_code(RobotDesign())
+    java = java_code()
     for piece in ("new LinearQuadraticRegulator<>", "new KalmanFilter<>", "new LinearPlantInversionFeedforward<>",
                   "ExponentialProfile.Constraints.fromCharacteristics", "desaturateInputVector",
                   "lqr.calculate(kalman.getXhat(), r)", "VecBuilder.fill(1.0, 1.0, 0.002)"):

@@ -92,8 +92,8 @@ def test_improved_design_settles_within_125_percent_of_the_limit(constants, frac
     dt, angle = 0.02, math.pi / 2
     w = fraction * constants.free_speed()
     limit = ds.time_optimal_turn(constants, dt, angle, wheel_speed=w).time
-    result = ds.simulate(ds.plant_model(constants), dt, ds.profiled_turn(constants, dt, angle, wheel_speed=w),
-                         x0=[w, -w, 0.0], trials=10, seed=2, **ds.IMPROVED_DESIGN)
+    result = ds.simulate(ds.plant_model(constants), ds.profiled_turn(constants, dt, angle, wheel_speed=w),
+                         ds.IMPROVED_DESIGN.replace(dt=dt), x0=[w, -w, 0.0], trials=10, seed=2)
     settle = max(ds.settling_time(result.t, result.x[i, :, 2], angle) for i in range(10))
     assert settle <= 1.25 * limit + 1e-9, (settle, limit)
     assert np.abs(result.u).max() <= 12.0 + 1e-9
@@ -102,7 +102,7 @@ def test_improved_design_settles_within_125_percent_of_the_limit(constants, frac
 
 
 def test_paper_design_is_far_from_the_limit():
-    result = ds.simulate(ds.plant_model(), 0.02, np.tile([0.0, 0.0, math.pi / 2], (500, 1)))
+    result = ds.simulate(ds.plant_model(), np.tile([0.0, 0.0, math.pi / 2], (500, 1)))
     assert math.isinf(ds.settling_time(result.t, result.x[:, 2], math.pi / 2))  # not in 10 s
 
 
@@ -110,9 +110,9 @@ def test_input_error_estimation_removes_the_kv_error():
     c, dt, w = PAPER, 0.02, 130.0
     wrong = ds.plant_model(ds.ModuleConstants(kv=1.2 * c.kv))
     r = ds.profiled_turn(c, dt, 1.0, wheel_speed=w, hold=2.0)
-    common = dict(x0=[w, -w, 0.0], true_plant=wrong, x_max=(1.0, 1.0, 0.002), feedback_reference="current")
-    plain = ds.simulate(ds.plant_model(c), dt, r, **common)
-    fixed = ds.simulate(ds.plant_model(c), dt, r, input_error_std=(5.0, 5.0), **common)
+    scenario = dict(x0=[w, -w, 0.0], true_plant=wrong)
+    plain = ds.simulate(ds.plant_model(c), r, ds.IMPROVED_DESIGN.replace(dt=dt, input_error_std=None), **scenario)
+    fixed = ds.simulate(ds.plant_model(c), r, ds.IMPROVED_DESIGN.replace(dt=dt), **scenario)
     assert abs((plain.x[-1, 0] - plain.x[-1, 1]) / 2 - w) > 5.0
     assert abs((fixed.x[-1, 0] - fixed.x[-1, 1]) / 2 - w) < 0.5
     # The estimated input error explains the missing back-EMF: -0.2 kv w on top, +0.2 kv w below.
@@ -122,34 +122,35 @@ def test_input_error_estimation_removes_the_kv_error():
 def test_measurement_delay_and_its_compensations():
     c, dt, angle = PAPER, 0.005, math.pi / 2
     r = ds.profiled_turn(c, dt, angle)
-    args = dict(ds.IMPROVED_DESIGN, trials=5, seed=0)
-    on_time = ds.turn_summary(ds.simulate(ds.plant_model(c), dt, r, **args), angle)
-    late = ds.turn_summary(ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.02, **args), angle)
-    lqr_fix = ds.turn_summary(ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.02,
-                                          latency_compensation=True, **args), angle)
-    aware = ds.turn_summary(ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.02,
-                                        delay_aware_estimate=True, **args), angle)
+    design, args = ds.IMPROVED_DESIGN.replace(dt=dt), dict(trials=5, seed=0)
+    on_time = ds.turn_summary(ds.simulate(ds.plant_model(c), r, design, **args), angle)
+    late = ds.turn_summary(ds.simulate(ds.plant_model(c), r, design, measurement_delay=0.02, **args), angle)
+    lqr_fix = ds.turn_summary(ds.simulate(ds.plant_model(c), r, design.replace(latency_compensation=True),
+                                          measurement_delay=0.02, **args), angle)
+    aware = ds.turn_summary(ds.simulate(ds.plant_model(c), r, design.replace(delay_aware_estimate=True),
+                                        measurement_delay=0.02, **args), angle)
     assert late.overshoot > on_time.overshoot + 5  # the delay hurts the tight loop
     assert lqr_fix.overshoot > on_time.overshoot + 1  # WPILib's gain fix does not cure a measurement delay
     assert aware.settling_time == pytest.approx(on_time.settling_time)  # the delay-aware estimate does
     assert aware.overshoot < on_time.overshoot + 0.5
-    with pytest.raises(ValueError, match="measurement_delay must be a non-negative multiple of dt"):
-        ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.0123)
+    with pytest.raises(ValueError, match="measurement_delay must be a whole number of loop periods"):
+        ds.simulate(ds.plant_model(c), r, design, measurement_delay=0.0123)
 
 
 def test_delay_aware_loop_equals_the_undelayed_loop_without_noise():
     """With perfect measurements, knowing the delay recovers the on-time estimate exactly."""
     c, dt = PAPER, 0.02
     r = ds.profiled_turn(c, dt, 1.0, wheel_speed=50.0)
-    quiet = dict(meas_std=(1e-12,) * 3, x0=[50.0, -50.0, 0.0], feedback_reference="current")
-    on_time = ds.simulate(ds.plant_model(c), dt, r, **quiet)
-    aware = ds.simulate(ds.plant_model(c), dt, r, measurement_delay=0.06, delay_aware_estimate=True, **quiet)
+    quiet = ds.Design(dt=dt, meas_std=(1e-12,) * 3, feedback_reference="current")
+    on_time = ds.simulate(ds.plant_model(c), r, quiet, x0=[50.0, -50.0, 0.0])
+    aware = ds.simulate(ds.plant_model(c), r, quiet.replace(delay_aware_estimate=True), x0=[50.0, -50.0, 0.0],
+                        measurement_delay=0.06)
     np.testing.assert_allclose(aware.x, on_time.x, atol=1e-6)
 
 
 def test_delayed_measurement_is_the_old_state():
     r = np.tile([100.0, -100.0, 0.0], (20, 1))
-    res = ds.simulate(ds.plant_model(), 0.02, r, measurement_delay=0.06, meas_std=(1e-9,) * 3)
+    res = ds.simulate(ds.plant_model(), r, ds.Design(meas_std=(1e-9,) * 3), measurement_delay=0.06)
     np.testing.assert_allclose(res.y[3:], res.x[:-3], atol=1e-6)
     np.testing.assert_allclose(res.y[:3], 0.0, atol=1e-6)
 
@@ -187,7 +188,7 @@ def test_estimate_is_continuous_through_pi():
     target, _ = ds.optimize_module_state(-math.pi + 0.3, 1.0, start)  # physically 0.6 rad further
     assert target == pytest.approx(math.pi + 0.3)
     r = ds.profiled_turn(c, dt, target - start) + [0.0, 0.0, start]
-    res = ds.simulate(ds.plant_model(c), dt, r, x0=[0.0, 0.0, start], **ds.IMPROVED_DESIGN)
+    res = ds.simulate(ds.plant_model(c), r, ds.IMPROVED_DESIGN.replace(dt=dt), x0=[0.0, 0.0, start])
     # No sample moves more than the module can turn in one period (18.6 rad/s * 20 ms = 0.37
     # rad); a wrap at +-pi would jump by 2 pi.
     step = PAPER.turn_ratio * PAPER.free_speed() * dt
@@ -204,10 +205,6 @@ def test_estimate_is_continuous_through_pi():
     (lambda: ds.profiled_turn(PAPER, 0.02, 1.0, hold=-1.0), "hold must be zero or positive"),
     (lambda: ds.profiled_turn(PAPER, 0.02, 1.0, max_voltage=0.0), "max_voltage must be positive"),
     (lambda: ds.optimize_module_state(math.inf, 1.0, 0.0), "angle must be finite"),
-    (lambda: ds.simulate(ds.plant_model(), 0.02, np.zeros((3, 3)), input_error_std=(1.0, 0.0)),
-     "input_error_std must hold only positive"),
-    (lambda: ds.simulate(ds.plant_model(), 0.02, np.zeros((3, 3)), feedback_reference="later"),
-     "feedback_reference must be 'next' or 'current'"),
 ])
 def test_bad_input(call, match):
     with pytest.raises(ValueError, match=match):

@@ -151,8 +151,8 @@ def test_simulate_matches_wpilib_loop(case):
     """simulate() with one trial equals driving WPILib's loop with the same noise."""
     plant, dt, x_max, u_max, state_std, meas_std = case
     references = np.tile([0.0, 0.0, 1.0], (100, 1))
-    result = ds.simulate(plant, dt, references, x_max=x_max, u_max=u_max, state_std=state_std,
-                         meas_std=meas_std, seed=3)
+    design = ds.Design(dt=dt, x_max=x_max, u_max=u_max, state_std=state_std, meas_std=meas_std)
+    result = ds.simulate(plant, references, design, seed=3)
     wp_loop, _ = wpilib_loop(plant, dt, x_max, u_max, state_std, meas_std)
     wp_loop.reset(np.zeros(3))
     sampled = ds.discretize(plant, dt)

@@ -1,0 +1,129 @@
+"""A controller design: everything the section 4 loop is built from, in one validated object.
+
+The paper's design (sections 4.2-4.3) is ``PAPER_DESIGN``; notebook 07's is ``IMPROVED_DESIGN``.
+A design is what a team chooses and puts on the robot. The scenario it is tried in (the true
+plant, the start state, noise trials and seed, a measurement delay) is given to ``simulate``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks
+from .feedforward import PlantInversionFeedforward
+from .kalman import KalmanFilter
+from .loop import FEEDBACK_REFERENCES, InputErrorLoop, StateSpaceLoop
+from .lqr import LQR
+from .model import augment_with_input_error
+
+
+def delay_in_steps(delay, dt: float, name: str = "measurement_delay") -> int:
+    """A delay in seconds as a whole number of loop periods (it must be a multiple of dt)."""
+    delay = _checks.finite_scalar(delay, name)
+    if delay < 0.0:
+        raise ValueError(f"{name} must be zero or positive, got {delay}")
+    steps = round(delay / dt)
+    if not math.isclose(steps * dt, delay, rel_tol=1e-9, abs_tol=1e-12):
+        raise ValueError(f"{name} must be a whole number of loop periods dt = {dt} s, got {delay} s")
+    return int(steps)
+
+
+def _tuple(value, name: str, length: int, *, allow_inf: bool = False) -> tuple:
+    array = _checks.vector(value, name, length, allow_inf=allow_inf)
+    if (array <= 0.0).any():
+        raise ValueError(f"{name} must hold only positive numbers, got {array}")
+    return tuple(float(v) for v in array)
+
+
+@dataclass(frozen=True)
+class Design:
+    """The section 4 controller: LQR weights, Kalman noise model, voltage limit, loop period.
+
+    dt: loop period, s. x_max: Bryson state tolerances (rad/s, rad/s, rad; inf = don't care),
+    eq. 31. u_max: Bryson input tolerances, V. state_std, meas_std: continuous process and
+    measurement noise standard deviations (section 4.3). max_voltage: the desaturation limit, V.
+    feedback_reference: "next" (WPILib's LinearSystemLoop, the LQR acts on r_{k+1} - x_hat) or
+    "current" (r_k - x_hat). input_error_std: None, or V per input: the Kalman filter also
+    estimates an input error with that process noise, and the loop cancels it.
+    latency_compensation: WPILib's LQR latency compensation for the scenario's measurement
+    delay. delay_aware_estimate: the estimator knows that delay (``StateSpaceLoop``).
+    """
+
+    dt: float = 0.020
+    x_max: tuple = (0.1, 0.1, 0.01)
+    u_max: tuple = (12.0, 12.0)
+    state_std: tuple = (0.1, 0.1, 0.1)
+    meas_std: tuple = (0.01, 0.01, 0.01)
+    max_voltage: float = 12.0
+    feedback_reference: str = "next"
+    input_error_std: tuple | None = None
+    latency_compensation: bool = False
+    delay_aware_estimate: bool = False
+
+    def __post_init__(self):
+        # Frozen dataclass: store the checked values with object.__setattr__.
+        checked = {
+            "dt": _checks.positive_scalar(self.dt, "dt"),
+            "x_max": _tuple(self.x_max, "x_max", 3, allow_inf=True),
+            "u_max": _tuple(self.u_max, "u_max", 2),
+            "state_std": _tuple(self.state_std, "state_std", 3),
+            "meas_std": _tuple(self.meas_std, "meas_std", 3),
+            "max_voltage": _checks.positive_scalar(self.max_voltage, "max_voltage"),
+            "input_error_std": None if self.input_error_std is None
+            else _tuple(self.input_error_std, "input_error_std", 2),
+        }
+        if self.feedback_reference not in FEEDBACK_REFERENCES:
+            raise ValueError(f"feedback_reference must be 'next' or 'current', got {self.feedback_reference!r}")
+        for name in ("latency_compensation", "delay_aware_estimate"):
+            if not isinstance(getattr(self, name), bool):
+                raise TypeError(f"{name} must be True or False, got {getattr(self, name)!r}")
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
+    def replace(self, **changes) -> Design:
+        """A copy with some fields changed (and checked), e.g. ``design.replace(dt=0.005)``."""
+        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
+        if unknown:
+            raise TypeError(f"Design has no field {', '.join(sorted(unknown))}")
+        return dataclasses.replace(self, **changes)
+
+    def lqr(self, plant) -> LQR:
+        """The design's LQR on ``plant`` (sections 4.2, eqs. 30-31)."""
+        return LQR(plant, self.x_max, self.u_max, self.dt)
+
+    def kalman(self, plant) -> KalmanFilter:
+        """The design's Kalman filter on ``plant``, augmented with the input error if asked."""
+        if self.input_error_std is None:
+            return KalmanFilter(plant, self.state_std, self.meas_std, self.dt)
+        return KalmanFilter(augment_with_input_error(plant), self.state_std + self.input_error_std,
+                            self.meas_std, self.dt)
+
+    def loop(self, plant, measurement_delay: float = 0.0) -> StateSpaceLoop:
+        """The section 4.4 loop for ``plant`` (the controller's model), as WPILib builds it.
+
+        ``measurement_delay`` (s, a multiple of dt) is how late each measurement arrives; the
+        design uses it only where ``latency_compensation`` or ``delay_aware_estimate`` say so.
+        """
+        steps = delay_in_steps(measurement_delay, self.dt)
+        lqr = self.lqr(plant)
+        if self.latency_compensation:
+            lqr.latency_compensate(steps * self.dt)
+        loop_class = StateSpaceLoop if self.input_error_std is None else InputErrorLoop
+        return loop_class(plant, lqr, self.kalman(plant), PlantInversionFeedforward(plant, self.dt),
+                          self.max_voltage, feedback_reference=self.feedback_reference,
+                          measurement_delay_steps=steps if self.delay_aware_estimate else 0)
+
+    def gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
+        """(LQR K, steady-state Kalman K in filter form) of this design on ``plant``."""
+        return self.lqr(plant).K, self.kalman(plant).K
+
+
+PAPER_DESIGN = Design()  # sections 4.2-4.3 as the paper gives them, in WPILib's loop
+
+# Notebook 07: tolerances that weigh theta much more (velocities 10x looser, theta 5x
+# tighter than the paper's), feedback on the current reference, input-error estimation.
+IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", input_error_std=(5.0, 5.0))
