@@ -1,0 +1,243 @@
+"""A real browser for the tests and the slider benchmark: find Chromium, launch it headless with
+Playwright, and serve a temporary copy of the notebooks in JupyterLab.
+
+Playwright's own browser download (``playwright install``) does not work on every machine, so the
+browser is looked up: $DIFFSWERVE_CHROMIUM, then Playwright's installed Chromium, then the usual
+names on PATH (Debian's ``chromium``, Chrome).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import pathlib
+import secrets
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.error
+import urllib.request
+
+from .classroom import NOTEBOOKS
+
+ENV_VAR = "DIFFSWERVE_CHROMIUM"
+HOW_TO_GET_ONE = (f"install Chromium (apt-get install chromium) or run `python -m playwright install chromium`, "
+                  f"or set {ENV_VAR} to a Chromium/Chrome binary")
+BROWSER_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable", "chrome")
+# No update checks, sync, crash reports or first-run pages: the tests need no network but their own.
+CHROMIUM_FLAGS = ("--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--disable-default-apps", "--no-first-run", "--disable-dev-shm-usage", "--mute-audio")
+PACKAGE_ROOT = pathlib.Path(__file__).resolve().parent.parent
+START_TIMEOUT = 60.0  # s, until JupyterLab answers its API
+# JupyterLab settings for the server under test: render every cell (no windowing, so every
+# equation and figure is in the page), and no news or update checks (no network).
+LAB_SETTINGS = {
+    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
+    "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
+                                                                        "checkForUpdates": False},
+}
+
+
+def find_chromium(playwright=None) -> str | None:
+    """Path of a Chromium-family browser, or None (then ``HOW_TO_GET_ONE`` says what to do).
+
+    Looked up in order: $DIFFSWERVE_CHROMIUM, Playwright's own Chromium if it was installed
+    (pass a started ``sync_playwright()`` to look there), then the usual names on PATH."""
+    candidates = [os.environ.get(ENV_VAR)]
+    if playwright is not None:
+        candidates.append(playwright.chromium.executable_path)
+    candidates += [shutil.which(name) for name in BROWSER_NAMES]
+    for candidate in candidates:
+        if candidate and os.path.isfile(candidate) and os.access(candidate, os.X_OK):
+            return candidate
+    return None
+
+
+def why_no_browser() -> str | None:
+    """None when Playwright and a browser are there, else one line saying how to get them."""
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        return "playwright is not installed: pip install playwright, then " + HOW_TO_GET_ONE
+    with sync_playwright() as playwright:
+        if find_chromium(playwright) is None:
+            return "no Chromium found: " + HOW_TO_GET_ONE
+    return None
+
+
+@contextlib.contextmanager
+def chromium():
+    """Yield a headless Playwright ``Browser`` (Chromium); closed on exit.
+
+    Raises RuntimeError with ``HOW_TO_GET_ONE`` when no browser is found."""
+    from playwright.sync_api import sync_playwright
+    with sync_playwright() as playwright:
+        path = find_chromium(playwright)
+        if path is None:
+            raise RuntimeError("no Chromium found: " + HOW_TO_GET_ONE)
+        flags = list(CHROMIUM_FLAGS)
+        if hasattr(os, "geteuid") and os.geteuid() == 0:
+            flags.append("--no-sandbox")  # Chromium refuses to run its sandbox as root
+        browser = playwright.chromium.launch(executable_path=path, headless=True, args=flags)
+        try:
+            yield browser
+        finally:
+            browser.close()
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class JupyterLab:
+    """A running ``jupyter lab`` on 127.0.0.1; ``root`` is the temporary folder it serves."""
+
+    def __init__(self, root: pathlib.Path, port: int, token: str, process: subprocess.Popen):
+        self.root, self.port, self.token, self.process = root, port, token, process
+        self.url = f"http://127.0.0.1:{port}"
+
+    def page_url(self, relative_path: str) -> str:
+        """URL that opens ``relative_path`` (e.g. "notebooks/01_model.ipynb") in JupyterLab."""
+        return f"{self.url}/lab/tree/{relative_path}?token={self.token}"
+
+    def api(self, path: str, method: str = "GET"):
+        """JSON answer of the server's REST API at ``path`` (e.g. "status", "kernels")."""
+        request = urllib.request.Request(f"{self.url}/api/{path}", method=method,
+                                         headers={"Authorization": f"token {self.token}"})
+        with urllib.request.urlopen(request, timeout=10) as answer:
+            body = answer.read()
+        return json.loads(body) if body else None
+
+    def _wait_until_up(self, timeout: float) -> None:
+        deadline = time.monotonic() + timeout
+        while True:
+            if self.process.poll() is not None:
+                raise RuntimeError(f"jupyter lab exited with code {self.process.returncode} before answering")
+            try:
+                self.api("status")
+                return
+            except (urllib.error.URLError, ConnectionError, TimeoutError):
+                if time.monotonic() > deadline:
+                    raise RuntimeError(f"jupyter lab did not answer on port {self.port} within {timeout:g} s")
+                time.sleep(0.1)  # polling interval, not a wait for a state
+
+    def _stop(self) -> None:
+        if self.process.poll() is None:
+            with contextlib.suppress(OSError, urllib.error.URLError):
+                self.api("shutdown", method="POST")  # shuts its kernels down too
+            try:
+                self.process.wait(timeout=20)
+            except subprocess.TimeoutExpired:
+                self.process.terminate()
+                try:
+                    self.process.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    self.process.kill()
+                    self.process.wait()
+
+
+@contextlib.contextmanager
+def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIMEOUT):
+    """Yield a ``JupyterLab`` serving a temporary copy of ``notebooks`` as ``root/notebooks``.
+
+    The repository is never served: autosave only writes to the copy. The server gets a free
+    port, a random token, its own settings/workspace/runtime folders (``LAB_SETTINGS``), and
+    kernels that import this checkout of the package. On exit (also on failure) the server and
+    its kernels are shut down and the copy is deleted."""
+    with tempfile.TemporaryDirectory(prefix="diffswerve-lab-") as tmp:
+        tmp = pathlib.Path(tmp)
+        root = tmp / "root"
+        shutil.copytree(notebooks, root / "notebooks",
+                        ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
+        for name, values in LAB_SETTINGS.items():
+            target = tmp / "settings" / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_text(json.dumps(values))
+        port, token = free_port(), secrets.token_hex(16)
+        env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(tmp / "runtime"),
+                   PYTHONPATH=os.pathsep.join(filter(None, [str(PACKAGE_ROOT), os.environ.get("PYTHONPATH")])))
+        command = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
+                   f"--ServerApp.port={port}", "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
+                   f"--ServerApp.root_dir={root}", f"--LabApp.user_settings_dir={tmp / 'settings'}",
+                   f"--LabApp.workspaces_dir={tmp / 'workspaces'}",
+                   "--LabApp.expose_app_in_browser=True"]  # window.jupyterapp: run commands by id
+        if hasattr(os, "geteuid") and os.geteuid() == 0:
+            command.append("--allow-root")
+        log = open(tmp / "jupyter.log", "wb")
+        process = subprocess.Popen(command, cwd=root, env=env, stdout=log, stderr=subprocess.STDOUT)
+        lab = JupyterLab(root, port, token, process)
+        try:
+            try:
+                lab._wait_until_up(timeout)
+            except RuntimeError as error:
+                log.flush()
+                raise RuntimeError(f"{error}; its log ends:\n"
+                                   + (tmp / "jupyter.log").read_text(errors="replace")[-2000:]) from None
+            yield lab
+        finally:
+            lab._stop()
+            log.close()
+
+
+# --- Driving a notebook in JupyterLab (through window.jupyterapp, exposed by jupyter_lab()) ---
+
+PAGE_TIMEOUT = 60_000  # ms, for any one state to be reached
+_CURRENT = "window.jupyterapp.shell.currentWidget"
+KERNEL_IDLE_JS = f"""() => {{
+    const panel = {_CURRENT};
+    const kernel = panel && panel.sessionContext && panel.sessionContext.session
+                   && panel.sessionContext.session.kernel;
+    return !!(panel.context.isReady && kernel && kernel.connectionStatus === 'connected'
+              && kernel.status === 'idle');
+}}"""
+NOTEBOOK_JSON_JS = f"() => {_CURRENT}.model.toJSON()"
+DIRTY_JS = f"""() => ({{model: {_CURRENT}.model.dirty,
+                        tab: !!document.querySelector('.lm-TabBar-tab.jp-mod-current.jp-mod-dirty')}})"""
+
+
+def open_notebook(page, lab: JupyterLab, relative_path: str, timeout: float = PAGE_TIMEOUT) -> None:
+    """Open a notebook of ``lab`` in ``page`` and wait until its kernel is connected and idle."""
+    page.goto(lab.page_url(relative_path))
+    page.wait_for_function(f"() => window.jupyterapp && {_CURRENT} && {_CURRENT}.context "
+                           f"&& {_CURRENT}.context.path === {json.dumps(relative_path)}", timeout=timeout)
+    wait_for_idle_kernel(page, timeout)
+
+
+def wait_for_idle_kernel(page, timeout: float = PAGE_TIMEOUT) -> None:
+    page.wait_for_function(KERNEL_IDLE_JS, timeout=timeout)
+
+
+def notebook_json(page) -> dict:
+    """The open notebook as JupyterLab holds it (nbformat JSON: outputs, counts, metadata)."""
+    return page.evaluate(NOTEBOOK_JSON_JS)
+
+
+def run_command(page, command: str, args: dict | None = None) -> None:
+    """Start a JupyterLab command by id (e.g. "notebook:restart-run-all"); does not wait for it."""
+    page.evaluate("([command, args]) => { window.jupyterapp.commands.execute(command, args); }",
+                  [command, args or {}])
+
+
+def restart_and_run_all(page, timeout: float = 180_000) -> dict:
+    """Clear the outputs, "Restart Kernel and Run All Cells" (accepting its dialog), and wait until
+    every non-empty code cell has an execution count (or one failed: the run stops there) and the
+    kernel is idle; return the notebook."""
+    run_command(page, "notebook:clear-all-cell-outputs")  # also clears the stored execution counts
+    page.wait_for_function(f"() => {_CURRENT}.model.toJSON().cells.every(c => c.cell_type !== 'code' "
+                           "|| c.execution_count === null)", timeout=timeout)
+    run_command(page, "notebook:restart-run-all")
+    page.locator(".jp-Dialog .jp-mod-accept").click(timeout=timeout)
+    page.wait_for_function(f"""() => {{
+        const cells = {_CURRENT}.model.toJSON().cells.filter(
+            c => c.cell_type === 'code' && [].concat(c.source).join('').trim());
+        const failed = cells.some(c => c.outputs.some(o => o.output_type === 'error')
+                                  && !(c.metadata.tags || []).includes('raises-exception'));
+        return (failed || cells.every(c => c.execution_count !== null)) && ({KERNEL_IDLE_JS})();
+    }}""", timeout=timeout)
+    return notebook_json(page)
