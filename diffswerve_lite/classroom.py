@@ -1,16 +1,20 @@
-"""Notebook tools: python -m diffswerve_lite.classroom COMMAND
+"""Notebook tools: python -m diffswerve_lite.classroom COMMAND [--notebooks DIR]
 
-  refresh [NB...]  re-execute the notebooks in notebooks/ in place (stored outputs, counts 1..N)
+  refresh [NB...]  re-execute notebooks in place (stored outputs, counts 1..N), each written atomically
   slides OUTDIR    one reveal.js slide deck (HTML) per notebook; setup and solution cells skipped
   student OUTDIR   student copies: no cells tagged "solution", no outputs; each runs top to bottom
   html OUTDIR      every notebook, with its stored outputs, as standalone HTML for reading
+
+The notebooks are those in --notebooks DIR; by default ./notebooks when it exists, else the clone's folder.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import pathlib
 import sys
+import tempfile
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 NOTEBOOKS = REPO / "notebooks"
@@ -18,32 +22,121 @@ CELL_TIMEOUT = 120  # seconds, as nbval's --nbval-cell-timeout
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
 
+class ClassroomError(Exception):
+    """A user mistake or a failed notebook: the CLI prints it as one line and exits non-zero."""
+
+
+def default_folder(cwd: pathlib.Path | None = None) -> pathlib.Path:
+    """./notebooks when it exists, else the clone's notebooks/ folder."""
+    here = (cwd or pathlib.Path.cwd()) / "notebooks"
+    for folder in (here, NOTEBOOKS):
+        if folder.is_dir():
+            return folder
+    raise ClassroomError(f"no notebooks folder: looked in {here} and {NOTEBOOKS}; pass --notebooks DIR")
+
+
 def notebook_paths(folder: pathlib.Path = NOTEBOOKS) -> list[pathlib.Path]:
     """The teaching notebooks, in paper order (their file names start with the number)."""
     return sorted(p for p in folder.glob("*.ipynb") if not p.name.startswith("."))
 
 
-def execute(nb, cwd: pathlib.Path):
-    """Run a notebook top to bottom in a fresh python3 kernel, without timing metadata."""
-    from nbclient import NotebookClient
-    NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3", record_timing=False,
-                   resources={"metadata": {"path": str(cwd)}}).execute()
+def find_notebooks(folder: pathlib.Path) -> list[pathlib.Path]:
+    """notebook_paths, or an error saying where it looked."""
+    if not folder.is_dir():
+        raise ClassroomError(f"--notebooks {folder}: not a folder")
+    paths = notebook_paths(folder)
+    if not paths:
+        raise ClassroomError(f"no notebook (*.ipynb) found in {folder.resolve()}")
+    return paths
+
+
+def read(path: pathlib.Path):
+    """The notebook at ``path``, or a ClassroomError naming what is wrong with the file."""
+    import nbformat
+    if not path.is_file():
+        raise ClassroomError(f"{path}: no such notebook")
+    if path.suffix != ".ipynb":
+        raise ClassroomError(f"{path}: not a notebook (expected a .ipynb file)")
+    try:
+        nb = nbformat.read(path, as_version=4)
+        nbformat.validate(nb)
+    except Exception as error:  # nbformat raises JSON, Unicode, key and validation errors alike
+        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise ClassroomError(f"{path}: not a valid notebook ({reason})") from error
     return nb
 
 
-def refresh(paths) -> None:
+def execute(nb, cwd: pathlib.Path, path: pathlib.Path | None = None):
+    """Run a notebook top to bottom in a fresh python3 kernel, without timing metadata.
+
+    Consecutive prints to one stream are merged into one output (coalesce_streams), so the stored
+    notebook does not depend on how the kernel happened to flush. A failing cell raises ClassroomError.
+    """
+    from jupyter_client.kernelspec import NoSuchKernel
+    from nbclient import NotebookClient
+    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
+    failed = []  # cell indices whose error was reported; the last one is the one that stops the run
+    # The kernel's own log (ipykernel >= 7 warns on every start about unencrypted local TCP) would
+    # reach our stderr; errors still do.
+    client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3", record_timing=False,
+                            coalesce_streams=True, resources={"metadata": {"path": str(cwd)}},
+                            extra_arguments=["--IPKernelApp.log_level=ERROR"],
+                            on_cell_error=lambda cell, cell_index, execute_reply: failed.append(cell_index))
+    name = path if path is not None else "notebook"
+    try:
+        client.execute()
+    except CellExecutionError as error:
+        value = (error.evalue.strip().splitlines() or [""])[0]
+        raise ClassroomError(f"{name}: cell {failed[-1] + 1 if failed else '?'} failed: {error.ename}: {value}") \
+            from error
+    except CellTimeoutError as error:
+        raise ClassroomError(f"{name}: a cell ran longer than {CELL_TIMEOUT} s") from error
+    except DeadKernelError as error:
+        raise ClassroomError(f"{name}: the kernel died") from error
+    except NoSuchKernel as error:
+        raise ClassroomError(f"{name}: no python3 kernel installed (pip install ipykernel)") from error
+    return nb
+
+
+def write_atomically(nb, path: pathlib.Path) -> None:
+    """Write to a temporary file in the same folder, then os.replace: the old file stays intact on failure."""
     import nbformat
+    text = nbformat.writes(nb)
+    if not text.endswith("\n"):
+        text += "\n"  # as nbformat.write does
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        if path.exists():
+            os.chmod(tmp, path.stat().st_mode & 0o7777)  # mkstemp makes it private (0600)
+        os.replace(tmp, path)
+    except BaseException:
+        pathlib.Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def refresh(paths) -> None:
+    paths = [pathlib.Path(p) for p in paths]
+    for path in paths:  # every file checked before the first (slow) run
+        read(path)
     for path in paths:
-        nb = nbformat.read(path, as_version=4)
-        execute(nb, path.parent)
+        nb = execute(read(path), path.resolve().parent, path)
         # Widgets only live in a running kernel: their stored view (a random model id) would
         # change every run and show "model not found" when opened. Keep the text outputs.
         nb.metadata.pop("widgets", None)
         for cell in nb.cells:
             if cell.cell_type == "code":
                 cell.outputs = [o for o in cell.outputs if WIDGET_VIEW not in o.get("data", {})]
-        nbformat.write(nb, path)
-        print(f"refreshed {path.relative_to(REPO) if path.is_relative_to(REPO) else path}")
+        try:
+            write_atomically(nb, path)
+        except OSError as error:
+            raise ClassroomError(f"{path}: could not write ({error.strerror or error}); the old file is intact") \
+                from error
+        shown = path.resolve()
+        print(f"refreshed {shown.relative_to(REPO) if shown.is_relative_to(REPO) else path}")
 
 
 def student_copy(nb):
@@ -57,13 +150,22 @@ def student_copy(nb):
     return nb
 
 
+def prepare_outdir(outdir: pathlib.Path) -> None:
+    if outdir.exists() and not outdir.is_dir():
+        raise ClassroomError(f"OUTDIR {outdir}: exists and is not a folder")
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ClassroomError(f"OUTDIR {outdir}: cannot create it ({error.strerror or error})") from error
+
+
 def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
     """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html"."""
     import nbformat
-    outdir.mkdir(parents=True, exist_ok=True)
+    prepare_outdir(outdir)
+    notebooks = [(path, read(path)) for path in paths]  # every file checked before anything is written
     written = []
-    for path in paths:
-        nb = nbformat.read(path, as_version=4)
+    for path, nb in notebooks:
         if kind == "student":
             target = outdir / path.name
             nbformat.write(student_copy(nb), target)
@@ -84,21 +186,41 @@ def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
     return written
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with its errors on one line (no usage block) as for every other mistake."""
+
+    def error(self, message):
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m diffswerve_lite.classroom",
-                                     description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True)
-    p_refresh = sub.add_parser("refresh", help="re-execute the notebooks in place")
-    p_refresh.add_argument("notebooks", nargs="*", type=pathlib.Path,
-                           help="notebooks to refresh (default: all in notebooks/)")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--notebooks", type=pathlib.Path, metavar="DIR",
+                        help="folder of the notebooks (default: ./notebooks if it exists, else the clone's)")
+    parser = _Parser(prog="python -m diffswerve_lite.classroom", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p_refresh = sub.add_parser("refresh", parents=[common], help="re-execute the notebooks in place")
+    p_refresh.add_argument("paths", nargs="*", type=pathlib.Path, metavar="NB",
+                           help="notebooks to refresh (default: all in the notebooks folder)")
     for kind, text in (("slides", "reveal.js slide decks"), ("student", "student copies without solutions"),
                        ("html", "standalone HTML with outputs")):
-        sub.add_parser(kind, help=text).add_argument("outdir", type=pathlib.Path)
+        sub.add_parser(kind, parents=[common], help=text).add_argument("outdir", type=pathlib.Path)
     args = parser.parse_args(argv)
-    if args.command == "refresh":
-        refresh([p.resolve() for p in args.notebooks] or notebook_paths())
-    else:
-        export(notebook_paths(), args.outdir, args.command)
+    try:
+        if args.command == "refresh" and args.paths:
+            refresh(args.paths)
+            return 0
+        paths = find_notebooks(args.notebooks if args.notebooks is not None else default_folder())
+        if args.command == "refresh":
+            refresh(paths)
+        else:
+            export(paths, args.outdir, args.command)
+    except ClassroomError as error:
+        print(f"{parser.prog}: error: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"{parser.prog}: interrupted", file=sys.stderr)
+        return 130
     return 0
 
 

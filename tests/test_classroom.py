@@ -1,8 +1,12 @@
 """The classroom build commands: slides, student copies, HTML, and the interactive cells."""
 
+import errno
 import html
 import json
+import os
 import re
+import subprocess
+import sys
 
 import matplotlib
 import pytest
@@ -106,3 +110,119 @@ def test_refresh_strips_widget_views():
         for cell in json.loads(path.read_text())["cells"]:
             for output in cell.get("outputs", []):
                 assert classroom.WIDGET_VIEW not in output.get("data", {}), path.name
+
+
+# --- The command line: where it finds the notebooks, user mistakes, refresh --------------------------
+
+def write_notebook(path, *sources):
+    import nbformat
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(s) for s in sources])
+    nb.metadata.kernelspec = {"name": "python3", "display_name": "Python 3", "language": "python"}
+    nbformat.write(nb, path)
+    return path
+
+
+def run_cli(*args, cwd):
+    """The CLI as a user runs it, in a fresh process (so stderr includes the kernel's)."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(classroom.REPO), os.environ.get("PYTHONPATH", "")])}
+    return subprocess.run([sys.executable, "-m", "diffswerve_lite.classroom", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_default_folder_is_dot_notebooks_then_the_clones(tmp_path, monkeypatch):
+    assert classroom.default_folder(tmp_path) == classroom.NOTEBOOKS
+    (tmp_path / "notebooks").mkdir()
+    assert classroom.default_folder(tmp_path) == tmp_path / "notebooks"
+    monkeypatch.setattr(classroom, "NOTEBOOKS", tmp_path / "not_a_clone" / "notebooks")
+    with pytest.raises(classroom.ClassroomError, match="looked in .*elsewhere.*not_a_clone"):
+        classroom.default_folder(tmp_path / "elsewhere")
+
+
+def test_cli_uses_dot_notebooks_and_the_notebooks_option(tmp_path):
+    (tmp_path / "notebooks").mkdir()
+    write_notebook(tmp_path / "notebooks" / "01_mine.ipynb", "1 + 1")
+    done = run_cli("student", "out", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert [p.name for p in (tmp_path / "out").iterdir()] == ["01_mine.ipynb"]
+    (tmp_path / "other").mkdir()
+    write_notebook(tmp_path / "other" / "02_theirs.ipynb", "2 + 2")
+    done = run_cli("student", "out2", "--notebooks", "other", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert [p.name for p in (tmp_path / "out2").iterdir()] == ["02_theirs.ipynb"]
+
+
+@pytest.mark.parametrize("args, setup, message", [
+    (["html", "taken"], lambda d: (d / "taken").write_text("a file"), "taken: exists and is not a folder"),
+    (["refresh", "missing.ipynb"], lambda d: None, "missing.ipynb: no such notebook"),
+    (["refresh", "notes.txt"], lambda d: (d / "notes.txt").write_text("{}"), "notes.txt: not a notebook"),
+    (["refresh", "junk.ipynb"], lambda d: (d / "junk.ipynb").write_text("not json"),
+     "junk.ipynb: not a valid notebook"),
+    (["refresh", "empty.ipynb"], lambda d: (d / "empty.ipynb").write_text("{}"), "empty.ipynb: not a valid notebook"),
+    (["refresh", "fails.ipynb"], lambda d: write_notebook(d / "fails.ipynb", "x = 1", "1 / 0"),
+     "fails.ipynb: cell 2 failed: ZeroDivisionError: division by zero"),
+    (["slides", "out", "--notebooks", "nothing_here"], lambda d: (d / "nothing_here").mkdir(),
+     "no notebook (*.ipynb) found in "),
+    (["slides", "out", "--notebooks", "absent"], lambda d: None, "--notebooks absent: not a folder"),
+    (["slides"], lambda d: None, "the following arguments are required: outdir"),
+    (["publish", "out"], lambda d: None, "invalid choice: 'publish'"),
+], ids=["outdir_is_a_file", "missing_notebook", "not_ipynb", "not_json", "not_a_notebook", "failing_cell",
+        "empty_folder", "no_folder", "no_outdir", "unknown_command"])
+def test_every_user_mistake_is_one_line_on_stderr(tmp_path, monkeypatch, capfd, args, setup, message):
+    """In this process for speed; capfd also catches what the kernel writes to the shared stderr."""
+    setup(tmp_path)
+    before = {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()}
+    monkeypatch.chdir(tmp_path)
+    try:
+        code = classroom.main(args)
+    except SystemExit as stop:  # argparse's own errors
+        code = stop.code
+    stderr = capfd.readouterr().err
+    assert code != 0
+    assert stderr.count("\n") == 1 and "Traceback" not in stderr, stderr
+    assert message in stderr, stderr
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()} == before  # nothing changed
+
+
+def test_refresh_coalesces_streams_and_is_byte_stable(tmp_path):
+    # Each flush is a separate stream message from the kernel: without coalescing, 8 outputs in cell 1.
+    path = write_notebook(tmp_path / "prints.ipynb",
+                          "import sys\nfor i in range(4):\n"
+                          "    print(i, flush=True)\n    print('e', i, file=sys.stderr, flush=True)",
+                          "print('a', flush=True)\nprint('b', flush=True)\n6 * 7")
+    classroom.refresh([path])
+    first = path.read_bytes()
+    classroom.refresh([path])
+    assert path.read_bytes() == first
+    outputs = json.loads(first)["cells"][0]["outputs"]
+    assert [(o["name"], "".join(o["text"])) for o in outputs] == [("stdout", "0\n1\n2\n3\n"),
+                                                                  ("stderr", "e 0\ne 1\ne 2\ne 3\n")]
+    second = json.loads(first)["cells"][1]["outputs"]
+    assert [o["output_type"] for o in second] == ["stream", "execute_result"]
+
+
+def test_refresh_leaves_the_old_file_intact_when_the_write_fails(tmp_path, monkeypatch):
+    path = write_notebook(tmp_path / "stored.ipynb", "print('stored')")
+    path.chmod(0o644)
+    old = path.read_bytes()
+
+    def disk_full(fd):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(classroom, "execute", lambda nb, cwd, path=None: nb)  # no kernel needed here
+    monkeypatch.setattr(classroom.os, "fsync", disk_full)  # after part of the file was written
+    with pytest.raises(classroom.ClassroomError, match=r"\(No space left on device\); the old file is intact"):
+        classroom.refresh([path])
+    assert path.read_bytes() == old
+    assert [p.name for p in tmp_path.iterdir()] == ["stored.ipynb"]  # no temporary file left behind
+    monkeypatch.undo()
+    monkeypatch.setattr(classroom, "execute", lambda nb, cwd, path=None: nb)
+    classroom.refresh([path])
+    assert path.stat().st_mode & 0o777 == 0o644  # the replaced file keeps its permissions
+
+
+def test_refresh_leaves_the_old_file_intact_when_a_cell_fails(tmp_path):
+    path = write_notebook(tmp_path / "stored.ipynb", "print('fine')", "raise RuntimeError('broken')")
+    old = path.read_bytes()
+    with pytest.raises(classroom.ClassroomError, match="cell 2 failed: RuntimeError: broken"):
+        classroom.refresh([path])
+    assert path.read_bytes() == old
