@@ -12,6 +12,7 @@ __version__ = "0.1.0"
 from .analysis import (Stability, controllability_matrix, controllability_rank, eigenvalues,
                        is_detectable, is_stabilizable, observability_matrix, observability_rank,
                        stability)
+from .coupled import CoupledConstants, FrictionPlant, coupled_plant_model
 from .design import IMPROVED_DESIGN, PAPER_DESIGN, Design
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r
@@ -41,7 +42,7 @@ def __dir__():
 
 __all__ = [
     "FORCED_PHASES", "IMPROVED_DESIGN", "INPUT_NAMES", "LQR", "PAPER_DESIGN", "PHASE_ENDS", "STATE_NAMES",
-    "STATE_UNITS", "TURN_SUMMARY_HEADER", "Design", "InputErrorLoop", "KalmanFilter", "ModuleConstants",
+    "STATE_UNITS", "TURN_SUMMARY_HEADER", "CoupledConstants", "Design", "FrictionPlant", "coupled_plant_model", "InputErrorLoop", "KalmanFilter", "ModuleConstants",
     "PlantInversionFeedforward", "SimulationResult", "Stability", "StateSpaceLoop", "TurnPlan", "TurnSummary",
     "augment_with_input_error", "bryson", "controllability_matrix", "controllability_rank", "desaturate",
     "discretize", "discretize_aq", "discretize_r", "eigenvalues", "fmt", "forced_response", "forced_schedule",

@@ -118,11 +118,21 @@ class FrictionPlant:
     """The true plant of a simulation: the coupled linear model plus K_s per motor.
 
     ``simulate(..., true_plant=FrictionPlant(constants))`` steps it with ``sampled(dt).step``.
+
+    ks_feedforward (V per motor, default 0): friction compensation in the motor controller, as
+    a TalonFX's kS: it adds ks_feedforward volts in the direction the motor turns (the direction
+    it is commanded, while it is at rest), clipped to +-max_voltage. The loop on the roboRIO
+    neither sees nor models it, so its Kalman filter still predicts with the loop's own input.
     """
 
-    def __init__(self, constants: CoupledConstants):
+    def __init__(self, constants: CoupledConstants, ks_feedforward: float = 0.0, max_voltage: float = 12.0):
         if not isinstance(constants, CoupledConstants):
             raise TypeError(f"constants must be a CoupledConstants, got {type(constants).__name__}")
+        ks_feedforward = _checks.finite_scalar(ks_feedforward, "ks_feedforward")
+        if ks_feedforward < 0.0:
+            raise ValueError(f"ks_feedforward must be zero or positive (volts), got {ks_feedforward}")
+        self.ks_feedforward = ks_feedforward
+        self.max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
         self.constants = constants
         self.linear = coupled_plant_model(constants)
         self.nstates, self.ninputs, self.noutputs = 3, 2, 3
@@ -134,7 +144,7 @@ class FrictionPlant:
     def __repr__(self) -> str:
         c = self.constants
         return (f"FrictionPlant(kv={c.kv}, ka_common={c.ka_common}, ka_differential={c.ka_differential}, "
-                f"turn_ratio={c.turn_ratio}, ks={c.ks})")
+                f"turn_ratio={c.turn_ratio}, ks={c.ks}), ks_feedforward={self.ks_feedforward}")
 
 
 class SampledFrictionPlant:
@@ -161,6 +171,15 @@ class SampledFrictionPlant:
         sampled = discretize(plant.linear, self.dt)
         self.A_d, self.B_d = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
         self.ks = plant.constants.ks
+        self.ks_feedforward, self.max_voltage = plant.ks_feedforward, plant.max_voltage
+
+    def compensated(self, x, u) -> np.ndarray:
+        """The voltage the motors get: u plus the motor controller's ks_feedforward."""
+        if self.ks_feedforward == 0.0:
+            return u
+        v = x[:2]
+        direction = np.where(v != 0.0, np.sign(v), np.sign(u))
+        return np.clip(u + self.ks_feedforward * direction, -self.max_voltage, self.max_voltage)
 
     def friction(self, x, u) -> np.ndarray:
         """The friction voltage per motor held over the next sample, shaped like u."""
@@ -193,6 +212,7 @@ class SampledFrictionPlant:
 
     def step(self, x, u) -> np.ndarray:
         x, u = np.asarray(x, float), np.asarray(u, float)
+        u = self.compensated(x, u)
         if self.ks == 0.0:
             return self.A_d @ x + self.B_d @ u
         f = self.friction(x, u)

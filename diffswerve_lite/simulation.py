@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _checks
+from .coupled import FrictionPlant
 from .design import PAPER_DESIGN, Design, delay_in_steps
 from .loop import StateSpaceLoop
 from .model import discretize
@@ -36,7 +37,8 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
     """Run ``design``'s loop on ``plant`` (the controller's model) for len(references) steps.
 
     The scenario: the true state evolves with ``true_plant`` (default: the model itself),
-    sampled with a zero-order hold, from ``x0`` (default: rest); each measurement adds seeded
+    sampled with a zero-order hold (a ``FrictionPlant``, notebook 09: the same with static
+    friction, stepped by ``SampledFrictionPlant.step``), from ``x0`` (default: rest); each measurement adds seeded
     Gaussian noise of the design's ``meas_std`` and is ``measurement_delay`` seconds old (a
     multiple of dt). With ``trials=N`` the N noisy runs are stepped together, as columns of
     one (3, N) estimate.
@@ -44,7 +46,10 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
-    true_plant = plant if true_plant is None else _checks.continuous_plant(true_plant, "true_plant")
+    if true_plant is None:
+        true_plant = plant
+    elif not isinstance(true_plant, FrictionPlant):  # a friction plant steps itself (coupled.py)
+        true_plant = _checks.continuous_plant(true_plant, "true_plant")
     if (true_plant.nstates, true_plant.ninputs, true_plant.noutputs) != (
             plant.nstates, plant.ninputs, plant.noutputs):
         raise ValueError("true_plant must have the same numbers of states, inputs and outputs as plant")
@@ -62,9 +67,16 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
     delay_steps = delay_in_steps(measurement_delay, dt)
     loop = design.loop(plant, measurement_delay)
     meas_std = np.asarray(design.meas_std)
-    true_sampled = discretize(true_plant, dt)
-    A, B = np.asarray(true_sampled.A, float), np.asarray(true_sampled.B, float)
-    C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
+    if isinstance(true_plant, FrictionPlant):
+        step_true = true_plant.sampled(dt).step  # ZOH with static friction, see SampledFrictionPlant
+        C, D = true_plant.C, true_plant.D
+    else:
+        true_sampled = discretize(true_plant, dt)
+        A, B = np.asarray(true_sampled.A, float), np.asarray(true_sampled.B, float)
+        C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
+
+        def step_true(x, u):
+            return A @ x + B @ u
 
     steps = references.shape[0]
     noise = np.random.default_rng(seed).normal(size=(steps, p, trials)) * meas_std[:, None]
@@ -82,7 +94,7 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
         xs[k], ys[k], xhats[k] = x, y, loop.xhat
         loop.predict()
         us[k] = loop.u
-        x = A @ x + B @ loop.u  # the true plant moves on
+        x = step_true(x, loop.u)  # the true plant moves on
 
     def arrange(a):  # (steps, k, trials) -> (trials, steps, k), or (steps, k) for one trial
         a = a.transpose(2, 0, 1)

@@ -128,3 +128,27 @@ def test_coupled_model_matches_wpilib_as_a_3_2_3_system():
     ff.reset(r0)
     wp_ff.reset(r0)
     close(ff.calculate(r1), wp_ff.calculate(r1))
+
+
+def test_simulate_steps_a_friction_plant_and_matches_the_linear_one_without_friction():
+    c = ds.CoupledConstants.from_mode_ratio(2.0)
+    plant, refs = ds.plant_model(), np.tile([0.0, 0.0, math.pi / 2], (60, 1))
+    linear = ds.simulate(plant, refs, true_plant=ds.coupled_plant_model(c), trials=3)
+    stepped = ds.simulate(plant, refs, true_plant=ds.FrictionPlant(c), trials=3)
+    np.testing.assert_allclose(stepped.x, linear.x, rtol=1e-12, atol=1e-12)
+    with_friction = ds.simulate(plant, refs, true_plant=ds.FrictionPlant(ds.CoupledConstants(ks=0.3)))
+    assert np.isfinite(with_friction.x).all()
+    assert abs(with_friction.x[-1, 2] - linear.x[0, -1, 2]) > 1e-3  # friction changes the turn
+
+
+def test_ks_feedforward_cancels_friction_while_moving():
+    c = CoupledConstants(ks=0.3)
+    compensated = FrictionPlant(c, ks_feedforward=0.3).sampled(0.02).step
+    frictionless = FrictionPlant(CoupledConstants()).sampled(0.02).step
+    x1 = x2 = np.array([50.0, -20.0, 0.0])
+    u = np.array([2.0, -1.0])
+    for _ in range(20):
+        x1, x2 = compensated(x1, u), frictionless(x2, u)
+    np.testing.assert_allclose(x1, x2, rtol=1e-9)
+    with pytest.raises(ValueError, match="ks_feedforward"):
+        FrictionPlant(c, ks_feedforward=-1.0)
