@@ -208,3 +208,20 @@ def check_optimized_state(answer, angle_degrees: float = 170.0, speed: float = 2
     angle, new_speed = optimize_module_state(math.radians(angle_degrees), speed, 0.0)
     return _array(answer, np.array([math.degrees(angle), new_speed]), "Turning 170 degrees is the same "
                   "as turning -10 degrees with the wheel reversed.")
+
+
+# 09_coupled_inertia_and_friction ----------------------------------------------------------
+
+def check_coupling_term(answer, ka_common: float = 0.0005, ka_differential: float = 0.002):
+    """A[0, 1] of the coupled model: how v_bottom's speed changes v_top's acceleration (1/s)."""
+    from .coupled import CoupledConstants, coupled_plant_model
+    expected = float(coupled_plant_model(CoupledConstants(ka_common=ka_common,
+                                                          ka_differential=ka_differential)).A[0, 1])
+    return _number(answer, expected, "A = -kv M^-1 with M = [[a + b, a - b], [a - b, a + b]] / 2; its "
+                   "off-diagonal entry is -kv (1/a - 1/b) / 2.", unit=" 1/s")
+
+
+def check_friction_speed(answer, voltage: float = 3.0, ks: float = 0.3, kv: float = 0.023):
+    """Steady speed in rad/s of a motor with static friction ks under a constant voltage."""
+    return _number(answer, (voltage - ks) / kv, "At steady speed V = ks + kv v: friction takes ks, "
+                   "the back-EMF the rest.", unit=" rad/s")

@@ -10,6 +10,9 @@ from diffswerve_lite import exercises as ex
 
 # (checker, a right answer worked out here from the paper, a wrong answer)
 CASES = [
+    (ex.check_pseudoinverse, [[0.001, 0, 0], [0, 0.001, 0]], [[1000, 0, 0], [0, 1000, 0]]),
+    (ex.check_coupling_term, -0.023 * (1 / 0.0005 - 1 / 0.002) / 2, 0.0),
+    (ex.check_friction_speed, 2.7 / 0.023, 3 / 0.023),
     (ex.check_free_speed, 12 / 0.023, 12 * 0.023),
     (ex.check_turn_rate, 100 / 28, 200 / 28),
     (ex.check_a_matrix, [[-10, 0, 0], [0, -10, 0], [1 / 40, 1 / 40, 0]], [[-10, 0, 0], [0, -10, 0], [1 / 20, 1 / 20, 0]]),
