@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+import scipy.integrate
 
 import diffswerve_lite as ds
 
@@ -86,7 +87,7 @@ def test_van_loan_matches_the_integral():
     s = np.linspace(0, dt, 2001)
     from scipy.linalg import expm
     integrand = np.array([expm(A * t) @ Q @ expm(A * t).T for t in s])
-    np.testing.assert_allclose(Q_d, np.trapezoid(integrand, s, axis=0), rtol=1e-6)
+    np.testing.assert_allclose(Q_d, scipy.integrate.trapezoid(integrand, s, axis=0), rtol=1e-6)
     np.testing.assert_allclose(A_d, expm(A * dt), rtol=1e-12)
 
 

@@ -7,13 +7,15 @@ import pytest
 
 import diffswerve_lite as ds
 from diffswerve_lite.robot import RobotDesign, java_code, python_code
-from wpilib_oracle import assert_close
+from wpilib_oracle import assert_close, require
 
 DESIGNS = [RobotDesign(),
            RobotDesign(constants=ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15), dt=0.01)]
 
 
 def load(design):
+    """Run the printed robotpy code; it imports wpimath, so the test skips without the oracle."""
+    require()
     namespace = {}
     exec(compile(python_code(design), "<robot code>", "exec"), namespace)
     return namespace

@@ -7,6 +7,7 @@ import pytest
 
 import diffswerve_lite as ds
 from diffswerve_lite.turning import _reach
+from wpilib_oracle import require
 
 PAPER = ds.ModuleConstants()
 OTHERS = [ds.ModuleConstants(kv=0.02, ka=0.003, turn_ratio=1 / 20),
@@ -168,6 +169,7 @@ def test_optimize_module_state(angle, speed, current, expected):
 
 
 def test_optimize_module_state_matches_wpilib():
+    require()
     from wpimath.geometry import Rotation2d
     from wpimath.kinematics import SwerveModuleState
     rng = np.random.default_rng(3)

@@ -4,11 +4,13 @@ import math
 
 import numpy as np
 import pytest
-from wpimath.controller import LinearPlantInversionFeedforward_3_2
-from wpimath.system import LinearSystem_3_2_1
 
 import diffswerve_lite as ds
-from wpilib_oracle import assert_close, wpilib_loop, wpilib_parts, wpilib_system
+from wpilib_oracle import assert_close, require, wpilib_loop, wpilib_parts, wpilib_system
+
+require()  # the whole module skips without robotpy-wpimath
+from wpimath.controller import LinearPlantInversionFeedforward_3_2  # noqa: E402
+from wpimath.system import LinearSystem_3_2_1  # noqa: E402
 
 # (constants, dt, x_max, u_max, state_std, meas_std): the paper's design first.
 CASES = {
@@ -138,7 +140,7 @@ def test_closed_loop_matches(case):
 
 def test_saturating_closed_loop_matches():
     """A reference far beyond 12 V: both loops scale the whole input vector the same way."""
-    plant, dt, x_max, u_max, state_std, meas_std = (ds.plant_model(), *CASES["paper"][1:])
+    plant, dt, _, u_max, state_std, meas_std = (ds.plant_model(), *CASES["paper"][1:])
     references = np.concatenate([np.tile([600.0, 200.0, 0.0], (60, 1)),
                                  np.tile([-100.0, 300.0, 2.0], (60, 1))])
     us = run_both_loops(plant, dt, (0.1, 0.1, 0.001), u_max, state_std, meas_std, references,

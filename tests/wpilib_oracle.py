@@ -1,17 +1,29 @@
-"""Build the same design with robotpy-wpimath, the test oracle."""
+"""Build the same design with robotpy-wpimath, the test oracle.
+
+The oracle is optional (its Linux wheels need glibc >= 2.35): a test that needs it calls ``require()``,
+which skips that test (or, at module level, the whole module), with the reason, when it is absent.
+"""
 
 import numpy as np
-from wpimath.controller import LinearPlantInversionFeedforward_3_2, LinearQuadraticRegulator_3_2
-from wpimath.estimator import KalmanFilter_3_2_3
-from wpimath.system import LinearSystem_3_2_3, LinearSystemLoop_3_2_3
+import pytest
+
+WHY = "robotpy-wpimath, the WPILib oracle, is not installed (pip install 'diffswerve-lite[oracle]')"
+
+
+def require():
+    """The wpimath module, or a skip saying why there is none."""
+    return pytest.importorskip("wpimath", reason=WHY)
 
 
 def wpilib_system(plant):
+    from wpimath.system import LinearSystem_3_2_3
     return LinearSystem_3_2_3(np.asarray(plant.A), np.asarray(plant.B), np.asarray(plant.C),
                               np.asarray(plant.D))
 
 
 def wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std):
+    from wpimath.controller import LinearPlantInversionFeedforward_3_2, LinearQuadraticRegulator_3_2
+    from wpimath.estimator import KalmanFilter_3_2_3
     system = wpilib_system(plant)
     lqr = LinearQuadraticRegulator_3_2(np.asarray(plant.A), np.asarray(plant.B), tuple(x_max),
                                        tuple(u_max), dt)
@@ -21,6 +33,7 @@ def wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std):
 
 
 def wpilib_loop(plant, dt, x_max, u_max, state_std, meas_std, max_voltage=12.0):
+    from wpimath.system import LinearSystemLoop_3_2_3
     system, lqr, kalman, _ = wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std)
     loop = LinearSystemLoop_3_2_3(system, lqr, kalman, max_voltage, dt)
     return loop, (system, lqr, kalman)

@@ -1,0 +1,108 @@
+"""What pyproject.toml declares: one version, every imported package, and a floor that is really tested."""
+
+import ast
+import importlib.metadata
+import re
+import sys
+
+import pytest
+
+import diffswerve_lite
+from diffswerve_lite.classroom import REPO
+
+tomllib = pytest.importorskip("tomllib", reason="tomllib is in the standard library from Python 3.11")
+
+if not (REPO / "pyproject.toml").is_file():
+    pytest.skip("the package is installed outside its clone: no pyproject.toml", allow_module_level=True)
+
+PYPROJECT = tomllib.loads((REPO / "pyproject.toml").read_text())
+FLOOR = REPO / ".ci" / "floor-constraints.txt"
+REQUIREMENT = re.compile(r"^\s*([A-Za-z0-9][A-Za-z0-9._-]*)\s*(?:\[[^\]]*\])?\s*(.*)$")
+
+
+def normalized(name):
+    return re.sub(r"[-_.]+", "-", name).lower()
+
+
+def release(version):
+    """'1.26' and '1.26.0' are one release: the numbers without trailing zeros."""
+    numbers = [int(n) for n in version.split(".")]
+    while numbers and numbers[-1] == 0:
+        numbers.pop()
+    return tuple(numbers)
+
+
+def declared():
+    """{normalized name: specifier} for the runtime, every extra and the build backend (not 'all')."""
+    project = PYPROJECT["project"]
+    lines = list(project["dependencies"]) + list(PYPROJECT["build-system"]["requires"])
+    for extra, requirements in project["optional-dependencies"].items():
+        if extra != "all":
+            lines += requirements
+    found = {}
+    for line in lines:
+        name, specifier = REQUIREMENT.match(line).groups()
+        found[normalized(name)] = specifier
+    return found
+
+
+def test_every_dependency_has_a_lower_bound_and_the_floor_pins_it():
+    floor = {}
+    for line in FLOOR.read_text().splitlines():
+        line = line.split("#")[0].strip()
+        if line:
+            name, version = line.split("==")
+            floor[normalized(name)] = version.strip()
+    for name, specifier in declared().items():
+        lower = re.search(r">=\s*([0-9][0-9a-z.]*)", specifier)
+        assert lower, f"{name}: no lower bound in {specifier!r}"
+        if name == "robotpy-wpimath":
+            assert name not in floor, "the floor environment runs without the oracle"
+            continue
+        assert name in floor, f"{name}: declared >={lower.group(1)}, not in the floor"
+        assert release(floor[name]) == release(lower.group(1)), (name, lower.group(1), floor[name])
+    assert set(floor) <= set(declared()), set(floor) - set(declared())
+
+
+def test_the_all_extra_is_every_other_extra():
+    extras = PYPROJECT["project"]["optional-dependencies"]
+    (everything,) = extras["all"]
+    listed = re.search(r"\[(.*)\]", everything).group(1).split(",")
+    assert normalized(everything.split("[")[0]) == normalized(PYPROJECT["project"]["name"])
+    assert sorted(x.strip() for x in listed) == sorted(e for e in extras if e != "all")
+
+
+def test_the_version_is_written_once():
+    assert PYPROJECT["project"]["dynamic"] == ["version"] and "version" not in PYPROJECT["project"]
+    assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "diffswerve_lite.__version__"}
+    try:
+        installed = importlib.metadata.version("diffswerve-lite")
+    except importlib.metadata.PackageNotFoundError:
+        pytest.skip("diffswerve-lite is not installed, only importable")
+    location = importlib.metadata.distribution("diffswerve-lite").read_text("direct_url.json") or ""
+    if REPO.as_uri() not in location:
+        pytest.skip("the installed diffswerve-lite is another copy than this one")
+    assert installed == diffswerve_lite.__version__
+
+
+def imported_top_level_names():
+    for folder in ("diffswerve_lite", "tests"):
+        for path in sorted((REPO / folder).rglob("*.py")):
+            for node in ast.walk(ast.parse(path.read_text(), str(path))):
+                if isinstance(node, ast.Import):
+                    yield from ((alias.name.split(".")[0], path) for alias in node.names)
+                elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                    yield node.module.split(".")[0], path
+
+
+def test_every_imported_package_is_declared():
+    local = {"diffswerve_lite"} | {p.stem for p in (REPO / "tests").rglob("*.py")}
+    distributions = importlib.metadata.packages_distributions()
+    names = declared()
+    for module, path in imported_top_level_names():
+        if module in sys.stdlib_module_names or module in local:
+            continue
+        if module not in distributions:
+            continue  # not installed here (the oracle in the floor environment): nothing to map it by
+        owners = {normalized(d) for d in distributions[module]}
+        assert owners & set(names), f"{path.relative_to(REPO)} imports {module} ({owners}), not declared"
