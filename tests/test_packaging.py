@@ -2,6 +2,7 @@
 
 import ast
 import importlib.metadata
+import pathlib
 import re
 import sys
 
@@ -75,14 +76,13 @@ def test_the_all_extra_is_every_other_extra():
 def test_the_version_is_written_once():
     assert PYPROJECT["project"]["dynamic"] == ["version"] and "version" not in PYPROJECT["project"]
     assert PYPROJECT["tool"]["setuptools"]["dynamic"]["version"] == {"attr": "diffswerve_lite.__version__"}
-    try:
-        installed = importlib.metadata.version("diffswerve-lite")
-    except importlib.metadata.PackageNotFoundError:
-        pytest.skip("diffswerve-lite is not installed, only importable")
-    location = importlib.metadata.distribution("diffswerve-lite").read_text("direct_url.json") or ""
-    if REPO.as_uri() not in location:
-        pytest.skip("the installed diffswerve-lite is another copy than this one")
-    assert installed == diffswerve_lite.__version__
+    # This clone's install: pip's record of an install from here, or the metadata a build left in it.
+    ours = [d for d in importlib.metadata.distributions(name="diffswerve-lite")
+            if REPO.as_uri() in (d.read_text("direct_url.json") or "")
+            or pathlib.Path(d.locate_file("")).resolve() == REPO]
+    if not ours:
+        pytest.skip("this clone is not installed (pip install -e .), only importable")
+    assert {d.version for d in ours} == {diffswerve_lite.__version__}
 
 
 def imported_top_level_names():
