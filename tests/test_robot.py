@@ -7,13 +7,15 @@ import pytest
 
 import diffswerve_lite as ds
 from diffswerve_lite.robot import java_code, python_code
-from wpilib_oracle import assert_close
+from wpilib_oracle import assert_close, require
 
 CASES = [(ds.ModuleConstants(), ds.IMPROVED_DESIGN),
          (ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15), ds.IMPROVED_DESIGN.replace(dt=0.01))]
 
 
 def load(constants, design):
+    """Run the printed robotpy code; it imports wpimath, so the test skips without the oracle."""
+    require()
     namespace = {}
     exec(compile(python_code(constants, design), "<robot code>", "exec"), namespace)
     return namespace
