@@ -1,9 +1,13 @@
 """Turning the module near the physical limit (beyond the paper, notebook 07).
 
 - ``time_optimal_turn``: the least time the sampled model needs for a turn under the voltage limit,
-  exactly, as a linear-programming feasibility problem with bisection on the horizon.
+  exactly, as a linear-programming feasibility problem with bisection on the horizon; also the
+  least time to enter a settling band and stay in it, and with the wheel speed held.
 - ``profiled_turn``: a reference that obeys the model (velocities consistent with the turn), so the
   feedforward does the work and the LQR only corrects.
+- ``continuous_turn_limit``: the same limit with no sampling, solved in closed form (bang-bang).
+- ``ExponentialProfile`` and ``exponential_turn``: WPILib's ExponentialProfile written out, and the
+  reference the robot code draws from it, without robotpy-wpimath.
 - ``optimize_module_state``: never turn more than 90 degrees; reverse the wheel instead (WPILib's
   SwerveModuleState.optimize), with a continuous angle.
 """
@@ -68,26 +72,60 @@ def _reach(A, B, x0, target, steps, lower, upper):
         power = A @ power
     M = np.hstack(columns[::-1])
     b = target - power @ x0
-    scale = 1.0 / np.maximum(np.abs(M).max(axis=1), 1e-300)  # rows of similar size for the solver
-    result = linprog(np.zeros(steps * m), A_eq=M * scale[:, None], b_eq=b * scale,
-                     bounds=[(lower, upper)] * (steps * m), method="highs")
-    if result.status != 0:
-        return None
-    u = result.x.reshape(steps, m)
-    return np.clip(u, lower, upper)
+    u = _feasible(np.zeros((0, steps * m)), np.zeros(0), M, b, steps * m, lower, upper)
+    return None if u is None else u.reshape(steps, m)
 
 
-def _shortest(A, B, x0, target, lower, upper, dt):
-    """Bisection on the horizon: feasibility is monotone because the target can be held."""
+def _feasible(A_ub, b_ub, A_eq, b_eq, size, lower, upper):
+    """Some u in the box [lower, upper]^size with A_ub u <= b_ub and A_eq u = b_eq, or None."""
+    def scaled(M, b):  # rows of similar size for the solver
+        scale = 1.0 / np.maximum(np.abs(M).max(axis=1, initial=0.0), 1e-300)
+        return M * scale[:, None], b * scale
+    A_ub, b_ub = scaled(A_ub, b_ub)
+    A_eq, b_eq = scaled(A_eq, b_eq)
+    result = linprog(np.zeros(size), A_ub=A_ub if len(b_ub) else None, b_ub=b_ub if len(b_ub) else None,
+                     A_eq=A_eq, b_eq=b_eq, bounds=[(lower, upper)] * size, method="highs")
+    return None if result.status != 0 else np.clip(result.x, lower, upper)
+
+
+def _trajectory_matrices(A, B, x0, steps):
+    """x_k = free[k] + forced[k] @ u (u stacked u_0..u_{steps-1}), for k = 0..steps."""
+    n, m = B.shape
+    free, forced = [x0], [np.zeros((n, steps * m))]
+    for k in range(steps):
+        step = A @ forced[-1]
+        step[:, k * m:(k + 1) * m] += B
+        free.append(A @ free[-1])
+        forced.append(step)
+    return np.array(free), np.array(forced)
+
+
+def _run(A, B, x0, u):
+    x = [x0]
+    for u_k in u:
+        x.append(A @ x[-1] + B @ u_k)
+    return np.array(x)
+
+
+def _shortest(A, B, x0, target, lower, upper, dt, infeasible=0):
+    """Bisection on the horizon: feasibility is monotone because the target can be held.
+
+    ``infeasible``: a horizon known to be too short (the continuous limit gives one: a sampled
+    input is also a continuous one), where the search starts.
+    """
     if np.allclose(x0, target, rtol=0.0, atol=1e-12):
         return TurnPlan(0.0, 0, np.zeros((0, B.shape[1])), x0[None, :].copy())
-    hi, u_hi = 1, _reach(A, B, x0, target, 1, lower, upper)
+    step = 1
+    hi = infeasible + step
+    u_hi = _reach(A, B, x0, target, hi, lower, upper)
     while u_hi is None:
-        hi *= 2
+        infeasible, step = hi, 2 * step
+        hi = infeasible + step
         if hi > MAX_STEPS:
-            raise ValueError("the turn cannot be reached under max_voltage (is turn_ratio 0?)")
+            raise ValueError("the turn cannot be reached within MAX_STEPS samples under max_voltage "
+                             "(is turn_ratio 0, or dt very small?)")
         u_hi = _reach(A, B, x0, target, hi, lower, upper)
-    lo = hi // 2  # infeasible (or 0)
+    lo = infeasible
     while hi - lo > 1:
         mid = (lo + hi) // 2
         u_mid = _reach(A, B, x0, target, mid, lower, upper)
@@ -95,24 +133,153 @@ def _shortest(A, B, x0, target, lower, upper, dt):
             lo = mid
         else:
             hi, u_hi = mid, u_mid
-    x = [x0]
-    for u in u_hi:
-        x.append(A @ x[-1] + B @ u)
-    return TurnPlan(hi * dt, hi, u_hi, np.array(x))
+    return TurnPlan(hi * dt, hi, u_hi, _run(A, B, x0, u_hi))
+
+
+def _settle_in_band(A, B, x0, angle, band, steps, tail, lower, upper):
+    """Inputs that keep theta within band*|angle| of angle from sample ``steps`` to
+    ``steps + tail`` and end there at rest (the velocities back at x0's), or None."""
+    n, m = B.shape
+    horizon = steps + tail
+    free, forced = _trajectory_matrices(A, B, x0, horizon)
+    theta = n - 1  # theta is the last state
+    rows = forced[steps:, theta]  # theta_k for k = steps .. horizon
+    offset = free[steps:, theta]
+    width = band * abs(angle)
+    A_ub = np.vstack([rows, -rows])
+    b_ub = np.concatenate([angle + width - offset, -(angle - width) + offset])
+    A_eq = forced[horizon, :theta]  # the velocities at the end: back to x0's, at rest
+    b_eq = x0[:theta] - free[horizon, :theta]
+    u = _feasible(A_ub, b_ub, A_eq, b_eq, horizon * m, lower, upper)
+    return None if u is None else u.reshape(horizon, m)
+
+
+def _shortest_in_band(A, B, x0, angle, band, lower, upper, dt, infeasible=0):
+    exact = _shortest(A, B, x0, x0 + np.eye(len(x0))[-1] * angle, lower, upper, dt, infeasible)
+    if exact.steps == 0:
+        return exact
+    tail = exact.steps  # samples allowed for coming to rest inside the band (see time_optimal_turn)
+    # The exact plan is feasible with N = exact.steps, and N = 0 is not (theta_0 = 0 is outside the band).
+    lo, hi = 0, exact.steps
+    u_hi = np.vstack([exact.u, np.tile(_hold_input(A, B, x0), (tail, 1))])
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        u_mid = _settle_in_band(A, B, x0, angle, band, mid, tail, lower, upper)
+        if u_mid is None:
+            lo = mid
+        else:
+            hi, u_hi = mid, u_mid
+    return TurnPlan(hi * dt, hi, u_hi, _run(A, B, x0, u_hi))
+
+
+def _hold_input(A, B, x0):
+    """The constant input that keeps the velocities of x0 (theta drifts with their common mode)."""
+    n = len(x0)
+    velocities = slice(0, n - 1)
+    return np.linalg.lstsq(B[velocities], x0[velocities] - A[velocities] @ x0, rcond=None)[0]
+
+
+def _common_mode(A, B):
+    """The sampled common mode alone: s = (v_top + v_bottom)/2 and theta, driven by
+    c = (V_top + V_bottom)/2. The difference mode does not touch s or theta (A is symmetric in
+    the two motors), so holding the wheel speed only costs kv*|w| volts of headroom."""
+    A_c = A[np.ix_([0, 2], [0, 2])] + np.array([[0.0, 0.0], [A[2, 1], 0.0]])  # theta sees v_top + v_bottom
+    B_c = (B @ [1.0, 1.0])[[0, 2]][:, None]
+    return A_c, B_c
 
 
 def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_speed: float = 0.0,
-                      max_voltage: float = 12.0) -> TurnPlan:
-    """The minimum time (s) for the sampled model to go from [w, -w, 0] to [w, -w, angle],
+                      max_voltage: float = 12.0, band: float = 0.0,
+                      hold_wheel_speed: bool = False) -> TurnPlan:
+    """The least time (s) in which the sampled model turns from [w, -w, 0] by ``angle``,
     w = wheel_speed (motor rad/s), with |V_top|, |V_bottom| <= max_voltage at every sample.
 
-    Exact for the discrete model: the shortest horizon whose LP is feasible.
+    band = 0 (default): exact arrival at rest, x_N = [w, -w, angle]; the shortest N whose LP
+    is feasible (bisection: a reachable target can be held).
+
+    band > 0: the least N after which theta stays within band*|angle| of angle for good. The
+    state reaches the band by sample N and then comes to rest inside it, velocities back to
+    [w, -w], by sample N + T, where T is the exact turn's sample count (any longer tail gives
+    the same N in every case tested; see tests/test_turning.py). This is the bound a 2 %
+    settling time (band=0.02) must be compared with: it can only be shorter than the exact one.
+    The plan's u and x run on to the rest sample N + T.
+
+    hold_wheel_speed=True: (v_top - v_bottom)/2 = w at every sample, as a reference that keeps
+    the robot driving must; the turn then has max_voltage - kv*|w| volts of common mode.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
+    band = _checks.finite_scalar(band, "band")
+    if not 0.0 <= band < 1.0:
+        raise ValueError(f"band must be in [0, 1), got {band}")
+    if not isinstance(hold_wheel_speed, bool):
+        raise TypeError(f"hold_wheel_speed must be True or False, got {type(hold_wheel_speed).__name__}")
     sampled = discretize(plant_model(constants), dt)
     A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
+    # A sampled input is a continuous one too, so the exact turn needs at least the continuous limit.
+    infeasible = 0
+    if constants.turn_ratio != 0.0:
+        floor = continuous_turn_limit(constants, angle, wheel_speed=wheel_speed, max_voltage=max_voltage,
+                                      hold_wheel_speed=hold_wheel_speed)
+        infeasible = max(0, math.ceil(floor / dt * (1.0 - 1e-9)) - 1)
+    if hold_wheel_speed:
+        A_c, B_c = _common_mode(A, B)
+        headroom = max_voltage - constants.kv * abs(wheel_speed)
+        x0 = np.zeros(2)
+        if band == 0.0:
+            plan = _shortest(A_c, B_c, x0, np.array([0.0, angle]), -headroom, headroom, dt, infeasible)
+        else:
+            plan = _shortest_in_band(A_c, B_c, x0, angle, band, -headroom, headroom, dt, infeasible)
+        hold = constants.kv * wheel_speed  # the difference voltage that holds w (the DC gain is 1/kv)
+        u = plan.u[:, 0:1] + [[hold, -hold]]
+        x = np.column_stack([wheel_speed + plan.x[:, 0], -wheel_speed + plan.x[:, 0], plan.x[:, 1]])
+        return TurnPlan(plan.time, plan.steps, u, x)
     x0 = np.array([wheel_speed, -wheel_speed, 0.0])
-    return _shortest(A, B, x0, x0 + [0.0, 0.0, angle], -max_voltage, max_voltage, dt)
+    if band == 0.0:
+        return _shortest(A, B, x0, x0 + [0.0, 0.0, angle], -max_voltage, max_voltage, dt, infeasible)
+    return _shortest_in_band(A, B, x0, angle, band, -max_voltage, max_voltage, dt, infeasible)
+
+
+def continuous_turn_limit(constants: ModuleConstants, angle: float, *, wheel_speed: float = 0.0,
+                          max_voltage: float = 12.0, hold_wheel_speed: bool = False) -> float:
+    """The least time (s) in which the continuous model turns by ``angle`` from [w, -w, 0] to
+    [w, -w, angle] with |V_top|, |V_bottom| <= max_voltage: the limit with no sampling at all.
+
+    Solved, not simulated. The voltage limits are per motor, so each motor is its own problem:
+    move as far as possible in time T, starting and ending at its own speed v0. By Pontryagin's
+    principle that is bang-bang, +V then -V; with a = kv/ka and s = V/kv the end speed fixes the
+    switch, and the motor gets s*T - 2*s*t2 of travel with e^(-a t2) = beta + alpha e^(-a T),
+    alpha = (s - v0)/(2s), beta = (s + v0)/(2s). Adding the two motors (v0 = +w and -w, so
+    alpha and beta swap) and theta = turn_ratio * (travel_top + travel_bottom)/2 gives, with
+    E = e^(-a T), K = e^(-a |angle| / (|turn_ratio| s)) and p = alpha*beta = (1 - (w/s)^2)/4:
+
+        p (1 - E)^2 = E (1/K - 1),   so   E = 2 / (2 + g + sqrt(g (g + 4))),  g = (1/K - 1) / p.
+
+    At rest (p = 1/4) this is WPILib's ExponentialProfile time for the common mode.
+    hold_wheel_speed=True keeps (v_top - v_bottom)/2 = w throughout: the common mode alone,
+    with max_voltage - kv*|w| volts, which is the at-rest formula with a smaller s.
+    """
+    _, angle, wheel_speed, max_voltage = _check_turn(constants, 1.0, angle, wheel_speed, max_voltage)
+    if not isinstance(hold_wheel_speed, bool):
+        raise TypeError(f"hold_wheel_speed must be True or False, got {type(hold_wheel_speed).__name__}")
+    if constants.turn_ratio == 0.0:
+        raise ValueError("the turn cannot be reached: turn_ratio is 0")
+    if angle == 0.0:
+        return 0.0
+    a = constants.kv / constants.ka  # 1/s, the motor pole
+    if hold_wheel_speed:
+        s, p = (max_voltage - constants.kv * abs(wheel_speed)) / constants.kv, 0.25
+    else:
+        s = max_voltage / constants.kv  # motor rad/s, free speed at max_voltage
+        p = (1.0 - (wheel_speed / s) ** 2) / 4.0
+    exponent = a * abs(angle) / (abs(constants.turn_ratio) * s)
+    # log g, computed without overflow for long turns: 1/K - 1 = expm1(exponent).
+    log_g = (math.log(math.expm1(exponent)) if exponent < 700.0 else exponent) - math.log(p)
+    if log_g < 700.0:
+        g = math.exp(log_g)
+        minus_log_e = math.log1p((g + math.sqrt(g * (g + 4.0))) / 2.0)
+    else:  # -log E = log((2 + g + sqrt(g (g + 4))) / 2) -> log g + log(1 + 1/g + ...) for huge g
+        minus_log_e = log_g + math.log1p(math.exp(-log_g))
+    return minus_log_e / a
 
 
 def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_speed: float = 0.0,
@@ -148,6 +315,168 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     turn = np.column_stack([wheel_speed + s, -wheel_speed + s, theta])
     tail = np.tile([wheel_speed, -wheel_speed, angle], (int(round(hold / dt)), 1))
     return np.vstack([turn, tail]) if len(turn) else tail
+
+
+def _log(x: float) -> float:
+    """C++'s std::log: NaN for a negative argument, -inf at 0."""
+    return math.log(x) if x > 0 else (-math.inf if x == 0 else math.nan)
+
+
+class ExponentialProfile:
+    """WPILib's ExponentialProfile (frc/trajectory/ExponentialProfile.h), in numpy-free Python.
+
+    The voltage-limited motion of a first-order velocity system V = kv x' + ka x'': full input
+    one way, then the other. Written here so that no notebook needs robotpy-wpimath; the tests
+    compare it with wpimath's ExponentialProfileMeterVolts where that is installed. States are
+    (position, velocity) tuples. Each method follows the C++ line by line.
+    """
+
+    def __init__(self, max_input: float, kv: float, ka: float):
+        self.max_input = _checks.positive_scalar(max_input, "max_input")
+        kv, ka = _checks.positive_scalar(kv, "kv"), _checks.positive_scalar(ka, "ka")
+        self.A, self.B = -kv / ka, 1.0 / ka  # Constraints.fromCharacteristics
+
+    @property
+    def max_velocity(self) -> float:
+        return -self.max_input * self.B / self.A
+
+    def calculate(self, t: float, current, goal) -> tuple[float, float]:
+        """The (position, velocity) of the profile ``t`` seconds after ``current``."""
+        current, goal = self._state(current, "current"), self._state(goal, "goal")
+        t = _checks.finite_scalar(t, "t")
+        u = (-1.0 if self._should_flip_input(current, goal) else 1.0) * self.max_input
+        inflection = self._inflection_point(current, goal, u)
+        inflection_time, total_time = self._timing(current, inflection, goal, u)
+        if t < 0.0:
+            return current
+        if t < inflection_time:
+            state = (self._distance_from_time(t, u, current), self._velocity_from_time(t, u, current))
+        elif t < total_time:
+            state = (self._distance_from_time(t - total_time, -u, goal),
+                     self._velocity_from_time(t - total_time, -u, goal))
+        else:
+            state = goal
+        return self._finite(state, current, goal)
+
+    def timing(self, current, goal) -> tuple[float, float]:
+        """(inflection time, total time) in seconds: CalculateProfileTiming."""
+        current, goal = self._state(current, "current"), self._state(goal, "goal")
+        u = (-1.0 if self._should_flip_input(current, goal) else 1.0) * self.max_input
+        return self._finite(self._timing(current, self._inflection_point(current, goal, u), goal, u),
+                            current, goal)
+
+    def _finite(self, values, current, goal):
+        # WPILib's C++ lets a log of a negative number become NaN (a velocity beyond
+        # max_velocity, say); here that is an error, not a silent NaN.
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"the profile has no solution from current={current} to goal={goal} "
+                             f"(max_velocity is {self.max_velocity:.6g})")
+        return values
+
+    @staticmethod
+    def _state(state, name):
+        values = _checks.vector(state, name, 2)
+        return float(values[0]), float(values[1])
+
+    def _inflection_point(self, current, goal, u):
+        if current == goal:
+            return current
+        velocity = self._inflection_velocity(u, current, goal)
+        return (self._distance_from_velocity(velocity, -u, goal), velocity)
+
+    def _timing(self, current, inflection, goal, u):
+        u_dir = abs(u) / u
+        epsilon = 1e-9
+        if abs(u_dir * self.max_velocity - inflection[1]) < epsilon:
+            solvable_v = inflection[1]
+            if abs(current[1] - inflection[1]) < epsilon:
+                t_to_solvable_v, x_at_solvable_v = 0.0, current[0]
+            else:
+                solvable_v += u_dir * epsilon if abs(current[1]) > self.max_velocity else -u_dir * epsilon
+                t_to_solvable_v = self._time_from_velocity(solvable_v, u, current[1])
+                x_at_solvable_v = self._distance_from_velocity(solvable_v, u, current)
+            forward = t_to_solvable_v + u_dir * (inflection[0] - x_at_solvable_v) / self.max_velocity
+        else:
+            forward = self._time_from_velocity(inflection[1], u, current[1])
+        backward = self._time_from_velocity(inflection[1], -u, goal[1])
+        return forward, forward - backward
+
+    def _distance_from_time(self, t, u, initial):
+        A, B = self.A, self.B
+        return initial[0] + (-B * u * t + (initial[1] + B * u / A) * (math.exp(A * t) - 1)) / A
+
+    def _velocity_from_time(self, t, u, initial):
+        A, B = self.A, self.B
+        return (initial[1] + B * u / A) * math.exp(A * t) - B * u / A
+
+    def _time_from_velocity(self, velocity, u, initial):
+        A, B = self.A, self.B
+        return _log((A * velocity + B * u) / (A * initial + B * u)) / A
+
+    def _distance_from_velocity(self, velocity, u, initial):
+        A, B = self.A, self.B
+        return (initial[0] + (velocity - initial[1]) / A
+                - B * u / (A * A) * _log((A * velocity + B * u) / (A * initial[1] + B * u)))
+
+    def _inflection_velocity(self, u, current, goal):
+        A, B = self.A, self.B
+        u_dir = u / abs(u)
+        position_delta, velocity_delta = goal[0] - current[0], goal[1] - current[1]
+        scalar = (A * current[1] + B * u) * (A * goal[1] - B * u)
+        power = -A / B / u * (A * position_delta - velocity_delta)
+        a = -A * A
+        c = B * B * u * u + scalar * math.exp(power)
+        if -1e-9 < c < 0:  # as WPILib: numeric noise around 0
+            return 0.0
+        return u_dir * math.sqrt(-c / a) if -c / a >= 0 else math.nan
+
+    def _should_flip_input(self, current, goal):
+        u = self.max_input
+        v0, xf, vf = current[1], goal[0], goal[1]
+        x_forward = self._distance_from_velocity(vf, u, current)
+        x_reverse = self._distance_from_velocity(vf, -u, current)
+        if v0 >= self.max_velocity:
+            return xf < x_reverse
+        if v0 <= -self.max_velocity:
+            return xf < x_forward
+        a, b, c, d = v0 >= 0, vf >= 0, xf >= x_forward, xf >= x_reverse
+        return (a and not d) or (b and not c) or (not c and not d)
+
+
+def exponential_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_speed: float = 0.0,
+                     max_voltage: float = 12.0, margin: float = 0.95, hold: float = 0.5) -> np.ndarray:
+    """The reference the robot code draws from WPILib's ExponentialProfile, as ``profiled_turn``'s
+    (steps, 3) array: row k is r_{k+1}, from x0 = [w, -w, 0].
+
+    The profile plans theta for the common-mode voltage c = (kv/|r|) theta' + (ka/|r|) theta''
+    (r = turn_ratio) with ``margin`` times the voltage left after holding the wheel speed, and is
+    stepped as a robot steps it: state = calculate(dt, state, goal) once per loop period.
+    It is continuous, so it does not obey the sampled model exactly (unlike profiled_turn).
+    """
+    dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
+    margin = _checks.positive_scalar(margin, "margin")
+    if margin > 1.0:
+        raise ValueError(f"margin must be in (0, 1], got {margin}")
+    hold = _checks.finite_scalar(hold, "hold")
+    if hold < 0.0:
+        raise ValueError(f"hold must be zero or positive, got {hold}")
+    if constants.turn_ratio == 0.0:
+        raise ValueError("the turn cannot be reached: turn_ratio is 0")
+    ratio = abs(constants.turn_ratio)
+    sign = math.copysign(1.0, constants.turn_ratio)
+    profile = ExponentialProfile(margin * (max_voltage - constants.kv * abs(wheel_speed)),
+                                 constants.kv / ratio, constants.ka / ratio)
+    state, goal = (0.0, 0.0), (sign * angle, 0.0)
+    _, total = profile.timing(state, goal)
+    rows = []
+    for _ in range(min(MAX_STEPS, math.ceil(total / dt * (1 + 1e-12)) + 1)):
+        if state == goal:
+            break
+        state = profile.calculate(dt, state, goal)
+        common = state[1] / ratio  # motor rad/s of common mode
+        rows.append([wheel_speed + common, -wheel_speed + common, sign * state[0]])
+    rows += [[wheel_speed, -wheel_speed, angle]] * int(round(hold / dt))
+    return np.array(rows, float).reshape(-1, 3)
 
 
 def optimize_module_state(angle: float, speed: float, current_angle: float) -> tuple[float, float]:

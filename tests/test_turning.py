@@ -217,3 +217,226 @@ def test_bad_input(call, match):
 def test_time_optimal_turn_wants_constants():
     with pytest.raises(TypeError, match="constants must be a ModuleConstants"):
         ds.time_optimal_turn(ds.plant_model(), 0.02, 1.0)
+
+
+# --- Fair limits, each against an independent computation ----------------------------------
+
+def milp_turn_steps(constants, dt, angle, w, band, hold, horizon, V=12.0):
+    """The least N as ONE mixed-integer LP with the states as variables (no bisection, no
+    prediction matrices): binaries z_k (k = 0..horizon) say "from sample k on, theta is in
+    the band" (z non-decreasing), and N = the number of zeros. band = 0 asks for the whole
+    target state from N on; band > 0 for theta in the band and rest at the last sample."""
+    from scipy.optimize import Bounds, LinearConstraint, milp
+    sampled = ds.discretize(ds.plant_model(constants), dt)
+    A, B = np.asarray(sampled.A), np.asarray(sampled.B)
+    H = horizon
+    nx, nu = 3 * (H + 1), 2 * H
+    size = nx + nu + (H + 1)
+    X = lambda k, i: 3 * k + i  # noqa: E731
+    U = lambda k, j: nx + 2 * k + j  # noqa: E731
+    Z = lambda k: nx + nu + k  # noqa: E731
+    rows, lo, hi = [], [], []
+
+    def add(coefficients, lower, upper):
+        row = np.zeros(size)
+        for index, value in coefficients:
+            row[index] += value
+        rows.append(row), lo.append(lower), hi.append(upper)
+
+    x0 = [w, -w, 0.0]
+    for i in range(3):
+        add([(X(0, i), 1.0)], x0[i], x0[i])
+    for k in range(H):  # x_{k+1} = A x_k + B u_k
+        for i in range(3):
+            add([(X(k + 1, i), 1.0)] + [(X(k, j), -A[i, j]) for j in range(3)]
+                + [(U(k, j), -B[i, j]) for j in range(2)], 0.0, 0.0)
+    # Big-M bounds: no motor exceeds the free speed, theta moves at most that fast times the horizon.
+    big_theta = 2 * abs(angle) + abs(constants.turn_ratio) * (V / constants.kv) * H * dt + 1.0
+    bigs = [4 * V / constants.kv, 4 * V / constants.kv, big_theta]
+    target = [w, -w, angle]
+    width = band * abs(angle)
+    for k in range(H + 1):
+        if k < H:
+            add([(Z(k), 1.0), (Z(k + 1), -1.0)], -np.inf, 0.0)  # z_k <= z_{k+1}
+        states = [2] if band > 0 else [0, 1, 2]
+        for i in states:  # |x_k,i - target_i| <= width + big (1 - z_k)
+            big = bigs[i]
+            add([(X(k, i), 1.0), (Z(k), big)], -np.inf, target[i] + width + big)
+            add([(X(k, i), -1.0), (Z(k), big)], -np.inf, -target[i] + width + big)
+        if hold:
+            add([(X(k, 0), 0.5), (X(k, 1), -0.5)], w, w)
+    add([(Z(H), 1.0)], 1.0, 1.0)
+    if band > 0:  # at rest at the end
+        add([(X(H, 0), 1.0)], w, w)
+        add([(X(H, 1), 1.0)], -w, -w)
+    lower = np.full(size, -np.inf)
+    upper = np.full(size, np.inf)
+    lower[nx:nx + nu], upper[nx:nx + nu] = -V, V
+    lower[nx + nu:], upper[nx + nu:] = 0.0, 1.0
+    integrality = np.zeros(size)
+    integrality[nx + nu:] = 1
+    cost = np.zeros(size)
+    cost[nx + nu:] = -1.0  # maximize the ones = minimize N
+    result = milp(cost, constraints=LinearConstraint(np.array(rows), lo, hi), integrality=integrality,
+                  bounds=Bounds(lower, upper), options={"time_limit": 60})
+    assert result.status == 0, result.message
+    return int(round((H + 1) - np.round(result.x[nx + nu:]).sum()))
+
+
+LIMIT_CASES = [(c, dt, angle, fraction, band, hold)
+               for c in (PAPER, OTHERS[0])
+               for dt in (0.02, 0.01)
+               for angle, fraction in ((math.pi / 2, 0.0), (math.pi / 2, 0.5), (-math.pi / 8, 0.25))
+               for band in (0.0, 0.02)
+               for hold in (False, True)]
+
+
+@pytest.mark.parametrize("c, dt, angle, fraction, band, hold", LIMIT_CASES)
+def test_time_optimal_turn_matches_a_milp_with_the_states_as_variables(c, dt, angle, fraction, band, hold):
+    w = fraction * c.free_speed()
+    plan = ds.time_optimal_turn(c, dt, angle, wheel_speed=w, band=band, hold_wheel_speed=hold)
+    exact = ds.time_optimal_turn(c, dt, angle, wheel_speed=w, hold_wheel_speed=hold)
+    # A horizon three times the exact turn: the MILP may take as long as it likes to come to rest.
+    steps = milp_turn_steps(c, dt, angle, w, band, hold, horizon=3 * exact.steps)
+    assert abs(steps - plan.steps) <= 1 and steps == plan.steps, (steps, plan.steps)
+
+
+@pytest.mark.parametrize("c", [PAPER] + OTHERS, ids=["paper", "other1", "other2"])
+@pytest.mark.parametrize("fraction", [0.0, 0.25, 0.6])
+@pytest.mark.parametrize("hold", [False, True])
+def test_band_plan_enters_the_band_and_rests_there(c, fraction, hold):
+    dt, angle, band = 0.01, math.pi / 2, 0.02
+    w = fraction * c.free_speed()
+    plan = ds.time_optimal_turn(c, dt, angle, wheel_speed=w, band=band, hold_wheel_speed=hold)
+    exact = ds.time_optimal_turn(c, dt, angle, wheel_speed=w, hold_wheel_speed=hold)
+    assert plan.steps <= exact.steps and plan.time == pytest.approx(plan.steps * dt)
+    sampled = ds.discretize(ds.plant_model(c), dt)
+    x = _simulate_inputs(sampled, [w, -w, 0.0], plan.u)
+    np.testing.assert_allclose(x, plan.x, atol=1e-7)
+    assert np.abs(plan.u).max() <= 12.0 + 1e-9
+    assert np.all(np.abs(x[plan.steps:, 2] - angle) <= band * abs(angle) + 1e-7)  # in the band for good
+    assert abs(x[plan.steps - 1, 2] - angle) > band * abs(angle) - 1e-7 or plan.steps == exact.steps
+    np.testing.assert_allclose(x[-1, :2], [w, -w], atol=1e-6)  # at rest at the end: holds from there
+    if hold:
+        np.testing.assert_allclose((x[:, 0] - x[:, 1]) / 2, w, atol=1e-6)
+
+
+def _simulate_inputs(sampled, x0, u):
+    x = [np.asarray(x0, float)]
+    for u_k in u:
+        x.append(sampled.A @ x[-1] + sampled.B @ u_k)
+    return np.array(x)
+
+
+def test_continuous_limit_of_the_paper_turn():
+    assert ds.continuous_turn_limit(PAPER, math.pi / 2) == pytest.approx(0.1413, abs=5e-5)
+
+
+@pytest.mark.parametrize("c", [PAPER] + OTHERS, ids=["paper", "other1", "other2"])
+@pytest.mark.parametrize("angle, fraction, hold", [(math.pi / 2, 0.0, False), (math.pi / 2, 0.5, False),
+                                                   (math.pi / 2, 0.5, True), (-0.2, 0.25, False),
+                                                   (math.pi, 0.7, True)])
+def test_continuous_limit_is_the_fine_sampled_limit(c, angle, fraction, hold):
+    """Closed form against the LP at dt = 0.25 ms: never above it, within one sample of it."""
+    w = fraction * c.free_speed()
+    continuous = ds.continuous_turn_limit(c, angle, wheel_speed=w, hold_wheel_speed=hold)
+    fine = ds.time_optimal_turn(c, 0.00025, angle, wheel_speed=w, hold_wheel_speed=hold).time
+    assert continuous <= fine + 1e-12 and fine - continuous <= 1e-3, (continuous, fine)
+    for dt in (0.02, 0.005):  # every sampled limit is at least the continuous one
+        assert ds.time_optimal_turn(c, dt, angle, wheel_speed=w, hold_wheel_speed=hold).time >= continuous
+
+
+def test_continuous_limit_switches_where_a_numerical_integration_says():
+    """The bang-bang of the closed form, integrated by scipy's ODE solver, ends on target."""
+    from scipy.integrate import solve_ivp
+    c, angle, w, V = PAPER, math.pi / 2, 200.0, 12.0
+    T = ds.continuous_turn_limit(c, angle, wheel_speed=w)
+    a, s = c.kv / c.ka, V / c.kv
+    E = math.exp(-a * T)
+    ends = []
+    for v0 in (w, -w):  # each motor: +V until T - t2, then -V
+        alpha, beta = (s - v0) / (2 * s), (s + v0) / (2 * s)
+        t2 = -math.log(beta + alpha * E) / a
+        f = lambda t, x, t1=T - t2: [(-c.kv * x[0] + (V if t < t1 else -V)) / c.ka, x[0]]  # noqa: E731
+        sol = solve_ivp(f, (0, T), [v0, 0.0], rtol=1e-11, atol=1e-11, max_step=T / 2000)
+        ends.append(sol.y[:, -1])
+    assert ends[0][0] == pytest.approx(w, abs=1e-4) and ends[1][0] == pytest.approx(-w, abs=1e-4)
+    assert c.turn_ratio * (ends[0][1] + ends[1][1]) / 2 == pytest.approx(angle, abs=1e-6)
+
+
+def test_continuous_limit_matches_wpilib_exponential_profile():
+    trajectory = pytest.importorskip("wpimath.trajectory")
+    EP = trajectory.ExponentialProfileMeterVolts
+    for c in [PAPER] + OTHERS:
+        for w in (0.0, 100.0):
+            headroom = 12.0 - c.kv * w
+            profile = EP(EP.Constraints.fromCharacteristics(headroom, c.kv / abs(c.turn_ratio),
+                                                            c.ka / abs(c.turn_ratio)))
+            total = profile.calculateProfileTiming(EP.State(0.0, 0.0), EP.State(1.0, 0.0)).totalTime
+            ours = ds.continuous_turn_limit(c, 1.0, wheel_speed=w, hold_wheel_speed=True)
+            assert ours == pytest.approx(total, rel=1e-9)
+
+
+def test_exponential_profile_matches_wpimath():
+    trajectory = pytest.importorskip("wpimath.trajectory")
+    EP = trajectory.ExponentialProfileMeterVolts
+    rng = np.random.default_rng(4)
+    refused = 0
+    for _ in range(300):
+        kv, ka, max_input = rng.uniform(0.2, 3), rng.uniform(0.01, 0.5), rng.uniform(1, 12)
+        theirs = EP(EP.Constraints.fromCharacteristics(max_input, kv, ka))
+        ours = ds.ExponentialProfile(max_input, kv, ka)
+        vmax = max_input / kv
+        current = (rng.uniform(-2, 2), rng.uniform(-1.2, 1.2) * vmax)
+        goal = (rng.uniform(-2, 2), rng.uniform(-0.9, 0.9) * vmax)
+        timing = theirs.calculateProfileTiming(EP.State(*current), EP.State(*goal))
+        if not (math.isfinite(timing.inflectionTime) and math.isfinite(timing.totalTime)):
+            with pytest.raises(ValueError, match="the profile has no solution"):
+                ours.timing(current, goal)
+            refused += 1
+            continue
+        assert ours.timing(current, goal) == pytest.approx((timing.inflectionTime, timing.totalTime),
+                                                           rel=1e-9, abs=1e-12)
+        for t in rng.uniform(-0.1, 1.2, 5) * timing.totalTime:
+            state = theirs.calculate(t, EP.State(*current), EP.State(*goal))
+            assert ours.calculate(t, current, goal) == pytest.approx((state.position, state.velocity),
+                                                                     rel=1e-9, abs=1e-9)
+    assert refused < 100  # most random cases have a solution
+
+
+@pytest.mark.parametrize("c", [PAPER] + OTHERS, ids=["paper", "other1", "other2"])
+def test_exponential_turn_is_what_the_robot_steps(c):
+    """exponential_turn without wpimath equals stepping wpimath's profile once per period."""
+    trajectory = pytest.importorskip("wpimath.trajectory")
+    EP = trajectory.ExponentialProfileMeterVolts
+    dt, angle, w = 0.02, 1.3, 0.2 * c.free_speed()
+    ours = ds.exponential_turn(c, dt, angle, wheel_speed=w, hold=0.1)
+    ratio, sign = abs(c.turn_ratio), math.copysign(1.0, c.turn_ratio)
+    profile = EP(EP.Constraints.fromCharacteristics(0.95 * (12 - c.kv * w), c.kv / ratio, c.ka / ratio))
+    state, goal, rows = EP.State(0.0, 0.0), EP.State(sign * angle, 0.0), []
+    for _ in range(len(ours)):
+        state = profile.calculate(dt, state, goal)
+        rows.append([w + state.velocity / ratio, -w + state.velocity / ratio, sign * state.position])
+    np.testing.assert_allclose(ours, rows, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(ours[-5:], [[w, -w, angle]] * 5)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: ds.time_optimal_turn(PAPER, 0.02, 1.0, band=1.0), r"band must be in \[0, 1\)"),
+    (lambda: ds.time_optimal_turn(PAPER, 0.02, 1.0, band=-0.1), r"band must be in \[0, 1\)"),
+    (lambda: ds.continuous_turn_limit(PAPER, math.inf), "angle must be finite"),
+    (lambda: ds.continuous_turn_limit(PAPER, 1.0, wheel_speed=600.0), "wheel_speed must need less"),
+    (lambda: ds.continuous_turn_limit(ds.ModuleConstants(turn_ratio=0.0), 1.0), "turn_ratio is 0"),
+    (lambda: ds.ExponentialProfile(0.0, 1.0, 1.0), "max_input must be positive"),
+    (lambda: ds.exponential_turn(PAPER, 0.02, 1.0, margin=0.0), "margin must be positive"),
+])
+def test_bad_limit_input(call, match):
+    with pytest.raises(ValueError, match=match):
+        call()
+
+
+def test_hold_wheel_speed_wants_a_bool():
+    with pytest.raises(TypeError, match="hold_wheel_speed must be True or False"):
+        ds.time_optimal_turn(PAPER, 0.02, 1.0, hold_wheel_speed="yes")
+    assert ds.continuous_turn_limit(PAPER, 0.0) == 0.0
+    assert ds.continuous_turn_limit(PAPER, 1e4) > 100  # long turns: no overflow
