@@ -1,0 +1,89 @@
+"""The delayed closed loop as one matrix: it is the loop, and its eigenvalues predict the runs."""
+
+import math
+
+import numpy as np
+import pytest
+
+import diffswerve_lite as ds
+from diffswerve_lite.latency import delayed_loop_matrix, delayed_loop_radius, max_stable_delay
+
+PLANT = ds.plant_model()
+VARIANTS = {"plain": ds.IMPROVED_DESIGN,
+            "lqr_compensated": ds.IMPROVED_DESIGN.replace(latency_compensation=True),
+            "delay_aware": ds.IMPROVED_DESIGN.replace(delay_aware_estimate=True),
+            "paper": ds.PAPER_DESIGN,
+            "paper_delay_aware": ds.PAPER_DESIGN.replace(delay_aware_estimate=True, dt=0.005)}
+
+
+def run_loop(design, d, x0, steps, true_plant=None):
+    """The package's own loop, stepped by hand with the measurement d samples late."""
+    loop = design.loop(PLANT, d * design.dt)
+    loop.reset(np.zeros(3))
+    sampled = ds.discretize(true_plant or PLANT, design.dt)
+    x, xs = np.array(x0, float), []
+    for k in range(steps):
+        seen = x if d == 0 else (xs[k - d] if k >= d else np.array(x0, float))
+        loop.set_next_r(np.zeros(3))
+        loop.correct(seen)
+        loop.predict()
+        xs.append(x.copy())
+        x = sampled.A @ x + sampled.B @ loop.u
+    return np.array(xs)
+
+
+@pytest.mark.parametrize("name", VARIANTS)
+@pytest.mark.parametrize("d", [0, 1, 4])
+def test_matrix_is_the_loop(name, d):
+    design = VARIANTS[name]
+    true_plant = ds.plant_model(ds.ModuleConstants(kv=0.025))  # a wrong model too
+    x0 = np.array([0.3, -0.2, 0.001]) * 1e-6  # small: no saturation even where it grows
+    M = delayed_loop_matrix(PLANT, design, d * design.dt, true_plant=true_plant)
+    nf = 5 if design.input_error_std else 3
+    ru = 2 * d if design.delay_aware_estimate else 0
+    z = np.concatenate([x0, np.tile(x0, d), np.zeros(nf), np.zeros(ru)])
+    assert M.shape == (len(z), len(z))
+    ours = []
+    for _ in range(25):
+        ours.append(z[:3])
+        z = M @ z
+    theirs = run_loop(design, d, x0, 25, true_plant)
+    scale = np.abs(theirs).max(axis=0)
+    np.testing.assert_allclose(np.array(ours) / scale, theirs / scale, atol=1e-9)
+
+
+def test_stability_boundaries():
+    # The improved loop is unstable with any delay, compensated by WPILib or not; the
+    # delay-aware estimate keeps it stable over every delay searched; the gentle paper loop
+    # tolerates long delays.
+    assert max_stable_delay(PLANT, VARIANTS["plain"]) == 0
+    assert max_stable_delay(PLANT, VARIANTS["lqr_compensated"]) == 0
+    assert max_stable_delay(PLANT, VARIANTS["delay_aware"], max_steps=20) == 20
+    assert max_stable_delay(PLANT, ds.IMPROVED_DESIGN.replace(dt=0.005)) == 0
+    assert max_stable_delay(PLANT, ds.PAPER_DESIGN, max_steps=10) == 10
+
+
+@pytest.mark.parametrize("name, delay, unstable", [("plain", 0.02, True), ("lqr_compensated", 0.02, True),
+                                                   ("delay_aware", 0.02, False), ("plain", 0.0, False)])
+def test_eigenvalues_predict_the_long_run(name, delay, unstable):
+    """An eigenvalue outside the unit circle is a run that ends far off in a saturated cycle."""
+    design = VARIANTS[name]
+    assert (delayed_loop_radius(PLANT, design, delay) > 1.0) == unstable
+    r = ds.profiled_turn(ds.ModuleConstants(), design.dt, math.pi / 2, hold=3.0)
+    run = ds.simulate(PLANT, r, design, measurement_delay=delay, seed=0)
+    tail = run.x[-50:]
+    wheel = np.abs((tail[:, 0] - tail[:, 1]) / 2).max()
+    saturated = np.isclose(np.abs(run.u[-50:]).max(axis=1), 12.0).mean()
+    if unstable:
+        assert wheel > 50.0 and saturated > 0.5
+    else:
+        assert wheel < 1.0 and saturated == 0.0
+
+
+def test_bad_input():
+    with pytest.raises(TypeError, match="design must be a Design"):
+        delayed_loop_matrix(PLANT, {"dt": 0.02})
+    with pytest.raises(ValueError, match="whole number of loop periods"):
+        delayed_loop_matrix(PLANT, ds.PAPER_DESIGN, 0.013)
+    with pytest.raises(ValueError, match="max_steps must be at most"):
+        max_stable_delay(PLANT, ds.PAPER_DESIGN, max_steps=10**6)
