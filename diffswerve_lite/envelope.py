@@ -1,0 +1,109 @@
+"""Where a design turns near the limit, and where it does not (notebook 07).
+
+``turn_envelope`` sweeps constant sets, loop periods, turn angles and wheel speeds. At each
+point it simulates the design on ``profiled_turn`` (worst of a few noisy trials) and compares
+the settling time with the least time in which the sampled model can enter the same band and
+stay there (``time_optimal_turn(band=...)``, the wheel free to swing), and with the same
+bound when the wheel speed must be held. Both bounds use the same band as the settling time,
+so a ratio below 1 cannot occur.
+
+The band is ``band`` * |angle| with an absolute floor ``floor`` (rad): a 2 % band on a 5 degree
+turn is 0.0017 rad, well inside the estimate's noise, and no controller settles in it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks
+from .design import IMPROVED_DESIGN, Design
+from .model import ModuleConstants, plant_model
+from .simulation import settling_time, simulate
+from .turning import profiled_turn, time_optimal_turn
+
+MAX_POINTS = 2000  # a bigger sweep is refused: each point is a simulation and two LPs
+
+
+def settling_band(angle: float, band: float = 0.02, floor: float = 0.01) -> float:
+    """The settling band as a fraction of |angle|: max(band, floor / |angle|)."""
+    angle = _checks.finite_scalar(angle, "angle")
+    band = _checks.positive_scalar(band, "band")
+    floor = _checks.finite_scalar(floor, "floor")
+    if floor < 0.0 or angle == 0.0:
+        raise ValueError("floor must be zero or positive and angle nonzero")
+    fraction = max(band, floor / abs(angle))
+    if fraction >= 1.0:
+        raise ValueError(f"the band (floor {floor} rad on a {angle} rad turn) must be less than the turn")
+    return fraction
+
+
+@dataclass(frozen=True)
+class TurnEnvelope:
+    """A sweep; every array is indexed [constants, dt, angle, wheel speed fraction].
+
+    settle: worst settling time over the trials, s (inf: not settled in the run).
+    band_limit: least time to enter the band and stay (wheel free), s.
+    held_limit: the same with (v_top - v_bottom)/2 held at the wheel speed, s.
+    """
+
+    constants: tuple
+    dts: tuple
+    angles: tuple
+    fractions: tuple
+    settle: np.ndarray
+    band_limit: np.ndarray
+    held_limit: np.ndarray
+
+    @property
+    def ratio(self) -> np.ndarray:
+        """settle / band_limit: 1 is the physical limit, inf is never settled."""
+        return self.settle / self.band_limit
+
+    @property
+    def ratio_held(self) -> np.ndarray:
+        """settle / held_limit: how close to what is possible while holding the wheel speed."""
+        return self.settle / self.held_limit
+
+
+def turn_envelope(constants=(ModuleConstants(),), dts=(0.02,), angles=(math.pi / 2,), fractions=(0.0,), *,
+                  design: Design = IMPROVED_DESIGN, trials: int = 3, seed: int = 0, band: float = 0.02,
+                  floor: float = 0.01, hold: float = 0.5) -> TurnEnvelope:
+    """Sweep ``design`` over constant sets, loop periods ``dts`` (s), turn ``angles`` (rad) and
+    wheel speeds (``fractions`` of each set's free speed); see the module docstring."""
+    constants, dts, angles, fractions = (tuple(v) for v in (constants, dts, angles, fractions))
+    for c in constants:
+        if not isinstance(c, ModuleConstants):
+            raise TypeError(f"constants must hold ModuleConstants, got {type(c).__name__}")
+    if not isinstance(design, Design):
+        raise TypeError(f"design must be a Design, got {type(design).__name__}")
+    dts = tuple(_checks.positive_scalar(dt, "dts") for dt in dts)
+    angles = tuple(_checks.finite_scalar(a, "angles") for a in angles)
+    fractions = tuple(_checks.finite_scalar(f, "fractions") for f in fractions)
+    if any(not 0.0 <= f < 1.0 for f in fractions):
+        raise ValueError(f"fractions must be in [0, 1), got {fractions}")
+    shape = (len(constants), len(dts), len(angles), len(fractions))
+    if not 0 < math.prod(shape) <= MAX_POINTS:
+        raise ValueError(f"the sweep must have 1 to {MAX_POINTS} points, got {math.prod(shape)}")
+    settle, band_limit, held_limit = (np.empty(shape) for _ in range(3))
+    for i, c in enumerate(constants):
+        plant = plant_model(c)
+        for j, dt in enumerate(dts):
+            sampled_design = design.replace(dt=dt)
+            for k, angle in enumerate(angles):
+                fraction_band = settling_band(angle, band, floor)
+                for m, fraction in enumerate(fractions):
+                    w = fraction * c.free_speed(design.max_voltage)
+                    limits = [time_optimal_turn(c, dt, angle, wheel_speed=w, band=fraction_band,
+                                                max_voltage=design.max_voltage, hold_wheel_speed=held).time
+                              for held in (False, True)]
+                    band_limit[i, j, k, m], held_limit[i, j, k, m] = limits
+                    reference = profiled_turn(c, dt, angle, wheel_speed=w, max_voltage=design.max_voltage,
+                                              hold=hold)
+                    run = simulate(plant, reference, sampled_design, x0=[w, -w, 0.0], trials=trials, seed=seed)
+                    x = run.x if run.x.ndim == 3 else run.x[None]
+                    settle[i, j, k, m] = max(settling_time(run.t, trial[:, 2], angle, band=fraction_band)
+                                             for trial in x)
+    return TurnEnvelope(constants, dts, angles, fractions, settle, band_limit, held_limit)

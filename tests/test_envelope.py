@@ -1,0 +1,66 @@
+"""The envelope notebook 07 states, asserted over its whole sweep (not one point)."""
+
+import math
+
+import numpy as np
+import pytest
+
+import diffswerve_lite as ds
+from diffswerve_lite.envelope import settling_band, turn_envelope
+
+SETS = (ds.ModuleConstants(), ds.ModuleConstants(kv=0.02, ka=0.003, turn_ratio=1 / 20),
+        ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15))
+DTS = (0.005, 0.01, 0.02)
+DEGREES = np.array([5, 20, 45, 90, 180])
+FRACTIONS = (0.0, 0.25, 0.5, 0.75)
+
+
+@pytest.fixture(scope="module")
+def envelope():
+    return turn_envelope(SETS, DTS, np.radians(DEGREES), FRACTIONS)  # the notebook's sweep
+
+
+def test_no_ratio_below_one_and_every_turn_settles(envelope):
+    assert np.isfinite(envelope.settle).all()
+    assert envelope.ratio.min() >= 1.0 and envelope.ratio_held.min() >= 1.0
+    assert (envelope.held_limit >= envelope.band_limit).all()
+
+
+def test_within_125_at_rest_for_turns_of_45_degrees_and_more(envelope):
+    assert envelope.ratio[:, :, DEGREES >= 45, 0].max() <= 1.25
+
+
+def test_within_125_of_the_held_limit_at_every_wheel_speed_for_turns_of_90_degrees_and_more(envelope):
+    assert envelope.ratio_held[:, :, DEGREES >= 90, :].max() <= 1.25
+
+
+def test_far_from_the_free_limit_when_the_wheel_spins_fast(envelope):
+    big = DEGREES >= 20
+    assert envelope.ratio[:, :, big, 2].min() >= 1.5  # 50 % of free speed
+    assert envelope.ratio[:, :, big, 3].min() >= 2.0  # 75 %
+    # The cause is voltage: holding the wheel leaves max_voltage - kv w for the turn.
+    assert (envelope.held_limit[:, :, big, 3] >= 1.8 * envelope.band_limit[:, :, big, 3]).all()
+
+
+def test_small_turns_lose_whole_samples(envelope):
+    dts = np.array(DTS)[None, :, None, None]
+    samples_late = (envelope.settle - 1.25 * envelope.held_limit) / dts
+    assert samples_late.max() <= 0.5 + 1e-9
+    assert envelope.ratio[:, :, DEGREES <= 20, :2].max() <= 1.5
+
+
+def test_a_relative_band_alone_is_inside_the_noise_for_small_turns():
+    # theta's estimate jitters by about 0.008 rad; 2 % of 5 degrees is 0.0017 rad.
+    assert settling_band(math.radians(5)) == pytest.approx(0.01 / math.radians(5))
+    assert settling_band(math.pi) == 0.02
+    tiny = turn_envelope(SETS[:1], (0.005, 0.01), [math.radians(5)], (0.0,), floor=0.0, trials=10)
+    assert np.isinf(tiny.settle).all()
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="fractions must be in"):
+        turn_envelope(fractions=(1.0,))
+    with pytest.raises(ValueError, match="the sweep must have"):
+        turn_envelope(angles=())
+    with pytest.raises(TypeError, match="design must be a Design"):
+        turn_envelope(design="improved")
