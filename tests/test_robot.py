@@ -1,16 +1,23 @@
-"""The printed robot code: the robotpy version runs, and is the loop the notebooks simulate."""
+"""The printed robot code: the robotpy version runs, is the loop the notebooks simulate, and
+keeps the promises its header makes against wrong models."""
 
 import math
 
+import control
 import numpy as np
 import pytest
 
 import diffswerve_lite as ds
-from diffswerve_lite.robot import java_code, python_code
-from wpilib_oracle import assert_close
+from diffswerve_lite.robot import CLAIMS, java_code, python_code
 
-CASES = [(ds.ModuleConstants(), ds.IMPROVED_DESIGN),
-         (ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15), ds.IMPROVED_DESIGN.replace(dt=0.01))]
+pytest.importorskip("wpimath")
+from wpilib_oracle import assert_close  # noqa: E402
+
+PAPER = ds.ModuleConstants()
+CASES = [(PAPER, ds.IMPROVED_DESIGN),
+         (ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15), ds.IMPROVED_DESIGN.replace(dt=0.01)),
+         (PAPER, ds.IMPROVED_DESIGN.replace(input_error_std=None))]
+IDS = ["paper_constants", "other_constants", "no_input_error"]
 
 
 def load(constants, design):
@@ -19,53 +26,128 @@ def load(constants, design):
     return namespace
 
 
-@pytest.mark.parametrize("constants, design", CASES, ids=["paper_constants", "other_constants"])
+@pytest.mark.parametrize("constants, design", CASES, ids=IDS)
 def test_robotpy_code_has_our_gains(constants, design):
-    controller = load(constants, design)["DiffSwerveModuleController"]()
+    namespace = load(constants, design)
+    controller = namespace["DiffSwerveModuleController"]()
     plant = ds.plant_model(constants)
-    lqr_k = design.lqr(plant).K
-    kf = ds.KalmanFilter(plant, design.state_std, design.meas_std, design.dt)  # no input-error state yet
-    assert_close(controller.lqr.K(), lqr_k)
-    assert_close(controller.kalman.P(), kf.P)
-    assert f"{kf.K[2, 2]:.6f}" in python_code(constants, design)
-    assert f"{lqr_k[0, 2]:.6f}" in java_code(constants, design)
+    assert_close(controller.lqr.K(), design.lqr(plant).K)
+    kalman = design.kalman(plant)
+    assert_close(namespace["FILTER_K"], kalman.K)
+    assert namespace["FILTER_K"].shape == (5 if design.input_error_std else 3, 3)
+    assert f"{kalman.K[2, 2]:.6f}" in python_code(constants, design)
+    assert f"{design.lqr(plant).K[0, 2]:.6f}" in java_code(constants, design)
 
 
-@pytest.mark.parametrize("constants, design", CASES, ids=["paper_constants", "other_constants"])
-@pytest.mark.parametrize("fraction", [0.0, 0.25])
-def test_robotpy_code_turns_fast_and_matches_our_loop(constants, design, fraction):
-    c, dt = constants, design.dt
-    w = fraction * c.free_speed()
-    x0 = np.array([w, -w, 0.0])
-    controller = load(constants, design)["DiffSwerveModuleController"](x0)
-    controller.set_goal(math.pi / 2, w)
-    plant = ds.plant_model(c)
-    ours = ds.StateSpaceLoop(plant, ds.LQR(plant, design.x_max, design.u_max, dt),
-                             ds.KalmanFilter(plant, design.state_std, design.meas_std, dt),
-                             ds.PlantInversionFeedforward(plant, dt), design.max_voltage,
-                             feedback_reference="current")
-    ours.reset(x0)
-    sampled = ds.discretize(plant, dt)
-    rng = np.random.default_rng(0)
-    x, thetas, steps = x0.copy(), [], int(round(0.5 / dt))
-    for _ in range(steps):
-        y = x + rng.normal(size=3) * design.meas_std
-        u = controller.update(y)
-        ours.set_next_r(controller.r)  # the same profile point
+def test_numpy_filter_is_wpilibs_kalman_filter_where_robotpy_has_one():
+    """For the 3-state design robotpy has KalmanFilter_3_2_3: the numpy filter agrees with it."""
+    from wpimath.estimator import KalmanFilter_3_2_3
+    from wpimath.system import LinearSystem_3_2_3
+    design = ds.IMPROVED_DESIGN.replace(input_error_std=None)
+    namespace = load(PAPER, design)
+    plant = ds.plant_model(PAPER)
+    theirs = KalmanFilter_3_2_3(LinearSystem_3_2_3(plant.A, plant.B, plant.C, plant.D), design.state_std,
+                                design.meas_std, design.dt)
+    ours = namespace["SteadyStateKalmanFilter"](np.zeros(3))
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        u, y = rng.uniform(-12, 12, 2), rng.normal(size=3) * 50
+        theirs.correct(u, y)
         ours.correct(y)
-        ours.predict()
-        assert_close(ours.u, u)
-        assert np.abs(u).max() <= design.max_voltage + 1e-9
-        thetas.append(x[2])
-        x = sampled.A @ x + sampled.B @ u
-    settle = ds.settling_time(np.arange(steps) * dt, thetas, math.pi / 2)
-    limit = ds.time_optimal_turn(c, dt, math.pi / 2, wheel_speed=w).time
-    assert settle <= 1.25 * limit, (settle, limit)
-    assert abs((x[0] - x[1]) / 2 - w) <= 0.02 * max(w, 0.1 * c.free_speed())
+        assert_close(ours.xhat, theirs.xhat())
+        theirs.predict(u, design.dt)
+        ours.predict(u)
+
+
+def run(constants, design, true_plant, fraction, trials=10, angle=math.pi / 2, seconds=1.5, ours=None):
+    """The robotpy controller against ``true_plant`` (sampled), noisy; optionally step our own
+    loop beside it and return both inputs."""
+    w = fraction * constants.free_speed()
+    x0 = np.array([w, -w, 0.0])
+    sampled = ds.discretize(true_plant, design.dt)
+    rng = np.random.default_rng(0)
+    controller_class = load(constants, design)["DiffSwerveModuleController"]
+    results = []
+    for _ in range(trials):
+        controller = controller_class(x0)
+        controller.set_goal(angle, w)
+        if ours is not None:
+            ours.reset(x0)
+        x, xs = x0.copy(), []
+        for _ in range(int(round(seconds / design.dt))):
+            y = x + rng.normal(size=3) * design.meas_std
+            u = controller.update(y)
+            if ours is not None:
+                ours.set_next_r(controller.r)  # the same profile point
+                ours.correct(y)
+                ours.predict()
+                assert_close(ours.u, u)
+            assert np.abs(u).max() <= design.max_voltage + 1e-9
+            xs.append(x.copy())
+            x = sampled.A @ x + sampled.B @ u
+        xs = np.array(xs)
+        t = np.arange(len(xs)) * design.dt
+        results.append((ds.settling_time(t, xs[:, 2], angle), max(0.0, xs[:, 2].max() / angle - 1) * 100,
+                        abs((x[0] - x[1]) / 2 - w), abs(x[2] - angle)))
+    settle, overshoot, wheel, theta = np.array(results).max(axis=0)
+    limit = ds.time_optimal_turn(constants, design.dt, angle, wheel_speed=w, band=0.02).time
+    return settle / limit, overshoot, wheel, theta
+
+
+@pytest.mark.parametrize("constants, design", CASES, ids=IDS)
+@pytest.mark.parametrize("fraction", [0.0, 0.25])
+def test_robotpy_code_is_our_loop(constants, design, fraction):
+    plant = ds.plant_model(constants)
+    ratio, _, wheel, _ = run(constants, design, plant, fraction, trials=2, ours=design.loop(plant))
+    assert ratio <= 1.5 and wheel <= 0.1
+
+
+def one_motor_kv(factor):
+    plant = ds.plant_model(PAPER)
+    A = np.array(plant.A)
+    A[0, 0] *= factor  # only the top motor's back-EMF differs
+    return control.ss(A, plant.B, plant.C, plant.D)
+
+
+def wrong(name, factor):
+    return ds.plant_model(ds.ModuleConstants(**{**vars(PAPER), name: getattr(PAPER, name) * factor}))
+
+
+INPUT_ERRORS = [(f"{name}_x{factor}", wrong(name, factor)) for name in ("kv", "ka") for factor in (1.2, 0.8)]
+INPUT_ERRORS += [(f"top_kv_x{factor}", one_motor_kv(factor)) for factor in (1.2, 0.8)]
+
+
+@pytest.mark.parametrize("name, true_plant", INPUT_ERRORS, ids=[n for n, _ in INPUT_ERRORS])
+@pytest.mark.parametrize("fraction", [0.0, 0.25])
+def test_header_claim_input_errors_are_fixed(name, true_plant, fraction):
+    assert "within 2.0x the band limit" in " ".join(CLAIMS)
+    ratio, _, wheel, theta = run(PAPER, ds.IMPROVED_DESIGN, true_plant, fraction)
+    assert ratio <= 2.0 + 1e-9 and wheel <= 0.1 and theta <= 0.005, (ratio, wheel, theta)
+
+
+@pytest.mark.parametrize("factor", [1.2, 0.8])
+@pytest.mark.parametrize("fraction", [0.0, 0.25])
+def test_header_claim_turn_ratio_is_not_fixed(factor, fraction):
+    assert "2.5x to 4.5x the band limit, with up to 20 % overshoot" in " ".join(CLAIMS)
+    ratio, overshoot, _, _ = run(PAPER, ds.IMPROVED_DESIGN, wrong("turn_ratio", factor), fraction)
+    assert 2.5 <= ratio <= 4.5 and overshoot <= 20.0, (ratio, overshoot)
+
+
+def test_header_claim_without_the_input_error_state():
+    assert "15 to 35 rad/s off its speed" in " ".join(CLAIMS)
+    design = ds.IMPROVED_DESIGN.replace(input_error_std=None)
+    for factor in (1.2, 0.8):
+        _, _, wheel, _ = run(PAPER, design, wrong("kv", factor), 0.25)
+        assert 15.0 <= wheel <= 35.0, wheel
+
+
+def test_header_claim_a_delay_is_unstable():
+    from diffswerve_lite.latency import max_stable_delay
+    assert max_stable_delay(ds.plant_model(PAPER), ds.IMPROVED_DESIGN, max_steps=3) == 0
 
 
 def test_robotpy_code_reverses_instead_of_turning_more_than_90_degrees():
-    controller = load(ds.ModuleConstants(), ds.IMPROVED_DESIGN)["DiffSwerveModuleController"]()
+    controller = load(PAPER, ds.IMPROVED_DESIGN)["DiffSwerveModuleController"]()
     controller.set_goal(math.radians(170), 100.0)
     assert controller.goal.position == pytest.approx(math.radians(-10))
     assert controller.wheel_speed == -100.0
@@ -73,8 +155,27 @@ def test_robotpy_code_reverses_instead_of_turning_more_than_90_degrees():
 
 def test_java_code_mirrors_the_python_code():
     java = java_code()
-    for piece in ("new LinearQuadraticRegulator<>", "new KalmanFilter<>", "new LinearPlantInversionFeedforward<>",
-                  "ExponentialProfile.Constraints.fromCharacteristics", "desaturateInputVector",
-                  "lqr.calculate(kalman.getXhat(), r)", "VecBuilder.fill(1.0, 1.0, 0.002)"):
-        assert piece in java
-    assert java.count("{") == java.count("}")
+    for piece in ("new LinearQuadraticRegulator<>", "KalmanFilter<N5, N2, N3>", "Nat.N5(), Nat.N3(), filterPlant",
+                  "new LinearPlantInversionFeedforward<>", "ExponentialProfile.Constraints.fromCharacteristics",
+                  "desaturateInputVector", "lqr.calculate(xhat, r)", ".minus(inputError())",
+                  "kalman.getXhat().block(Nat.N2(), Nat.N1(), 3, 0)",
+                  "VecBuilder.fill(1.0, 1.0, 0.002)", "VecBuilder.fill(0.1, 0.1, 0.1, 5.0, 5.0)"):
+        assert piece in java, piece
+    assert java.count("{") == java.count("}") and "$" not in java
+    plain = java_code(design=ds.IMPROVED_DESIGN.replace(input_error_std=None))
+    assert "KalmanFilter<N3, N2, N3>" in plain and "N5" not in plain
+
+
+def test_templates_are_package_files():
+    from importlib import resources
+    names = {p.name for p in resources.files("diffswerve_lite").joinpath("templates").iterdir()}
+    assert {"diff_swerve_controller.py.txt", "DiffSwerveModuleController.java.txt"} <= names
+
+
+@pytest.mark.parametrize("design, match", [
+    (ds.PAPER_DESIGN, "feedback_reference must be 'current'"),
+    (ds.IMPROVED_DESIGN.replace(delay_aware_estimate=True), "does not implement"),
+])
+def test_refuses_what_it_cannot_generate(design, match):
+    with pytest.raises(ValueError, match=match):
+        python_code(PAPER, design)
