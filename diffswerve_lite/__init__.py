@@ -13,8 +13,10 @@ from .analysis import (Stability, controllability_matrix, controllability_rank, 
                        is_detectable, is_stabilizable, observability_matrix, observability_rank,
                        stability)
 from .design import IMPROVED_DESIGN, PAPER_DESIGN, Design
+from .envelope import TurnEnvelope, settling_band, turn_envelope
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r
+from .latency import delayed_loop_matrix, delayed_loop_radius, max_stable_delay
 from .loop import InputErrorLoop, StateSpaceLoop, desaturate
 from .lqr import LQR, bryson
 from .model import (INPUT_NAMES, STATE_NAMES, STATE_UNITS, ModuleConstants, augment_with_input_error,
@@ -49,5 +51,6 @@ __all__ = [
     "is_detectable", "is_stabilizable", "observability_matrix", "observability_rank", "optimize_module_state",
     "plant_model", "print_versions", "profiled_turn", "rmse", "settling_time", "simulate", "stability",
     "step_response", "time_optimal_turn", "turn_summary",
-    "ExponentialProfile", "continuous_turn_limit", "exponential_turn",
+    "ExponentialProfile", "continuous_turn_limit", "exponential_turn", "TurnEnvelope", "settling_band",
+    "turn_envelope", "delayed_loop_matrix", "delayed_loop_radius", "max_stable_delay",
 ]

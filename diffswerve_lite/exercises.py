@@ -183,13 +183,21 @@ def check_peak_voltage(answer, max_voltage: float = 6.0, dt: float = 0.02):
                    "vector so its largest entry is max_voltage.", unit=" V")
 
 
-# 07_beyond_the_paper ---------------------------------------------------------------------
+# 07_steering_near_the_limit --------------------------------------------------------------
 
-def check_optimal_turn_time(answer, angle_degrees: float = 45.0, dt: float = 0.02):
-    """Least time (s) for a 45 degree turn from rest with 12 V, paper constants."""
-    expected = time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees)).time
-    return _number(answer, expected, "Call ds.time_optimal_turn(constants, dt, math.radians(45)) and read "
-                   ".time: the smallest horizon whose LP is feasible, times dt.", unit=" s")
+def check_band_limit(answer, angle_degrees: float = 45.0, dt: float = 0.02):
+    """Least time (s) to enter a 2 % band around a 45 degree turn from rest and stay, paper constants."""
+    expected = time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees), band=0.02).time
+    return _number(answer, expected, "Call ds.time_optimal_turn(constants, 0.02, math.radians(45), band=0.02) "
+                   "and read .time: entering the band is easier than arriving exactly.", unit=" s")
+
+
+def check_headroom(answer, fraction: float = 0.5, max_voltage: float = 12.0):
+    """Volts left for turning when the wheel is held at ``fraction`` of free speed."""
+    c = ModuleConstants()
+    expected = max_voltage - c.kv * fraction * c.free_speed(max_voltage)
+    return _number(answer, expected, "Holding the wheel at w costs kv * w volts of back-EMF: "
+                   "12 - kv * 0.5 * (12 / kv) = 12 * 0.5.", unit=" V")
 
 
 def check_optimized_state(answer, angle_degrees: float = 170.0, speed: float = 2.0):
@@ -199,3 +207,22 @@ def check_optimized_state(answer, angle_degrees: float = 170.0, speed: float = 2
     angle, new_speed = optimize_module_state(math.radians(angle_degrees), speed, 0.0)
     return _array(answer, np.array([math.degrees(angle), new_speed]), "Turning 170 degrees is the same "
                   "as turning -10 degrees with the wheel reversed.")
+
+
+# 08_robustness_latency_and_the_robot -----------------------------------------------------
+
+def check_input_error_volts(answer, factor: float = 1.2, wheel_speed: float = 130.0):
+    """The input error [e_top, e_bottom] in volts that a kv 20 % too high looks like at speed w."""
+    kv = ModuleConstants().kv
+    expected = np.array([-(factor - 1.0) * kv * wheel_speed, (factor - 1.0) * kv * wheel_speed])
+    return _array(answer, expected, "The true back-EMF is 1.2 kv v, the model's kv v: the model misses "
+                  "0.2 kv v volts, against the motion (v_top = +w, v_bottom = -w).", rtol=1e-2)
+
+
+def check_delay_radius(answer, delay_steps: int = 1):
+    """Spectral radius of the improved loop with a measurement one loop period late."""
+    from .design import IMPROVED_DESIGN
+    from .latency import delayed_loop_radius
+    expected = delayed_loop_radius(plant_model(), IMPROVED_DESIGN, delay_steps * IMPROVED_DESIGN.dt)
+    return _number(answer, expected, "Call ds.delayed_loop_radius(plant, ds.IMPROVED_DESIGN, 0.02): above 1 "
+                   "means a mode that grows every period.", rel=1e-3)

@@ -22,7 +22,11 @@ CASES = [
     (ex.check_per_sample_std, 0.01 / math.sqrt(0.02), 0.01),
     (ex.check_theta_gain, float(ds.KalmanFilter(ds.plant_model(), (0.1,) * 3, (0.1,) * 3, 0.02).K[2, 2]), 0.181),
     (ex.check_peak_voltage, 6.0, 12.0),
-    (ex.check_optimal_turn_time, ds.time_optimal_turn(ds.ModuleConstants(), 0.02, math.pi / 4).time, 0.16),
+    (ex.check_band_limit, ds.time_optimal_turn(ds.ModuleConstants(), 0.02, math.pi / 4, band=0.02).time, 0.2),
+    (ex.check_headroom, 6.0, 12.0),
+    (ex.check_input_error_volts, [-0.2 * 0.023 * 130.0, 0.2 * 0.023 * 130.0], [0.6, -0.6]),
+    (ex.check_delay_radius, float(np.abs(np.linalg.eigvals(
+        ds.delayed_loop_matrix(ds.plant_model(), ds.IMPROVED_DESIGN, 0.02))).max()), 0.9),
     (ex.check_optimized_state, (-10.0, -2.0), (170.0, 2.0)),
 ]
 
