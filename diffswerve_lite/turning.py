@@ -18,7 +18,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
+from scipy.optimize import brentq, linprog
 
 from . import _checks
 from .model import ModuleConstants, discretize, plant_model
@@ -149,13 +149,13 @@ def _settle_in_band(A, B, x0, angle, band, steps, tail, lower, upper):
     return None if u is None else u.reshape(horizon, m)
 
 
-def _shortest_in_band(A, B, x0, angle, band, lower, upper, dt, infeasible=0):
+def _shortest_in_band(A, B, x0, angle, band, lower, upper, dt, infeasible=0, reach_floor=0):
     exact = _shortest(A, B, x0, x0 + np.eye(len(x0))[-1] * angle, lower, upper, dt, infeasible)
     if exact.steps == 0:
         return exact
     tail = exact.steps  # samples allowed for coming to rest inside the band (see time_optimal_turn)
-    # The exact plan is feasible with N = exact.steps, and N = 0 is not (theta_0 = 0 is outside the band).
-    lo, hi = 0, exact.steps
+    # The exact plan is feasible with N = exact.steps; any N below ``reach_floor`` is not.
+    lo, hi = min(reach_floor, exact.steps - 1), exact.steps
     u_hi = np.vstack([exact.u, np.tile(_hold_input(A, B, x0), (tail, 1))])
     while hi - lo > 1:
         mid = (lo + hi) // 2
@@ -172,6 +172,19 @@ def _hold_input(A, B, x0):
     n = len(x0)
     velocities = slice(0, n - 1)
     return np.linalg.lstsq(B[velocities], x0[velocities] - A[velocities] @ x0, rcond=None)[0]
+
+
+def _reach_floor(constants, angle, band, common_voltage, dt):
+    """A horizon too short to enter the band: even full common-mode voltage from the start,
+    never braking, covers theta(t) = |r| s (t - (1 - e^(-a t)) / a), s = common_voltage / kv,
+    and entering the band needs (1 - band) |angle| of it. Saves the bisection most of its LPs."""
+    if constants.turn_ratio == 0.0:
+        return 0
+    a, s = constants.kv / constants.ka, common_voltage / constants.kv
+    need = (1.0 - band) * abs(angle) / (abs(constants.turn_ratio) * s)  # seconds of "full speed"
+    covered = lambda t: t - (1.0 - math.exp(-a * t)) / a - need  # noqa: E731, increasing in t
+    t_floor = brentq(covered, 0.0, need + 10.0 / a)
+    return max(0, math.ceil(t_floor / dt * (1.0 - 1e-9)) - 1)
 
 
 def _common_mode(A, B):
@@ -223,7 +236,8 @@ def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wh
         if band == 0.0:
             plan = _shortest(A_c, B_c, x0, np.array([0.0, angle]), -headroom, headroom, dt, infeasible)
         else:
-            plan = _shortest_in_band(A_c, B_c, x0, angle, band, -headroom, headroom, dt, infeasible)
+            floor = _reach_floor(constants, angle, band, headroom, dt)
+            plan = _shortest_in_band(A_c, B_c, x0, angle, band, -headroom, headroom, dt, infeasible, floor)
         hold = constants.kv * wheel_speed  # the difference voltage that holds w (the DC gain is 1/kv)
         u = plan.u[:, 0:1] + [[hold, -hold]]
         x = np.column_stack([wheel_speed + plan.x[:, 0], -wheel_speed + plan.x[:, 0], plan.x[:, 1]])
@@ -231,7 +245,8 @@ def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wh
     x0 = np.array([wheel_speed, -wheel_speed, 0.0])
     if band == 0.0:
         return _shortest(A, B, x0, x0 + [0.0, 0.0, angle], -max_voltage, max_voltage, dt, infeasible)
-    return _shortest_in_band(A, B, x0, angle, band, -max_voltage, max_voltage, dt, infeasible)
+    floor = _reach_floor(constants, angle, band, max_voltage, dt)
+    return _shortest_in_band(A, B, x0, angle, band, -max_voltage, max_voltage, dt, infeasible, floor)
 
 
 def continuous_turn_limit(constants: ModuleConstants, angle: float, *, wheel_speed: float = 0.0,
@@ -302,10 +317,13 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
     # The common mode alone: s = (v_top + v_bottom)/2 and theta, driven by c = (V_top + V_bottom)/2.
     # The difference stays at wheel_speed, held by +-kv*w, which does not touch s or theta.
-    A_c = A[np.ix_([0, 2], [0, 2])] + np.array([[0.0, 0.0], [A[2, 1], 0.0]])  # theta sees v_top + v_bottom
-    B_c = (B @ [1.0, 1.0])[[0, 2]][:, None]
+    A_c, B_c = _common_mode(A, B)
     headroom = margin * (max_voltage - constants.kv * abs(wheel_speed))
-    plan = _shortest(A_c, B_c, np.zeros(2), np.array([0.0, angle]), -headroom, headroom, dt)
+    infeasible = 0  # the continuous limit with the same common-mode voltage is a floor, as in time_optimal_turn
+    if constants.turn_ratio != 0.0:
+        infeasible = max(0, math.ceil(continuous_turn_limit(constants, angle, max_voltage=headroom) / dt
+                                      * (1.0 - 1e-9)) - 1)
+    plan = _shortest(A_c, B_c, np.zeros(2), np.array([0.0, angle]), -headroom, headroom, dt, infeasible)
     s, theta = plan.x[1:, 0], plan.x[1:, 1]
     turn = np.column_stack([wheel_speed + s, -wheel_speed + s, theta])
     tail = np.tile([wheel_speed, -wheel_speed, angle], (int(round(hold / dt)), 1))
