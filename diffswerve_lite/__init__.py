@@ -26,8 +26,8 @@ from .printing import fmt, print_versions
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
 from .simulation import (TURN_SUMMARY_HEADER, SimulationResult, TurnSummary, rmse, settling_time, simulate,
                          turn_summary)
-from .turning import (ExponentialProfile, TurnPlan, continuous_turn_limit, exponential_turn, optimize_module_state,
-                      profiled_turn, time_optimal_turn)
+from .turning import (ExponentialProfile, TurnPlan, continuous_turn_limit, exponential_turn,
+                      optimize_module_state, profiled_turn, time_optimal_turn)
 
 NOTEBOOK_TOOLS = ("bench", "classroom", "exercises", "interactive", "plots", "robot")
 
@@ -44,14 +44,14 @@ def __dir__():
 
 
 __all__ = [
-    "FORCED_PHASES", "IMPROVED_DESIGN", "INPUT_NAMES", "LQR", "PAPER_DESIGN", "PHASE_ENDS", "STATE_NAMES",
-    "STATE_UNITS", "TURN_SUMMARY_HEADER", "CoupledConstants", "Design", "FrictionPlant", "coupled_plant_model", "InputErrorLoop", "KalmanFilter", "ModuleConstants",
-    "PlantInversionFeedforward", "SimulationResult", "Stability", "StateSpaceLoop", "TurnPlan", "TurnSummary",
-    "augment_with_input_error", "bryson", "controllability_matrix", "controllability_rank", "desaturate",
-    "discretize", "discretize_aq", "discretize_r", "eigenvalues", "fmt", "forced_response", "forced_schedule",
-    "is_detectable", "is_stabilizable", "observability_matrix", "observability_rank", "optimize_module_state",
-    "plant_model", "print_versions", "profiled_turn", "rmse", "settling_time", "simulate", "stability",
-    "step_response", "time_optimal_turn", "turn_summary",
-    "ExponentialProfile", "continuous_turn_limit", "exponential_turn", "TurnEnvelope", "settling_band",
-    "turn_envelope", "delayed_loop_matrix", "delayed_loop_radius", "max_stable_delay",
+    "augment_with_input_error", "bryson", "continuous_turn_limit", "controllability_matrix", "controllability_rank",
+    "coupled_plant_model", "CoupledConstants", "delayed_loop_matrix", "delayed_loop_radius", "desaturate", "Design",
+    "discretize", "discretize_aq", "discretize_r", "eigenvalues", "exponential_turn", "ExponentialProfile", "fmt",
+    "FORCED_PHASES", "forced_response", "forced_schedule", "FrictionPlant", "IMPROVED_DESIGN", "INPUT_NAMES",
+    "InputErrorLoop", "is_detectable", "is_stabilizable", "KalmanFilter", "LQR", "max_stable_delay",
+    "ModuleConstants", "observability_matrix", "observability_rank", "optimize_module_state", "PAPER_DESIGN",
+    "PHASE_ENDS", "plant_model", "PlantInversionFeedforward", "print_versions", "profiled_turn", "rmse",
+    "settling_band", "settling_time", "simulate", "SimulationResult", "Stability", "stability", "STATE_NAMES",
+    "STATE_UNITS", "StateSpaceLoop", "step_response", "time_optimal_turn", "turn_envelope", "turn_summary",
+    "TURN_SUMMARY_HEADER", "TurnEnvelope", "TurnPlan", "TurnSummary"
 ]
