@@ -14,15 +14,22 @@ import numpy as np
 
 
 def real_scalar(value, name: str) -> float:
-    """Return ``value`` as a float, or raise TypeError if it is not a real number."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    """Return ``value`` as a float, or raise TypeError if it is not a real number.
+
+    Bools are refused (True is not a number of volts); an integer too large for a float
+    (such as 10**400) is a ValueError, not Python's OverflowError.
+    """
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TypeError(f"{name} must be a real number, got {type(value).__name__}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:
+        raise ValueError(f"{name} must be finite, got an integer too large for a float") from None
 
 
 def finite_scalar(value, name: str) -> float:
     value = real_scalar(value, name)
-    if not np.isfinite(value):
+    if not math.isfinite(value):
         raise ValueError(f"{name} must be finite, got {value}")
     return value
 
@@ -34,22 +41,60 @@ def positive_scalar(value, name: str) -> float:
     return value
 
 
-def count(value, name: str, minimum: int, expected: str) -> int:
-    """An integer of at least ``minimum`` (bools refused); the message says ``expected``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{name} must be {expected}, got {value!r}")
+def count(value, name: str, minimum: int, expected: str, maximum: int | None = None) -> int:
+    """An integer from ``minimum`` to ``maximum`` (bools refused); the message says ``expected``."""
+    if (isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < minimum
+            or (maximum is not None and value > maximum)):
+        shown = f"{value!r}" if not isinstance(value, int) or abs(value) < 10**30 else "a huge integer"
+        raise ValueError(f"{name} must be {expected}, got {shown}")
     return int(value)
 
 
+def _holds_bool(value) -> bool:
+    # np.asarray turns [True, 2.0] into [1.0, 2.0]: look for bools in (nested) lists first.
+    for item in value:
+        if isinstance(item, (bool, np.bool_)):
+            return True
+        if isinstance(item, (list, tuple)) and _holds_bool(item):
+            return True
+        if isinstance(item, np.ndarray) and item.dtype.kind == "b":
+            return True
+    return False
+
+
 def float_array(value, name: str) -> np.ndarray:
-    """``value`` as a new float array (never the caller's own), or TypeError if not numeric."""
+    """``value`` as a new float array (never the caller's own).
+
+    TypeError for what is not real numbers: strings (also numeric ones such as "1"), bools,
+    complex numbers, None; ValueError for an integer too large for a float.
+    """
     if isinstance(value, (str, bytes)) or value is None:
         raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__}")
+    if isinstance(value, (list, tuple)) and _holds_bool(value):
+        raise TypeError(f"{name} must be an array of real numbers, got bools in {value!r}")
     try:
-        array = np.array(value, dtype=float)
+        array = np.array(value)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be an array of numbers, got {value!r}") from None
-    return array
+        raise TypeError(f"{name} must be an array of numbers (a ragged list?), got {value!r}") from None
+    kind = array.dtype.kind
+    if kind == "O":  # Python objects: huge integers, Fractions, or something that is no number
+        for item in array.flat:
+            if isinstance(item, (bool, np.bool_)) or not isinstance(item, numbers.Real):
+                raise TypeError(f"{name} must be an array of real numbers, got a {type(item).__name__}")
+        try:
+            return array.astype(float)
+        except OverflowError:
+            raise ValueError(f"{name} must hold only finite numbers, got an integer too large "
+                             f"for a float") from None
+    if kind not in "fiu":
+        what = {"b": "bools", "c": "complex numbers", "U": "strings", "S": "bytes"}.get(kind, f"dtype {array.dtype}")
+        raise TypeError(f"{name} must be an array of real numbers, got {what}")
+    return array if array.dtype == np.float64 else array.astype(float)
+
+
+# The largest magnitude a state, reference, measurement or input may have. Far beyond any
+# physical value, it keeps every product the loop forms (K x, A_d x, P) inside the float range.
+MAX_MAGNITUDE = 1e150
 
 
 def all_finite(array: np.ndarray) -> bool:
@@ -59,32 +104,61 @@ def all_finite(array: np.ndarray) -> bool:
     return math.isfinite(square_sum) or bool(np.isfinite(array).all())
 
 
+def _moderate(array: np.ndarray, name: str) -> None:
+    """Refuse NaN, inf, and entries above MAX_MAGNITUDE; one dot product when all is well."""
+    square_sum = array.dot(array) if array.ndim == 1 else np.vdot(array, array)
+    if square_sum <= 1e300:  # then every |entry| <= 1e150 (False for NaN)
+        return
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name} must hold only finite numbers (no NaN or inf)")
+    if np.abs(array).max() > MAX_MAGNITUDE:
+        raise ValueError(f"{name} must hold numbers of magnitude at most {MAX_MAGNITUDE:.0e}")
+
+
 def vector(value, name: str, length: int, *, allow_inf: bool = False) -> np.ndarray:
-    """A 1-D float vector of ``length`` entries, finite unless ``allow_inf``."""
+    """A 1-D float vector of ``length`` entries, finite (unless ``allow_inf``) and at most
+    MAX_MAGNITUDE in magnitude (when finite is asked for)."""
     array = float_array(value, name)
     if array.shape != (length,):
         raise ValueError(f"{name} must have {length} entries, got shape {array.shape}")
-    if np.isnan(array).any() if allow_inf else not all_finite(array):
-        raise ValueError(f"{name} must hold only finite numbers, got {array}")
+    if allow_inf:
+        if np.isnan(array).any():
+            raise ValueError(f"{name} must hold only numbers (inf allowed, NaN not), got {array}")
+    else:
+        _moderate(array, name)
     return array
 
 
-def batch(value, name: str, length: int, trials: int | None = None) -> np.ndarray:
-    """One finite vector (length,), or a stack of trials as columns (length, trials).
+def batch(value, name: str, length: int, columns: int | None = None) -> np.ndarray:
+    """One finite vector (length,), or a stack of trials as columns (length, trials), every
+    entry at most MAX_MAGNITUDE in magnitude.
 
-    ``trials`` (the estimate's number of columns) fixes the stack's width; None accepts
-    any width. A 1-D vector is always accepted: it applies to every trial.
+    ``columns`` is the width of the estimate the value acts on: None accepts any number of
+    columns (at least 1); 0 (a one-trial estimate of shape (length,)) accepts only a vector,
+    so that (length, 1) never broadcasts a (3,) estimate into (3, 3); T accepts a vector
+    (shared by every trial) or exactly T columns.
     """
     array = float_array(value, name)
-    ok = array.shape == (length,) or (array.ndim == 2 and array.shape[0] == length
-                                       and (trials is None or array.shape[1] == trials))
+    ok = array.shape == (length,) or (array.ndim == 2 and array.shape[0] == length and array.shape[1] >= 1
+                                       and (columns is None or array.shape[1] == columns))
     if not ok:
-        width = "trials" if trials is None else str(trials)
-        raise ValueError(f"{name} must have shape ({length},) or ({length}, {width}), "
-                         f"got shape {array.shape}")
-    if not all_finite(array):
-        raise ValueError(f"{name} must hold only finite numbers (no NaN or inf)")
+        expected = (f"({length},)" if columns == 0 else
+                    f"({length},) or ({length}, {'trials' if columns is None else columns})")
+        raise ValueError(f"{name} must have shape {expected}, got shape {array.shape}")
+    _moderate(array, name)
     return array
+
+
+def moderate_array(value, name: str) -> np.ndarray:
+    """Any float array whose entries are finite and at most MAX_MAGNITUDE in magnitude."""
+    array = float_array(value, name)
+    _moderate(array.ravel(), name)
+    return array
+
+
+def columns_of(estimate: np.ndarray) -> int:
+    """The ``columns`` argument of ``batch`` for values acting on ``estimate``."""
+    return estimate.shape[1] if estimate.ndim == 2 else 0
 
 
 def positive_vector(value, name: str, length: int) -> np.ndarray:
@@ -94,16 +168,60 @@ def positive_vector(value, name: str, length: int) -> np.ndarray:
     return array
 
 
+# Squares of standard deviations and Bryson weights 1/max^2 must be normal floats: beyond these
+# bounds they overflow to inf or underflow to 0 (or lose precision as subnormals).
+_SMALLEST_SQUARED = math.sqrt(np.finfo(float).tiny)  # about 1.5e-154
+_LARGEST_SQUARED = math.sqrt(np.finfo(float).max)  # about 1.3e154
+
+
+def squarable(array: np.ndarray, name: str, what: str) -> np.ndarray:
+    """Refuse positive entries whose square (``what`` says which quantity) over- or underflows."""
+    finite = array[np.isfinite(array)]
+    if ((finite < _SMALLEST_SQUARED) | (finite > _LARGEST_SQUARED)).any():
+        raise ValueError(f"{name} must hold numbers from 1.5e-154 to 1.3e154, got {array}: "
+                         f"beyond them {what} overflows to inf or underflows to 0")
+    return array
+
+
+def finite_result(array, what: str, cause: str) -> np.ndarray:
+    """Refuse a computed result that is not finite, naming the inputs that caused it."""
+    if not np.isfinite(array).all():
+        raise ValueError(f"{what} is not finite: {cause}")
+    return array
+
+
+def state_space(plant, name: str = "plant") -> control.StateSpace:
+    """A control.StateSpace (continuous or discrete) with finite real matrices."""
+    if not isinstance(plant, control.StateSpace):
+        raise TypeError(f"{name} must be a control.StateSpace, got {type(plant).__name__}")
+    for matrix in ("A", "B", "C", "D"):
+        values = np.asarray(getattr(plant, matrix))
+        if values.dtype.kind == "c":
+            raise TypeError(f"{name}.{matrix} must be real, got complex numbers")
+        if not np.isfinite(values).all():
+            raise ValueError(f"{name}.{matrix} must hold only finite numbers")
+    return plant
+
+
+def square_matrix(value, name: str, size: int | None = None) -> np.ndarray:
+    """A finite real square matrix (``size`` x ``size`` when given)."""
+    array = float_array(value, name)
+    if array.ndim != 2 or array.shape[0] != array.shape[1] or array.shape[0] == 0 or (
+            size is not None and array.shape[0] != size):
+        expected = f"({size}, {size})" if size is not None else "square (n, n), n >= 1"
+        raise ValueError(f"{name} must have shape {expected}, got shape {array.shape}")
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name} must hold only finite numbers")
+    return array
+
+
 def continuous_plant(plant, name: str = "plant") -> control.StateSpace:
-    """A continuous-time control.StateSpace with finite matrices."""
+    """A continuous-time control.StateSpace with finite real matrices."""
     if not isinstance(plant, control.StateSpace):
         raise TypeError(f"{name} must be a control.StateSpace, got {type(plant).__name__}")
     if not control.isctime(plant, strict=True):
         raise ValueError(f"{name} must be continuous-time (dt=0), got dt={plant.dt}")
-    for matrix in ("A", "B", "C", "D"):
-        if not np.isfinite(getattr(plant, matrix)).all():
-            raise ValueError(f"{name}.{matrix} must hold only finite numbers")
-    return plant
+    return state_space(plant, name)
 
 
 def column_like(v: np.ndarray, like: np.ndarray) -> np.ndarray:

@@ -20,9 +20,21 @@ class Stability(str, Enum):
 
 
 def _matrices(plant, name="plant"):
-    if not isinstance(plant, control.StateSpace):
-        raise TypeError(f"{name} must be a control.StateSpace, got {type(plant).__name__}")
+    plant = _checks.state_space(plant, name)
     return np.asarray(plant.A, float), np.asarray(plant.B, float), np.asarray(plant.C, float)
+
+
+def _pair(A, B, discrete, names=("A", "B")):
+    A = _checks.square_matrix(A, names[0])
+    B = _checks.float_array(B, names[1])
+    if B.ndim != 2 or B.shape[0] != A.shape[0] or B.shape[1] == 0:
+        raise ValueError(f"{names[1]} must have shape ({A.shape[0]}, m) with m >= 1 to match "
+                         f"{names[0]}, got shape {B.shape}")
+    if not np.isfinite(B).all():
+        raise ValueError(f"{names[1]} must hold only finite numbers")
+    if not isinstance(discrete, (bool, np.bool_)):
+        raise TypeError(f"discrete must be True or False, got {discrete!r}")
+    return A, B
 
 
 def controllability_matrix(plant) -> np.ndarray:
@@ -64,6 +76,8 @@ def stability(plant, *, tol: float = 1e-9) -> Stability:
     """
     A, _, _ = _matrices(plant)
     tol = _checks.positive_scalar(tol, "tol")
+    if tol >= 0.5:
+        raise ValueError(f"tol must be below 0.5 (a margin on |z| = 1 or Re(s) = 0), got {tol}")
     discrete = control.isdtime(plant, strict=True)
     eig = np.linalg.eigvals(A)
     margin = np.abs(eig) - 1.0 if discrete else eig.real  # < 0 inside the stable region
@@ -86,7 +100,7 @@ def is_stabilizable(A, B, *, discrete: bool = True) -> bool:
     The PBH test: rank [lambda I - A, B] = n for each such eigenvalue lambda. python-control
     has no stabilizability test, so it is written out; WPILib's IsStabilizable is the same.
     """
-    A, B = np.asarray(A, float), np.asarray(B, float)
+    A, B = _pair(A, B, discrete)
     n = A.shape[0]
     for lam in np.linalg.eigvals(A):
         outside = abs(lam) >= 1.0 - 1e-12 if discrete else lam.real >= -1e-12
@@ -97,4 +111,8 @@ def is_stabilizable(A, B, *, discrete: bool = True) -> bool:
 
 def is_detectable(A, C, *, discrete: bool = True) -> bool:
     """True when every mode of A outside the stable region shows in the output C x."""
-    return is_stabilizable(np.asarray(A, float).T, np.asarray(C, float).T, discrete=discrete)
+    A = _checks.square_matrix(A, "A")
+    C = _checks.float_array(C, "C")
+    if C.ndim != 2 or C.shape[1] != A.shape[0] or C.shape[0] == 0:
+        raise ValueError(f"C must have shape (p, {A.shape[0]}) with p >= 1 to match A, got shape {C.shape}")
+    return is_stabilizable(A.T, C.T, discrete=discrete)

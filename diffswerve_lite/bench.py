@@ -185,14 +185,36 @@ def bench_widgets(args) -> dict:
     return figures
 
 
+def bounded_int(low: int, high: int):
+    """An argparse type: an integer from ``low`` to ``high``, with a one-line message otherwise."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer from {low} to {high}, got {text!r}") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"expected an integer from {low} to {high}, got {value}")
+        return value
+    parse.__name__ = "integer"
+    return parse
+
+
+class OneLineParser(argparse.ArgumentParser):
+    def error(self, message):  # one line on stderr, exit status 2, no usage block
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
+
+
 def main(argv=None) -> dict:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = OneLineParser(prog="python -m diffswerve_lite.bench", description=__doc__.splitlines()[0])
     parser.add_argument("what", nargs="?", choices=("loop", "notebooks", "widgets"), default="loop")
-    parser.add_argument("--steps", type=int, default=2000, help="loop: closed-loop steps")
-    parser.add_argument("--trials", type=int, default=1000, help="loop: Monte Carlo trials")
-    parser.add_argument("--repeats", type=int, default=5, help="runs; the best one counts")
+    parser.add_argument("--steps", type=bounded_int(1, 1_000_000), default=2000, help="loop: closed-loop steps")
+    parser.add_argument("--trials", type=bounded_int(1, 100_000), default=1000, help="loop: Monte Carlo trials")
+    parser.add_argument("--repeats", type=bounded_int(1, 100), default=5, help="runs; the best one counts")
     args = parser.parse_args(argv)
-    return {"loop": bench_loop, "notebooks": bench_notebooks, "widgets": bench_widgets}[args.what](args)
+    try:
+        return {"loop": bench_loop, "notebooks": bench_notebooks, "widgets": bench_widgets}[args.what](args)
+    except ValueError as error:  # e.g. simulate's memory guard for --steps x --trials
+        parser.exit(2, f"{parser.prog}: error: {error}\n")
 
 
 if __name__ == "__main__":

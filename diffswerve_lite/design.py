@@ -32,10 +32,11 @@ def delay_in_steps(delay, dt: float, name: str = "measurement_delay") -> int:
     return int(steps)
 
 
-def _tuple(value, name: str, length: int, *, allow_inf: bool = False) -> tuple:
+def _tuple(value, name: str, length: int, what: str, *, allow_inf: bool = False) -> tuple:
     array = _checks.vector(value, name, length, allow_inf=allow_inf)
     if (array <= 0.0).any():
         raise ValueError(f"{name} must hold only positive numbers, got {array}")
+    _checks.squarable(array, name, what)  # as LQR and KalmanFilter will, but when the design is made
     return tuple(float(v) for v in array)
 
 
@@ -68,15 +69,15 @@ class Design:
         # Frozen dataclass: store the checked values with object.__setattr__.
         checked = {
             "dt": _checks.positive_scalar(self.dt, "dt"),
-            "x_max": _tuple(self.x_max, "x_max", 3, allow_inf=True),
-            "u_max": _tuple(self.u_max, "u_max", 2),
-            "state_std": _tuple(self.state_std, "state_std", 3),
-            "meas_std": _tuple(self.meas_std, "meas_std", 3),
+            "x_max": _tuple(self.x_max, "x_max", 3, "the weight 1/max^2", allow_inf=True),
+            "u_max": _tuple(self.u_max, "u_max", 2, "the weight 1/max^2"),
+            "state_std": _tuple(self.state_std, "state_std", 3, "the variance std^2"),
+            "meas_std": _tuple(self.meas_std, "meas_std", 3, "the variance std^2"),
             "max_voltage": _checks.positive_scalar(self.max_voltage, "max_voltage"),
             "input_error_std": None if self.input_error_std is None
-            else _tuple(self.input_error_std, "input_error_std", 2),
+            else _tuple(self.input_error_std, "input_error_std", 2, "the variance std^2"),
         }
-        if self.feedback_reference not in FEEDBACK_REFERENCES:
+        if not isinstance(self.feedback_reference, str) or self.feedback_reference not in FEEDBACK_REFERENCES:
             raise ValueError(f"feedback_reference must be 'next' or 'current', got {self.feedback_reference!r}")
         for name in ("latency_compensation", "delay_aware_estimate"):
             if not isinstance(getattr(self, name), bool):

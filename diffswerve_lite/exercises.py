@@ -7,12 +7,14 @@ it is right and why. An answer left at None (the student copy's placeholder) get
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 from dataclasses import dataclass
 
 import numpy as np
 
+from . import _checks
 from .analysis import controllability_rank
 from .design import Design
 from .feedforward import PlantInversionFeedforward
@@ -38,6 +40,18 @@ class Feedback:
         p.text(self.message)
 
 
+def _never_raises(checker):
+    """A checker returns Feedback whatever it is given: an answer (or a checker argument)
+    that makes the computation fail gets a Feedback that says why, not a traceback."""
+    @functools.wraps(checker)
+    def checked(*args, **kwargs):
+        try:
+            return checker(*args, **kwargs)
+        except (TypeError, ValueError, ArithmeticError, IndexError, np.linalg.LinAlgError) as error:
+            return Feedback(False, f"That cannot be checked: {error}")
+    return checked
+
+
 def _unanswered(answer) -> bool:
     return answer is None or answer is Ellipsis
 
@@ -46,7 +60,13 @@ def _number(answer, expected: float, why: str, *, unit: str = "", rel: float = 1
             abs_tol: float = 0.0, digits: int = 4) -> Feedback:
     if _unanswered(answer):
         return Feedback(None, "Not answered yet: replace None with your answer.")
-    if isinstance(answer, bool) or not isinstance(answer, numbers.Real) or not math.isfinite(answer):
+    if isinstance(answer, (bool, np.bool_)) or not isinstance(answer, numbers.Real):
+        return Feedback(False, f"Expected a number, got {type(answer).__name__}.")
+    try:
+        answer = float(answer)
+    except OverflowError:
+        return Feedback(False, "Expected a finite number, got an integer too large for a float.")
+    if not math.isfinite(answer):
         return Feedback(False, f"Expected a finite number, got {answer!r}.")
     if math.isclose(answer, expected, rel_tol=rel, abs_tol=abs_tol):
         return Feedback(True, f"Correct: {fmt(expected, digits)}{unit}. {why}")
@@ -57,11 +77,13 @@ def _array(answer, expected: np.ndarray, why: str, *, rtol: float = 1e-3, atol: 
     if _unanswered(answer):
         return Feedback(None, "Not answered yet: replace None with your answer.")
     try:
-        given = np.asarray(answer, dtype=float)
-    except (TypeError, ValueError):
-        return Feedback(False, f"Expected an array of numbers, got {answer!r}.")
+        given = _checks.float_array(answer, "answer")
+    except (TypeError, ValueError) as error:
+        return Feedback(False, f"Expected an array of real numbers: {error}.")
     if given.shape != expected.shape:
         return Feedback(False, f"Expected shape {expected.shape}, got shape {given.shape}. {why}")
+    if not np.isfinite(given).all():
+        return Feedback(False, f"Expected finite numbers, got {fmt(given)}.")
     if np.allclose(given, expected, rtol=rtol, atol=atol):
         return Feedback(True, f"Correct. {why}")
     worst = np.unravel_index(np.argmax(np.abs(given - expected)), expected.shape)
@@ -71,12 +93,14 @@ def _array(answer, expected: np.ndarray, why: str, *, rtol: float = 1e-3, atol: 
 
 # 01_model -------------------------------------------------------------------------------
 
+@_never_raises
 def check_free_speed(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
     """Motor speed in rad/s that a constant voltage settles at (eq. 7 with v_dot = 0)."""
     return _number(answer, voltage / constants.kv, "At steady state v_dot = 0, so eq. 7 gives "
                    "v = V / kv.", unit=" rad/s")
 
 
+@_never_raises
 def check_turn_rate(answer, constants: ModuleConstants = ModuleConstants(), v_top: float = 100.0,
                     v_bottom: float = 100.0):
     """Module turn rate theta_dot in rad/s for given motor speeds (eq. 12)."""
@@ -85,6 +109,7 @@ def check_turn_rate(answer, constants: ModuleConstants = ModuleConstants(), v_to
                    unit=" rad/s")
 
 
+@_never_raises
 def check_a_matrix(answer, constants: ModuleConstants = ModuleConstants(kv=0.02, ka=0.002,
                                                                          turn_ratio=1 / 20)):
     """The A matrix of eq. 16 for other constants."""
@@ -94,6 +119,7 @@ def check_a_matrix(answer, constants: ModuleConstants = ModuleConstants(kv=0.02,
 
 # 02_validation --------------------------------------------------------------------------
 
+@_never_raises
 def check_rank_without_turn_ratio(answer):
     """Rank of the controllability matrix when turn_ratio = 0."""
     expected = controllability_rank(plant_model(ModuleConstants(turn_ratio=0.0)))
@@ -101,6 +127,7 @@ def check_rank_without_turn_ratio(answer):
                    "row of R is zero.", rel=0.0, digits=0)
 
 
+@_never_raises
 def check_discrete_eigenvalues(answer, dt: float = 0.02):
     """Eigenvalues of A_d = e^(A dt), sorted from largest to smallest."""
     expected = np.sort(np.linalg.eigvals(discretize(plant_model(), dt).A).real)[::-1]
@@ -110,6 +137,7 @@ def check_discrete_eigenvalues(answer, dt: float = 0.02):
 
 # 03_step_and_forced_response -------------------------------------------------------------
 
+@_never_raises
 def check_theta_ramp_rate(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
     """Steady ramp rate of theta in rad/s with ``voltage`` on both motors."""
     expected = constants.turn_ratio * voltage / constants.kv
@@ -117,6 +145,7 @@ def check_theta_ramp_rate(answer, constants: ModuleConstants = ModuleConstants()
                    "and theta keeps growing: an integrator.", unit=" rad/s")
 
 
+@_never_raises
 def check_time_constant(answer, constants: ModuleConstants = ModuleConstants()):
     """Time in seconds for a motor to reach 63.2 % of its final speed."""
     return _number(answer, constants.ka / constants.kv, "The pole is at -kv/ka, so the time "
@@ -125,6 +154,7 @@ def check_time_constant(answer, constants: ModuleConstants = ModuleConstants()):
 
 # 04_feedforward_and_lqr ------------------------------------------------------------------
 
+@_never_raises
 def check_hold_voltage(answer, speed: float = 200.0, dt: float = 0.02):
     """Feedforward voltages [V_top, V_bottom] that hold v_top = speed, v_bottom = -speed."""
     r = np.array([speed, -speed, 0.0])
@@ -133,6 +163,7 @@ def check_hold_voltage(answer, speed: float = 200.0, dt: float = 0.02):
     return _array(answer, ff.calculate(r), "Holding a speed only has to beat the back-EMF: V = kv v.")
 
 
+@_never_raises
 def check_faster_theta(x_max, target: float = 1.0, dt: float = 0.02):
     """Bryson state tolerances whose slowest closed-loop time constant is below ``target`` s."""
     if _unanswered(x_max):
@@ -141,6 +172,10 @@ def check_faster_theta(x_max, target: float = 1.0, dt: float = 0.02):
         tau = float(LQR(plant_model(), x_max, (12, 12), dt).time_constants.max())
     except (TypeError, ValueError) as error:
         return Feedback(False, f"That x_max is not a valid design: {error}")
+    if math.isinf(tau):  # a pole at |z| = 1: some state is never brought back
+        return Feedback(False, "Not yet: a closed-loop pole sits on the unit circle, so one state is "
+                               "never controlled (is its tolerance inf?). Hint: every state needs a "
+                               "finite tolerance, and a smaller theta tolerance weighs theta errors more.")
     if tau < target:
         return Feedback(True, f"Correct: the slowest time constant is {fmt(tau, 3)} s, below "
                               f"{fmt(target, 1)} s.")
@@ -150,12 +185,14 @@ def check_faster_theta(x_max, target: float = 1.0, dt: float = 0.02):
 
 # 05_kalman -------------------------------------------------------------------------------
 
+@_never_raises
 def check_per_sample_std(answer, meas_std: float = 0.01, dt: float = 0.02):
     """Per-sample measurement std the filter assumes: sqrt(R_d) = sigma / sqrt(dt)."""
     return _number(answer, meas_std / math.sqrt(dt), "WPILib's DiscretizeR uses R_d = R / dt, "
                    "so the per-sample std is sigma / sqrt(dt).", unit=" rad/s")
 
 
+@_never_raises
 def check_theta_gain(answer, meas_std: float = 0.1, dt: float = 0.02):
     """K[2, 2] of the Kalman filter with every measurement std set to ``meas_std``."""
     kf = KalmanFilter(plant_model(), (0.1, 0.1, 0.1), (meas_std,) * 3, dt)
@@ -166,6 +203,7 @@ def check_theta_gain(answer, meas_std: float = 0.1, dt: float = 0.02):
 
 # 06_closed_loop --------------------------------------------------------------------------
 
+@_never_raises
 def check_settling_time(answer, dt: float = 0.02, steps: int = 1500):
     """2 % settling time in seconds of the paper's loop for a 90 degree turn."""
     references = np.tile([0.0, 0.0, math.pi / 2], (steps, 1))
@@ -175,6 +213,7 @@ def check_settling_time(answer, dt: float = 0.02, steps: int = 1500):
                    "last time theta is outside 2 % of pi/2.", unit=" s", rel=0.0, abs_tol=0.05)
 
 
+@_never_raises
 def check_peak_voltage(answer, max_voltage: float = 6.0, dt: float = 0.02):
     """Peak |u| when the loop asks for v_top = 400, v_bottom = -400 rad/s with 6 V allowed."""
     references = np.tile([400.0, -400.0, 0.0], (100, 1))
@@ -185,6 +224,7 @@ def check_peak_voltage(answer, max_voltage: float = 6.0, dt: float = 0.02):
 
 # 07_beyond_the_paper ---------------------------------------------------------------------
 
+@_never_raises
 def check_optimal_turn_time(answer, angle_degrees: float = 45.0, dt: float = 0.02):
     """Least time (s) for a 45 degree turn from rest with 12 V, paper constants."""
     expected = time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees)).time
@@ -192,6 +232,7 @@ def check_optimal_turn_time(answer, angle_degrees: float = 45.0, dt: float = 0.0
                    ".time: the smallest horizon whose LP is feasible, times dt.", unit=" s")
 
 
+@_never_raises
 def check_optimized_state(answer, angle_degrees: float = 170.0, speed: float = 2.0):
     """(angle in degrees, wheel speed) to command for 170 degrees at 2 m/s from 0 degrees."""
     if _unanswered(answer):

@@ -41,6 +41,8 @@ class PlantInversionFeedforward:
             r = None if r is None else _checks.vector(r, "r", self.nstates)
         if r is None:
             r = self.r
-        self.uff = self.B_pinv.dot(r_next - self.A_d.dot(r))  # .dot: @, faster on tiny arrays
-        self.r = r_next
-        return self.uff
+        uff = self.B_pinv.dot(r_next - self.A_d.dot(r))  # .dot: @, faster on tiny arrays
+        if not trusted and not _checks.all_finite(uff):
+            raise ValueError(f"the feedforward is not finite: r_next = {r_next} and r = {r} are too large")
+        self.uff, self.r = uff, r_next
+        return uff

@@ -17,19 +17,26 @@ def discretize_aq(A, Q, dt: float):
     python-control has no process-noise discretization, so this is written out with
     scipy's expm, the same way as WPILib's DiscretizeAQ.
     """
-    A, Q = np.asarray(A, float), np.asarray(Q, float)
+    A = _checks.square_matrix(A, "A")
+    Q = _checks.square_matrix(Q, "Q", A.shape[0])
     dt = _checks.positive_scalar(dt, "dt")
     n = A.shape[0]
-    M = np.block([[-A, Q], [np.zeros((n, n)), A.T]]) * dt
-    phi = scipy.linalg.expm(M)
-    A_d = phi[n:, n:].T
-    Q_d = A_d @ phi[:n, n:]
+    with np.errstate(all="ignore"):  # an overflow is refused just below, with its cause
+        M = np.block([[-A, Q], [np.zeros((n, n)), A.T]]) * dt
+        phi = scipy.linalg.expm(M)
+        A_d = phi[n:, n:].T
+        Q_d = A_d @ phi[:n, n:]
+    cause = f"dt = {dt} s is too large for A and Q (e^(A dt) overflows)"
+    _checks.finite_result(A_d, "the sampled A_d", cause)
+    _checks.finite_result(Q_d, "the sampled Q_d", cause)
     return A_d, (Q_d + Q_d.T) / 2  # symmetrize away rounding
 
 
 def discretize_r(R, dt: float) -> np.ndarray:
     """Measurement covariance of a sampled sensor, R_d = R / dt (WPILib's DiscretizeR)."""
-    return np.asarray(R, float) / _checks.positive_scalar(dt, "dt")
+    R = _checks.square_matrix(R, "R")
+    R_d = R / _checks.positive_scalar(dt, "dt")
+    return _checks.finite_result(R_d, "R_d = R / dt", f"dt = {dt} s is too small for R")
 
 
 class KalmanFilter:
@@ -51,8 +58,10 @@ class KalmanFilter:
         plant = _checks.continuous_plant(plant)
         dt = _checks.positive_scalar(dt, "dt")
         n, p = plant.nstates, plant.noutputs
-        state_std = _checks.positive_vector(state_std, "state_std", n)
-        meas_std = _checks.positive_vector(meas_std, "meas_std", p)
+        state_std = _checks.squarable(_checks.positive_vector(state_std, "state_std", n), "state_std",
+                                      "the variance std^2")
+        meas_std = _checks.squarable(_checks.positive_vector(meas_std, "meas_std", p), "meas_std",
+                                     "the variance std^2")
         sampled = discretize(plant, dt)
         self.dt = dt
         self.A_d, self.B_d = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
@@ -64,11 +73,22 @@ class KalmanFilter:
         if not is_detectable(self.A_d, self.C):
             raise ValueError("plant must be detectable: a mode outside the unit circle does not "
                              "show in the measured outputs (check plant.C)")
+        # WPILib refuses a measurement covariance that is not positive definite; R_d is diagonal.
+        if not (np.diag(self.R_d) >= np.finfo(float).tiny).all():
+            raise ValueError(f"meas_std = {meas_std} and dt = {dt} s make R_d = meas_std^2 / dt underflow to 0")
+        cause = (f"state_std = {state_std}, meas_std = {meas_std} and dt = {dt} s make the filter's "
+                 f"Riccati equation numerically unsolvable (noise levels too far apart?)")
         # dlqe solves the filter's DARE; its P is the steady-state a-priori covariance.
-        self.predictor_gain, P, _ = control.dlqe(self.A_d, np.eye(n), self.C, self.Q_d, self.R_d)
-        self.P_prior = np.asarray(P, float)
-        self.K = self._gain(self.P_prior)
-        self.P_posterior = self._corrected(self.P_prior, self.K)
+        try:
+            with np.errstate(all="ignore"):  # a failure is refused just below, with its cause
+                self.predictor_gain, P, _ = control.dlqe(self.A_d, np.eye(n), self.C, self.Q_d, self.R_d)
+                self.P_prior = np.asarray(P, float)
+                self.K = self._gain(self.P_prior)
+                self.P_posterior = self._corrected(self.P_prior, self.K)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError, control.ControlArgument) as error:
+            raise ValueError(f"the Kalman filter has no solution: {cause} ({error})") from None
+        for name in ("predictor_gain", "P_prior", "K", "P_posterior"):
+            _checks.finite_result(getattr(self, name), f"the Kalman filter's {name}", cause)
         self.reset()
 
     def _gain(self, P) -> np.ndarray:
@@ -97,10 +117,14 @@ class KalmanFilter:
         ``trusted=True`` skips the input checks: for a caller, such as the loop, whose u is
         already a checked float array of the right shape.
         """
+        xhat = self.xhat
         if not trusted:
-            u = _checks.batch(u, "u", self.B_d.shape[1], self.trials)
+            u = _checks.batch(u, "u", self.B_d.shape[1], _checks.columns_of(xhat))
         # ndarray.dot is the same product as @, about twice as fast on 3-element arrays.
-        self.xhat = self.A_d.dot(self.xhat) + _checks.column_like(self.B_d.dot(u), self.xhat)
+        xhat = self.A_d.dot(xhat) + _checks.column_like(self.B_d.dot(u), xhat)
+        if not trusted and not _checks.all_finite(xhat):
+            raise ValueError("the predicted estimate is not finite: u or the estimate is too large")
+        self.xhat = xhat
         if self._steady == "posterior":
             # At steady state A P+ A' + Q = P_prior (the DARE): skip the arithmetic.
             self.P, self._steady = self.P_prior, "prior"
@@ -113,8 +137,9 @@ class KalmanFilter:
         ``trusted=True`` skips the input checks (see ``predict``).
         """
         if not trusted:
-            u = _checks.batch(u, "u", self.B_d.shape[1], self.trials)
-            y = _checks.batch(y, "y", self.C.shape[0], self.trials)
+            columns = _checks.columns_of(self.xhat)
+            u = _checks.batch(u, "u", self.B_d.shape[1], columns)
+            y = _checks.batch(y, "y", self.C.shape[0], columns)
         if self._steady == "prior":
             K, P = self.K, self.P_posterior  # the same numbers, already computed
         else:
@@ -123,6 +148,9 @@ class KalmanFilter:
         innovation = _checks.column_like(y, self.xhat) - self.C.dot(self.xhat)
         if self.has_feedthrough:
             innovation = innovation - _checks.column_like(self.D.dot(u), self.xhat)
-        self.xhat = self.xhat + K.dot(innovation)
+        xhat = self.xhat + K.dot(innovation)
+        if not trusted and not _checks.all_finite(xhat):
+            raise ValueError("the corrected estimate is not finite: y or the estimate is too large")
+        self.xhat = xhat
         self.P, self._steady = P, ("posterior" if self._steady == "prior" else None)
 

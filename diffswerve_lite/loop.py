@@ -17,7 +17,12 @@ def desaturate(u, max_voltage: float) -> np.ndarray:
     u is one input (2,) or trials as columns (2, trials).
     """
     max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
-    return _desaturate(_checks.float_array(u, "u"), max_voltage)
+    u = _checks.float_array(u, "u")
+    if u.ndim not in (1, 2) or 0 in u.shape:
+        raise ValueError(f"u must have shape (inputs,) or (inputs, trials), non-empty, got shape {u.shape}")
+    if not _checks.all_finite(u):
+        raise ValueError(f"u must hold only finite numbers, got {u}")
+    return _desaturate(u, max_voltage)
 
 
 def _desaturate(u: np.ndarray, max_voltage: float) -> np.ndarray:
@@ -29,6 +34,9 @@ def _desaturate(u: np.ndarray, max_voltage: float) -> np.ndarray:
 
 
 FEEDBACK_REFERENCES = ("next", "current")
+# A delay-aware loop re-predicts through every delayed sample in each correct(): the work per
+# step grows with the delay. Longer delays (5 s at dt = 20 ms) are refused; raise this to allow them.
+MAX_DELAY_STEPS = 250
 
 
 class StateSpaceLoop:
@@ -45,7 +53,7 @@ class StateSpaceLoop:
     measurement_delay_steps=d > 0 makes the estimate delay-aware: each measurement is taken
     to be of the state d samples ago. The Kalman filter then runs d samples behind, fusing
     each measurement with the estimate of that older state, and the current estimate is its
-    prediction through the d inputs applied since.
+    prediction through the d inputs applied since. d is at most ``MAX_DELAY_STEPS``.
     """
 
     extra_states = 0  # states the Kalman filter holds beyond the plant's (InputErrorLoop: 2)
@@ -54,9 +62,10 @@ class StateSpaceLoop:
                  max_voltage: float = 12.0, feedback_reference: str = "next",
                  measurement_delay_steps: int = 0):
         plant = _checks.continuous_plant(plant)
-        self.measurement_delay_steps = _checks.count(measurement_delay_steps, "measurement_delay_steps", 0,
-                                                     "a non-negative integer")
-        if feedback_reference not in FEEDBACK_REFERENCES:
+        self.measurement_delay_steps = _checks.count(
+            measurement_delay_steps, "measurement_delay_steps", 0,
+            f"an integer from 0 to MAX_DELAY_STEPS = {MAX_DELAY_STEPS} (diffswerve_lite.loop)", MAX_DELAY_STEPS)
+        if not isinstance(feedback_reference, str) or feedback_reference not in FEEDBACK_REFERENCES:
             raise ValueError(f"feedback_reference must be 'next' or 'current', got {feedback_reference!r}")
         self.feedback_reference = feedback_reference
         self.plant = plant
@@ -112,7 +121,7 @@ class StateSpaceLoop:
     def correct(self, y) -> None:
         """Kalman correction with measurement y and the last applied input ``u``."""
         kalman = self.kalman
-        y = _checks.batch(y, "y", kalman.C.shape[0], kalman.trials)
+        y = _checks.batch(y, "y", kalman.C.shape[0], _checks.columns_of(kalman.xhat))
         if not self.measurement_delay_steps:
             kalman.correct(self.u, y, trusted=True)
             return
@@ -128,6 +137,7 @@ class StateSpaceLoop:
         With feedback_reference="current" the feedback is K (r - x_hat), r the previous r_next.
         """
         # trusted=True: every value here was checked when it came in.
+        r_before, uff_before, lqr_u_before = self.feedforward.r, self.feedforward.uff, self.lqr.u
         r_feedback = self.next_r if self.feedback_reference == "next" else self.feedforward.r
         feedback = self.lqr.calculate(self.xhat, r_feedback, trusted=True)
         feedforward = self.feedforward.calculate(self.next_r, self.feedforward.r, trusted=True)
@@ -135,6 +145,11 @@ class StateSpaceLoop:
         error = self._input_correction()
         if error is not None:
             u = u - error
+        if not _checks.all_finite(u):
+            # Undo what the two calculate() calls stored, so that the rejected step changes no state.
+            self.feedforward.r, self.feedforward.uff, self.lqr.u = r_before, uff_before, lqr_u_before
+            raise ValueError("the loop's input is not finite: the reference set by set_next_r or the "
+                             "estimate is too large")
         self.u = _desaturate(u, self.max_voltage)
         if not self.measurement_delay_steps:
             self.kalman.predict(self.u, trusted=True)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import control
 from scipy.linalg import fractional_matrix_power
 import numpy as np
@@ -18,6 +20,7 @@ def bryson(max_values, name: str = "max_values") -> np.ndarray:
         raise ValueError(f"{name} must be a non-empty 1-D list of tolerances, got shape {values.shape}")
     if np.isnan(values).any() or (values <= 0.0).any():
         raise ValueError(f"{name} must hold only positive tolerances (inf allowed), got {values}")
+    _checks.squarable(values, name, "the weight 1/max^2")
     return np.diag(1.0 / values**2)  # 1/inf^2 = 0: that state or input is not penalized
 
 
@@ -38,9 +41,17 @@ class LQR:
         Q, R = bryson(x_max, "x_max"), bryson(u_max, "u_max")
         if not is_stabilizable(A_d, B_d):
             raise ValueError("plant must be stabilizable: a mode outside the unit circle cannot be "
-                             "moved by the inputs (is turn_ratio 0?)")
+                             "moved by the inputs (for plant_model: is turn_ratio 0?)")
         # python-control's dlqr solves the DARE and returns K = (B'SB + R)^-1 B'SA.
-        K, S, _ = control.dlqr(A_d, B_d, Q, R)
+        cause = f"x_max = {tuple(x_max)}, u_max = {tuple(u_max)} and dt = {dt} s make the Riccati equation " \
+                f"numerically unsolvable (weights too far apart?)"
+        try:
+            with np.errstate(all="ignore"):  # a failure is refused just below, with its cause
+                K, S, _ = control.dlqr(A_d, B_d, Q, R)
+        except (ValueError, ArithmeticError, np.linalg.LinAlgError, control.ControlArgument) as error:
+            raise ValueError(f"the LQR has no solution: {cause} ({error})") from None
+        _checks.finite_result(K, "the LQR gain K", cause)
+        _checks.finite_result(S, "the Riccati solution S", cause)
         self.dt, self.A_d, self.B_d, self.Q, self.R = float(dt), A_d, B_d, Q, R
         self.K, self.S = np.asarray(K, float), np.asarray(S, float)
         self.u = np.zeros(m)
@@ -52,10 +63,14 @@ class LQR:
 
     @property
     def time_constants(self) -> np.ndarray:
-        """Closed-loop time constants in seconds, tau = -dt / ln|z| (0 for a pole at z = 0)."""
+        """Closed-loop time constants in seconds, tau = -dt / ln|z|: 0 for a pole at z = 0, and
+        +inf for a pole on (or, by rounding, just outside) the unit circle, which never decays:
+        a state the design does not control, such as theta with an infinite tolerance."""
         z = np.abs(self.closed_loop_eigenvalues)
+        inside = (z > 0) & (z < 1)
         with np.errstate(divide="ignore"):
-            return np.where(z > 0, -self.dt / np.log(np.where(z > 0, z, 1.0)), 0.0)
+            tau = -self.dt / np.log(np.where(inside, z, 0.5))
+        return np.where(inside, tau, np.where(z == 0, 0.0, math.inf))
 
     def reset(self) -> None:
         self.u = np.zeros(self.K.shape[0])
@@ -69,8 +84,11 @@ class LQR:
         if not trusted:
             x = _checks.batch(x, "x", self.K.shape[1])
             r = _checks.vector(r, "r", self.K.shape[1])
-        self.u = self.K.dot(_checks.column_like(r, x) - x)  # .dot: @, faster on tiny arrays
-        return self.u
+        u = self.K.dot(_checks.column_like(r, x) - x)  # .dot: @, faster on tiny arrays
+        if not trusted and not _checks.all_finite(u):
+            raise ValueError("the LQR input is not finite: x and r are too large")
+        self.u = u
+        return u
 
     def latency_compensate(self, delay: float) -> None:
         """WPILib's latency compensation: K <- K (A_d - B_d K)^(delay/dt) for a measurement
@@ -79,4 +97,25 @@ class LQR:
         if delay < 0.0:
             raise ValueError(f"delay must be zero or positive, got {delay}")
         closed = self.A_d - self.B_d @ self.K
-        self.K = self.K @ np.real(fractional_matrix_power(closed, delay / self.dt))
+        steps = delay / self.dt
+        if abs(steps - round(steps)) <= 1e-9 * max(1.0, steps):  # whole samples: a matrix power
+            power = np.linalg.matrix_power(closed, int(round(steps)))
+        else:
+            # A real matrix with a negative real eigenvalue has no real fractional power (the
+            # power of that eigenvalue is complex). Taking the real part gives a matrix that is
+            # no power of it at all, and WPILib's Eigen MatrixPower returns yet another one
+            # (tests/test_latency.py): refuse instead of returning either.
+            eig = np.linalg.eigvals(closed)
+            negative = eig[(eig.real < 0) & (np.abs(eig.imag) <= 1e-9 * np.abs(eig))]
+            if negative.size:
+                raise ValueError(
+                    f"delay = {delay} s is {steps:.4g} loop periods, not a whole number, and the closed loop "
+                    f"A_d - B_d K has a negative real eigenvalue ({negative.real.min():.4g}): its fractional "
+                    f"power is not a real matrix. Use a delay that is a multiple of dt = {self.dt} s.")
+            power = fractional_matrix_power(closed, steps)
+            if np.abs(np.imag(power)).max() > 1e-9 * max(1.0, np.abs(power).max()):
+                raise ValueError(f"delay = {delay} s: the fractional power of A_d - B_d K is not real")
+            power = np.real(power)
+        K = self.K @ power
+        _checks.finite_result(K, "the latency-compensated K", f"delay = {delay} s")
+        self.K = K

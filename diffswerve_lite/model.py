@@ -6,6 +6,7 @@ Inputs u = [V_top, V_bottom] (volts), eq. 4. Outputs y = x (C = I, D = 0), eqs. 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import control
@@ -37,6 +38,13 @@ class ModuleConstants:
         object.__setattr__(self, "kv", _checks.positive_scalar(self.kv, "kv"))
         object.__setattr__(self, "ka", _checks.positive_scalar(self.ka, "ka"))
         object.__setattr__(self, "turn_ratio", _checks.finite_scalar(self.turn_ratio, "turn_ratio"))
+        # The model divides by ka and by kv (eqs. 13-17, the time constant): refuse constants
+        # whose quotients leave the float range (kv/ka = 0 would drop the motor's back-EMF).
+        for quotient, text in ((self.kv / self.ka, "kv/ka"), (1.0 / self.ka, "1/ka"),
+                               (self.ka / self.kv, "ka/kv")):
+            if not (np.finfo(float).tiny <= quotient < math.inf):
+                raise ValueError(f"kv = {self.kv} and ka = {self.ka} are out of range: {text} = "
+                                 f"{quotient} is not a normal positive float")
 
     @property
     def time_constant(self) -> float:
@@ -45,7 +53,10 @@ class ModuleConstants:
 
     def free_speed(self, voltage: float = 12.0) -> float:
         """Steady motor speed in rad/s under a constant ``voltage`` (eq. 7 with v_dot = 0)."""
-        return _checks.finite_scalar(voltage, "voltage") / self.kv
+        speed = _checks.finite_scalar(voltage, "voltage") / self.kv
+        if not math.isfinite(speed):
+            raise ValueError(f"voltage / kv overflows: voltage = {voltage} is too large")
+        return speed
 
 
 def plant_model(constants: ModuleConstants | None = None) -> control.StateSpace:
@@ -71,7 +82,12 @@ def discretize(plant: control.StateSpace, dt: float) -> control.StateSpace:
     """Zero-order-hold discretization, as WPILib's DiscretizeAB (A_d = e^(A dt))."""
     plant = _checks.continuous_plant(plant)
     dt = _checks.positive_scalar(dt, "dt")
-    return control.c2d(plant, dt, method="zoh")
+    with np.errstate(all="ignore"):  # an overflow is refused just below, with its cause
+        sampled = control.c2d(plant, dt, method="zoh")
+    for matrix in ("A", "B"):
+        _checks.finite_result(getattr(sampled, matrix), f"the sampled {matrix}_d",
+                              f"dt = {dt} s is too large for this plant (e^(A dt) overflows)")
+    return sampled
 
 
 def augment_with_input_error(plant: control.StateSpace) -> control.StateSpace:

@@ -10,8 +10,15 @@ import numbers
 import numpy as np
 
 
-def _real(v: float, digits: int, sci: bool) -> str:
-    v = round(float(v), digits if not sci else 300) + 0.0  # + 0.0 turns -0.0 into 0.0
+MAX_DIGITS = 30  # fmt's limit on digits
+
+
+def _real(v, digits: int, sci: bool) -> str:
+    try:
+        v = float(v)
+    except OverflowError:
+        raise ValueError("value must be finite, got an integer too large for a float") from None
+    v = round(v, digits if not sci else 300) + 0.0  # + 0.0 turns -0.0 into 0.0
     if sci:
         text = f"{v:.{digits}e}"
         return text.replace("-0.", "0.", 1) if float(text) == 0.0 else text
@@ -21,7 +28,14 @@ def _real(v: float, digits: int, sci: bool) -> str:
 
 def fmt(value, digits: int = 4, sci: bool = False) -> str:
     """A number, complex number or array as text with ``digits`` decimals (``sci``: mantissa
-    digits in scientific notation)."""
+    digits in scientific notation). TypeError for what is no number (None, strings, bools)."""
+    if isinstance(digits, (bool, np.bool_)) or not isinstance(digits, (int, np.integer)) or not (
+            0 <= digits <= MAX_DIGITS):
+        raise ValueError(f"digits must be an integer from 0 to {MAX_DIGITS}, got {digits!r}")
+    if not isinstance(sci, (bool, np.bool_)):
+        raise TypeError(f"sci must be True or False, got {sci!r}")
+    if isinstance(value, (bool, np.bool_)):
+        raise TypeError("value must be a number or an array of numbers, got bool")
     if isinstance(value, numbers.Complex) and not isinstance(value, numbers.Real):
         z = complex(value)
         if abs(z.imag) <= 1e-12 * max(1.0, abs(z.real)):
@@ -30,9 +44,21 @@ def fmt(value, digits: int = 4, sci: bool = False) -> str:
         return f"{_real(z.real, digits, sci)}{sign}{_real(abs(z.imag), digits, sci)}j"
     if isinstance(value, numbers.Real):
         return _real(value, digits, sci)
-    array = np.asarray(value)
+    if isinstance(value, (str, bytes)) or value is None:
+        raise TypeError(f"value must be a number or an array of numbers, got {type(value).__name__}")
+    try:
+        array = np.asarray(value)
+    except ValueError:
+        raise TypeError("value must be a number or an array of numbers (a ragged list?)") from None
+    if array.dtype.kind not in "fiucO":
+        raise TypeError(f"value must be a number or an array of numbers, got dtype {array.dtype}")
     if array.ndim == 0:
-        return fmt(array.item(), digits, sci)
+        item = array.item()
+        if not isinstance(item, numbers.Number) or isinstance(item, bool):
+            raise TypeError(f"value must be a number or an array of numbers, got {type(item).__name__}")
+        return fmt(item, digits, sci)
+    if array.size == 0:
+        return "[]"
     return np.array2string(array, separator=", ", max_line_width=100,
                            formatter={"all": lambda v: fmt(v, digits, sci)})
 

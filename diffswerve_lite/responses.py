@@ -12,6 +12,7 @@ from .model import discretize
 FORCED_PHASES = ((5, 12.0, 12.0), (495, 12.0, -12.0), (500, 0.0, 0.0))
 # Number of input samples applied when each phase ends: index into forced_response states.
 PHASE_ENDS = tuple(int(n) for n in np.cumsum([n for n, _, _ in FORCED_PHASES]))
+MAX_SAMPLES = 1_000_000  # step_response's limit on samples (each one is a simulated time step)
 
 
 def step_response(plant, t_final: float = 0.5, samples: int = 501) -> control.TimeResponseData:
@@ -22,8 +23,13 @@ def step_response(plant, t_final: float = 0.5, samples: int = 501) -> control.Ti
     """
     plant = _checks.continuous_plant(plant)
     t_final = _checks.positive_scalar(t_final, "t_final")
-    samples = _checks.count(samples, "samples", 2, "an integer of at least 2")
-    return control.step_response(plant, np.linspace(0.0, t_final, samples))
+    samples = _checks.count(samples, "samples", 2, f"an integer from 2 to MAX_SAMPLES = {MAX_SAMPLES}",
+                            MAX_SAMPLES)
+    with np.errstate(all="ignore"):  # an overflow is refused just below, with its cause
+        response = control.step_response(plant, np.linspace(0.0, t_final, samples))
+    _checks.finite_result(response.outputs, "the step response",
+                          f"t_final = {t_final} s is too long for this plant")
+    return response
 
 
 def forced_schedule(dt: float):
@@ -32,6 +38,8 @@ def forced_schedule(dt: float):
     Returns (t, U): t in seconds, shape (1000,); U in volts, shape (2, 1000).
     """
     dt = _checks.positive_scalar(dt, "dt")
+    if dt * (PHASE_ENDS[-1] + 1) > np.finfo(float).max:
+        raise ValueError(f"dt must be small enough for the schedule's times to be finite, got {dt}")
     U = np.hstack([np.tile([[top], [bottom]], n) for n, top, bottom in FORCED_PHASES])
     return np.arange(U.shape[1]) * dt, U
 
@@ -47,4 +55,8 @@ def forced_response(plant, dt: float, x0=None) -> control.TimeResponseData:
     x0 = np.zeros(plant.nstates) if x0 is None else _checks.vector(x0, "x0", plant.nstates)
     t = np.append(t, len(t) * dt)
     U = np.hstack([U, np.zeros((U.shape[0], 1))])  # never acts: it would drive sample 1001
-    return control.forced_response(discretize(plant, dt), t, U, X0=x0)
+    with np.errstate(all="ignore"):  # an overflow is refused just below, with its cause
+        response = control.forced_response(discretize(plant, dt), t, U, X0=x0)
+    _checks.finite_result(response.states, "the forced response",
+                          f"x0 = {x0} or dt = {dt} s is too large for this plant")
+    return response

@@ -12,6 +12,17 @@ from .design import PAPER_DESIGN, Design, delay_in_steps
 from .loop import StateSpaceLoop
 from .model import discretize
 
+# simulate refuses runs whose arrays would need more memory than this (bytes); raise it
+# (diffswerve_lite.simulation.MAX_RUN_BYTES = ...) for a bigger run on a bigger machine.
+MAX_RUN_BYTES = 2 * 1024**3
+
+
+def run_bytes(steps: int, trials: int, nstates: int = 3, ninputs: int = 2, noutputs: int = 3) -> int:
+    """Memory simulate allocates for a run: the noise, x, y, x_hat and u of every trial-step
+    (8-byte floats; x_hat twice while the loop steps), plus the references."""
+    per_trial_step = noutputs + nstates + noutputs + 2 * nstates + ninputs
+    return 8 * (steps * trials * per_trial_step + steps * nstates)
+
 
 @dataclass(frozen=True)
 class SimulationResult:
@@ -49,15 +60,21 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
             plant.nstates, plant.ninputs, plant.noutputs):
         raise ValueError("true_plant must have the same numbers of states, inputs and outputs as plant")
     n, p = plant.nstates, plant.noutputs
-    references = _checks.float_array(references, "references")
+    references = _checks.moderate_array(references, "references")
     if references.ndim != 2 or references.shape[1] != n or references.shape[0] < 1:
         raise ValueError(f"references must have shape (steps, {n}), got shape {references.shape}")
-    if not np.isfinite(references).all():
-        raise ValueError("references must hold only finite numbers (no NaN or inf)")
     x0 = np.zeros(n) if x0 is None else _checks.vector(x0, "x0", n)
     trials = _checks.count(trials, "trials", 1, "a positive integer")
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer, got {type(seed).__name__}")
+    if seed < 0:
+        raise ValueError(f"seed must be zero or positive, got {seed}")
+    steps = references.shape[0]
+    needed = run_bytes(steps, trials, n, plant.ninputs, p)
+    if needed > MAX_RUN_BYTES:
+        raise ValueError(f"a run of {steps} steps x {trials} trials needs about {needed / 1024**3:.1f} GiB, "
+                         f"more than diffswerve_lite.simulation.MAX_RUN_BYTES = {MAX_RUN_BYTES / 1024**3:.1f} GiB: "
+                         f"use fewer steps or trials, or raise that limit")
     dt = design.dt
     delay_steps = delay_in_steps(measurement_delay, dt)
     loop = design.loop(plant, measurement_delay)
@@ -66,7 +83,6 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
     A, B = np.asarray(true_sampled.A, float), np.asarray(true_sampled.B, float)
     C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
 
-    steps = references.shape[0]
     noise = np.random.default_rng(seed).normal(size=(steps, p, trials)) * meas_std[:, None]
     # Recorded per step with trials as columns, as the loop holds them.
     xs, ys, xhats, us = (np.empty((steps, k, trials)) for k in (n, p, n, plant.ninputs))
@@ -78,7 +94,11 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
         seen = x if delay_steps == 0 else xs[k - delay_steps] if k >= delay_steps else x_start
         y = C @ seen + D @ loop.u + noise[k]  # measured with the last input still applied
         loop.set_next_r(references[k])
-        loop.correct(y)
+        try:
+            loop.correct(y)
+        except ValueError:  # the loop refuses a measurement beyond MAX_MAGNITUDE (or inf)
+            raise ValueError(f"the run diverged: at step {k} (t = {k * dt:.3f} s) the true state left the "
+                             f"range the loop accepts; the design does not stabilize true_plant") from None
         xs[k], ys[k], xhats[k] = x, y, loop.xhat
         loop.predict()
         us[k] = loop.u
@@ -95,13 +115,29 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
 def rmse(a, b, axis: int = -2) -> np.ndarray:
     """Root-mean-square of a - b along time (axis -2 of a (steps, states) or (trials, steps,
     states) array), one value per state."""
-    return np.sqrt(np.mean((np.asarray(a, float) - np.asarray(b, float)) ** 2, axis=axis))
+    a, b = _checks.moderate_array(a, "a"), _checks.moderate_array(b, "b")
+    if a.shape != b.shape:
+        raise ValueError(f"a and b must have the same shape, got {a.shape} and {b.shape}")
+    if isinstance(axis, (bool, np.bool_)) or not isinstance(axis, (int, np.integer)):
+        raise TypeError(f"axis must be an integer, got {type(axis).__name__}")
+    if not -a.ndim <= axis < a.ndim or a.shape[axis] == 0:
+        raise ValueError(f"axis must name a non-empty axis of a (shape {a.shape}), got {axis}")
+    return np.sqrt(np.mean((a - b) ** 2, axis=axis))
 
 
 def settling_time(t, signal, target: float, band: float = 0.02) -> float:
     """First time from which ``signal`` stays within ``band`` * |target| of ``target``
     to the end of the run (inf if it is still outside at the last sample)."""
-    t, signal = np.asarray(t, float), np.asarray(signal, float)
+    t, signal = _checks.moderate_array(t, "t"), _checks.moderate_array(signal, "signal")
+    if t.ndim != 1 or t.size == 0 or signal.shape != t.shape:
+        raise ValueError(f"t and signal must be 1-D, non-empty and of the same length, got shapes "
+                         f"{t.shape} and {signal.shape}")
+    if (np.diff(t) <= 0).any():
+        raise ValueError("t must be strictly increasing")
+    target = _checks.finite_scalar(target, "target")
+    if target == 0.0:
+        raise ValueError("target must be nonzero: the band is a fraction of |target|")
+    band = _checks.positive_scalar(band, "band")
     outside = np.abs(signal - target) > band * abs(target)
     if not outside.any():
         return float(t[0])
@@ -131,13 +167,19 @@ TURN_SUMMARY_HEADER = "  settle 2 %   overshoot    peak |u|   max |dw|  final |d
 def turn_summary(result: SimulationResult, angle: float, wheel_speed: float = 0.0) -> TurnSummary:
     """Settling time, overshoot, peak voltage and wheel-speed errors of a turn by ``angle``
     (from theta = 0) while the wheel should spin at ``wheel_speed``."""
+    if not isinstance(result, SimulationResult):
+        raise TypeError(f"result must be a SimulationResult, got {type(result).__name__}")
+    angle = _checks.finite_scalar(angle, "angle")
+    if angle == 0.0:
+        raise ValueError("angle must be nonzero: the settling band is 2 % of |angle|")
+    wheel_speed = _checks.finite_scalar(wheel_speed, "wheel_speed")
     x = result.x if result.x.ndim == 3 else result.x[None]
     u = result.u if result.u.ndim == 3 else result.u[None]
     sign = 1.0 if angle >= 0 else -1.0
     wheel_error = np.abs((x[..., 0] - x[..., 1]) / 2 - wheel_speed)
     return TurnSummary(
         settling_time=max(settling_time(result.t, trial[:, 2], angle) for trial in x),
-        overshoot=float(max(0.0, (sign * x[..., 2]).max() / abs(angle) - 1.0) * 100) if angle else 0.0,
+        overshoot=float(max(0.0, (sign * x[..., 2]).max() / abs(angle) - 1.0) * 100),
         peak_voltage=float(np.abs(u).max()),
         wheel_speed_error=float(wheel_error.max()),
         final_wheel_speed_error=float(wheel_error[:, -1].max()))

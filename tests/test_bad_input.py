@@ -81,7 +81,7 @@ def test_bryson_type():
 @pytest.mark.parametrize("x_max, u_max, match", [
     ((0.1, 0.1), (12, 12), r"x_max must have 3 entries"),
     ((0.1, 0.1, 0.0), (12, 12), "x_max must hold only positive tolerances"),
-    ((0.1, 0.1, NAN), (12, 12), "x_max must hold only finite numbers"),
+    ((0.1, 0.1, NAN), (12, 12), r"x_max must hold only numbers \(inf allowed, NaN not\)"),
     ((0.1, 0.1, 0.01), (12,), r"u_max must have 2 entries"),
     ((0.1, 0.1, 0.01), (12, INF), "u_max must hold only finite numbers"),
     ((0.1, 0.1, 0.01), (12, -12), "u_max must hold only positive tolerances"),
@@ -285,7 +285,7 @@ def test_responses_and_analysis(plant, call, error, match):
 @pytest.mark.parametrize("changes, error, match", [
     ({"meas_std": (0.01, 0.0, 0.01)}, ValueError, "meas_std must hold only positive"),
     ({"state_std": (0.1, 0.1)}, ValueError, "state_std must have 3 entries"),
-    ({"x_max": (0.1, NAN, 0.01)}, ValueError, "x_max must hold only finite"),
+    ({"x_max": (0.1, NAN, 0.01)}, ValueError, r"x_max must hold only numbers \(inf allowed"),
     ({"u_max": (12.0, INF)}, ValueError, "u_max must hold only finite"),
     ({"input_error_std": (1.0, 0.0)}, ValueError, "input_error_std must hold only positive"),
     ({"feedback_reference": "later"}, ValueError, "feedback_reference must be 'next' or 'current'"),
