@@ -1,10 +1,11 @@
-"""Every design and every closed-loop step agrees with robotpy-wpimath to 1e-9 relative."""
+"""Every design and every closed-loop step agrees with robotpy-wpimath to 1e-9 relative (the loop's
+u over random designs to 1e-8); where a wide design differs more, a Riccati residual says which is right."""
 
 import math
 
 import numpy as np
 import pytest
-from wpimath.controller import LinearPlantInversionFeedforward_3_2
+from wpimath.controller import LinearPlantInversionFeedforward_3_2, LinearQuadraticRegulator_3_2
 from wpimath.system import LinearSystem_3_2_1
 
 import diffswerve_lite as ds
@@ -166,3 +167,86 @@ def test_simulate_matches_wpilib_loop(case):
         wp_loop.predict(dt)
         assert_close(result.u[k], wp_loop.U())
         x = sampled.A @ x + sampled.B @ wp_loop.U()
+
+
+def physical_designs(count, seed):
+    """Random designs over the ranges a team would use: FRC motors and gearing, 5-20 ms loops,
+    velocity tolerances 0.05-5 rad/s, theta 0.001-0.1 rad, 6-12 V, noise stds over two decades."""
+    rng = np.random.default_rng(seed)
+    for _ in range(count):
+        constants = ds.ModuleConstants(kv=rng.uniform(0.01, 0.05), ka=rng.uniform(0.0005, 0.005),
+                                       turn_ratio=rng.choice([-1, 1]) / rng.uniform(10, 50))
+        yield (ds.plant_model(constants), float(rng.choice([0.005, 0.01, 0.02])),
+               (*10 ** rng.uniform(-1.3, 0.7, 2), 10 ** rng.uniform(-3, -1)), tuple(rng.uniform(6, 12, 2)),
+               tuple(10 ** rng.uniform(-2, 0, 3)), tuple(10 ** rng.uniform(-3, -1, 3)))
+
+
+def test_random_physical_designs_match():
+    """100 seeded random designs: K, P and the feedforward to 1e-9, the loop's u over 40 noisy
+    steps to 1e-8 (measured: 4e-11, 5e-13, 1e-15 and 9e-10 at worst over 200 designs)."""
+    rng = np.random.default_rng(5)
+    for plant, dt, x_max, u_max, state_std, meas_std in physical_designs(100, seed=2024):
+        _, wp_lqr, wp_kf, wp_ff = wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std)
+        lqr, kf = ds.LQR(plant, x_max, u_max, dt), ds.KalmanFilter(plant, state_std, meas_std, dt)
+        assert_close(lqr.K, wp_lqr.K())
+        assert_close(kf.P, wp_kf.P())
+        ff = ds.PlantInversionFeedforward(plant, dt)
+        r0, r1 = np.array([10.0, -5.0, 0.1]), np.array([20.0, -10.0, 0.3])
+        ff.reset(r0)
+        wp_ff.reset(r0)
+        assert_close(ff.calculate(r1), wp_ff.calculate(r1))
+        wp_loop, _ = wpilib_loop(plant, dt, x_max, u_max, state_std, meas_std)
+        loop = ds.StateSpaceLoop(plant, lqr, kf, ds.PlantInversionFeedforward(plant, dt))
+        loop.reset(np.zeros(3))
+        wp_loop.reset(np.zeros(3))
+        sampled, x, r = ds.discretize(plant, dt), np.zeros(3), np.array([0.0, 0.0, 1.0])
+        for _ in range(40):
+            y = x + rng.normal(size=3) * np.asarray(meas_std)
+            loop.set_next_r(r)
+            wp_loop.setNextR(r)
+            loop.correct(y)
+            wp_loop.correct(y)
+            loop.predict()
+            wp_loop.predict(dt)
+            assert_close(loop.u, wp_loop.U(), rtol=1e-8)
+            x = sampled.A @ x + sampled.B @ wp_loop.U()
+
+
+def gain_residual(K, A, B, Q, R):
+    """How far K is from the DARE's optimal gain, relative, in long double: one policy-iteration
+    step K' = (R + B'S B)^-1 B'S A, S the cost of K (S = Acl' S Acl + Q + K'RK, Smith doubling),
+    moves a near-optimal K by its error (the step converges quadratically). numpy's linalg has no
+    long double, so the 2 x 2 inverse is written out."""
+    K, A, B, Q, R = (np.asarray(m, dtype=np.longdouble) for m in (K, A, B, Q, R))
+    closed = A - B @ K
+    S, power = Q + K.T @ R @ K, closed
+    for _ in range(80):  # S = sum_k closed'^k (Q + K'RK) closed^k, doubling the terms each time
+        S, power = S + power.T @ S @ power, power @ power
+    M = R + B.T @ S @ B
+    inverse = np.array([[M[1, 1], -M[0, 1]], [-M[1, 0], M[0, 0]]]) / (M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0])
+    return float(np.abs(inverse @ (B.T @ S @ A) - K).max() / np.abs(K).max())
+
+
+def test_riccati_residual_shows_which_gain_is_accurate():
+    """Wide designs (tolerances 1e-3 to 10, dt to 50 ms) where K differs from WPILib's by more
+    than 1e-8: one of the two gains is optimal to 1e-8 and the difference is the other's error.
+
+    The finding, measured (a failure of ours, not WPILib's): in most such designs python-control's
+    DARE (scipy's solve_discrete_are) is the less accurate one, off by up to 8e-6 relative over
+    600 designs, while WPILib's gain is optimal to 2e-9; in a few it is the other way round. The
+    paper's design and the physical ranges above agree to 1e-9 (tests above)."""
+    from test_latency import random_designs
+    ours_worse = theirs_worse = 0
+    for plant, dt, x_max, u_max in list(random_designs(200, seed=0)):
+        wp_K = LinearQuadraticRegulator_3_2(np.asarray(plant.A), np.asarray(plant.B), x_max, u_max, dt).K()
+        lqr = ds.LQR(plant, x_max, u_max, dt)
+        difference = np.abs(lqr.K - wp_K).max() / np.abs(wp_K).max()
+        if difference <= 1e-8:
+            continue
+        ours = gain_residual(lqr.K, lqr.A_d, lqr.B_d, lqr.Q, lqr.R)
+        theirs = gain_residual(wp_K, lqr.A_d, lqr.B_d, lqr.Q, lqr.R)
+        assert min(ours, theirs) <= 1e-8 and min(ours, theirs) <= 0.3 * difference
+        assert 0.5 * difference <= max(ours, theirs) <= 2 * difference
+        ours_worse += ours > theirs
+        theirs_worse += theirs > ours
+    assert ours_worse >= 3 and theirs_worse >= 1
