@@ -97,22 +97,33 @@ def float_array(value, name: str) -> np.ndarray:
 MAX_MAGNITUDE = 1e150
 
 
+def _within(array: np.ndarray, bound: float) -> bool:
+    """True when every |entry| <= bound (False for NaN), without overflow warnings.
+
+    Small vectors (the loop's 2- and 3-entry values) are compared as Python floats, which is
+    faster than any numpy reduction on them; larger arrays use one sum of squares and the
+    element-wise test only when that sum is not conclusive. Keeps loops fast.
+    """
+    if array.ndim == 1 and array.size <= 16:
+        return all(-bound <= v <= bound for v in array.tolist())
+    with np.errstate(over="ignore", invalid="ignore"):
+        square_sum = np.vdot(array, array)
+    if square_sum <= min(bound, 1e154) ** 2:  # then every |entry| <= bound (False for NaN)
+        return True
+    return bool((np.abs(array) <= bound).all())
+
+
 def all_finite(array: np.ndarray) -> bool:
-    # A finite sum of squares means every entry is finite (NaN and inf propagate); only when
-    # it is not (or overflowed) is the slower element-wise test needed. Keeps loops fast.
-    square_sum = array.dot(array) if array.ndim == 1 else np.vdot(array, array)
-    return math.isfinite(square_sum) or bool(np.isfinite(array).all())
+    return _within(array, np.finfo(float).max)
 
 
 def _moderate(array: np.ndarray, name: str) -> None:
-    """Refuse NaN, inf, and entries above MAX_MAGNITUDE; one dot product when all is well."""
-    square_sum = array.dot(array) if array.ndim == 1 else np.vdot(array, array)
-    if square_sum <= 1e300:  # then every |entry| <= 1e150 (False for NaN)
+    """Refuse NaN, inf, and entries above MAX_MAGNITUDE."""
+    if _within(array, MAX_MAGNITUDE):
         return
     if not np.isfinite(array).all():
         raise ValueError(f"{name} must hold only finite numbers (no NaN or inf)")
-    if np.abs(array).max() > MAX_MAGNITUDE:
-        raise ValueError(f"{name} must hold numbers of magnitude at most {MAX_MAGNITUDE:.0e}")
+    raise ValueError(f"{name} must hold numbers of magnitude at most {MAX_MAGNITUDE:.0e}")
 
 
 def vector(value, name: str, length: int, *, allow_inf: bool = False) -> np.ndarray:
@@ -176,7 +187,7 @@ _LARGEST_SQUARED = math.sqrt(np.finfo(float).max)  # about 1.3e154
 
 def squarable(array: np.ndarray, name: str, what: str) -> np.ndarray:
     """Refuse positive entries whose square (``what`` says which quantity) over- or underflows."""
-    finite = array[np.isfinite(array)]
+    finite = np.abs(array[np.isfinite(array)])
     if ((finite < _SMALLEST_SQUARED) | (finite > _LARGEST_SQUARED)).any():
         raise ValueError(f"{name} must hold numbers from 1.5e-154 to 1.3e154, got {array}: "
                          f"beyond them {what} overflows to inf or underflows to 0")

@@ -35,7 +35,9 @@ def discretize_aq(A, Q, dt: float):
 def discretize_r(R, dt: float) -> np.ndarray:
     """Measurement covariance of a sampled sensor, R_d = R / dt (WPILib's DiscretizeR)."""
     R = _checks.square_matrix(R, "R")
-    R_d = R / _checks.positive_scalar(dt, "dt")
+    dt = _checks.positive_scalar(dt, "dt")
+    with np.errstate(over="ignore"):  # an overflow is refused just below, with its cause
+        R_d = R / dt
     return _checks.finite_result(R_d, "R_d = R / dt", f"dt = {dt} s is too small for R")
 
 

@@ -72,7 +72,8 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
     steps = references.shape[0]
     needed = run_bytes(steps, trials, n, plant.ninputs, p)
     if needed > MAX_RUN_BYTES:
-        raise ValueError(f"a run of {steps} steps x {trials} trials needs about {needed / 1024**3:.1f} GiB, "
+        gib = f"{needed / 1024**3:.1f}" if needed < 10**300 else f"10^{len(str(needed // 1024**3)) - 1}"
+        raise ValueError(f"a run of {steps} steps x {trials} trials needs about {gib} GiB, "
                          f"more than diffswerve_lite.simulation.MAX_RUN_BYTES = {MAX_RUN_BYTES / 1024**3:.1f} GiB: "
                          f"use fewer steps or trials, or raise that limit")
     dt = design.dt
