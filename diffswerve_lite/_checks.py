@@ -68,6 +68,8 @@ def float_array(value, name: str) -> np.ndarray:
     TypeError for what is not real numbers: strings (also numeric ones such as "1"), bools,
     complex numbers, None; ValueError for an integer too large for a float.
     """
+    if type(value) is np.ndarray and value.dtype.kind in "fiu":  # the loop's case: fast
+        return np.array(value, dtype=float)
     if isinstance(value, (str, bytes)) or value is None:
         raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__}")
     if isinstance(value, (list, tuple)) and _holds_bool(value):
@@ -97,29 +99,39 @@ def float_array(value, name: str) -> np.ndarray:
 MAX_MAGNITUDE = 1e150
 
 
-def _within(array: np.ndarray, bound: float) -> bool:
+_FLOAT_MAX = float(np.finfo(float).max)
+
+
+def _within(array: np.ndarray, bound: float, square_bound: float) -> bool:
     """True when every |entry| <= bound (False for NaN), without overflow warnings.
+
+    ``square_bound`` <= bound^2 (and finite): a sum of squares up to it proves the bound at once.
 
     Small vectors (the loop's 2- and 3-entry values) are compared as Python floats, which is
     faster than any numpy reduction on them; larger arrays use one sum of squares and the
     element-wise test only when that sum is not conclusive. Keeps loops fast.
     """
     if array.ndim == 1 and array.size <= 16:
+        total = 0.0
+        for v in array.tolist():  # Python floats: inf on overflow, no warning; NaN propagates
+            total += v * v
+        if total <= square_bound:  # then every |entry| <= bound (False for NaN)
+            return True
         return all(-bound <= v <= bound for v in array.tolist())
     with np.errstate(over="ignore", invalid="ignore"):
         square_sum = np.vdot(array, array)
-    if square_sum <= min(bound, 1e154) ** 2:  # then every |entry| <= bound (False for NaN)
+    if square_sum <= square_bound:
         return True
     return bool((np.abs(array) <= bound).all())
 
 
 def all_finite(array: np.ndarray) -> bool:
-    return _within(array, np.finfo(float).max)
+    return _within(array, _FLOAT_MAX, 1e308)
 
 
 def _moderate(array: np.ndarray, name: str) -> None:
     """Refuse NaN, inf, and entries above MAX_MAGNITUDE."""
-    if _within(array, MAX_MAGNITUDE):
+    if _within(array, MAX_MAGNITUDE, MAX_MAGNITUDE**2):
         return
     if not np.isfinite(array).all():
         raise ValueError(f"{name} must hold only finite numbers (no NaN or inf)")

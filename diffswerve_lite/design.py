@@ -26,6 +26,8 @@ def delay_in_steps(delay, dt: float, name: str = "measurement_delay") -> int:
     delay = _checks.finite_scalar(delay, name)
     if delay < 0.0:
         raise ValueError(f"{name} must be zero or positive, got {delay}")
+    if not delay / dt <= 1e9:
+        raise ValueError(f"{name} must be at most 1e9 loop periods of dt = {dt} s, got {delay} s")
     steps = round(delay / dt)
     if not math.isclose(steps * dt, delay, rel_tol=1e-9, abs_tol=1e-12):
         raise ValueError(f"{name} must be a whole number of loop periods dt = {dt} s, got {delay} s")

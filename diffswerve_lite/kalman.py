@@ -78,8 +78,9 @@ class KalmanFilter:
         # WPILib refuses a measurement covariance that is not positive definite; R_d is diagonal.
         if not (np.diag(self.R_d) >= np.finfo(float).tiny).all():
             raise ValueError(f"meas_std = {meas_std} and dt = {dt} s make R_d = meas_std^2 / dt underflow to 0")
-        cause = (f"state_std = {state_std}, meas_std = {meas_std} and dt = {dt} s make the filter's "
-                 f"Riccati equation numerically unsolvable (noise levels too far apart?)")
+        cause = (f"state_std = {state_std.tolist()}, meas_std = {meas_std.tolist()} and dt = {dt} s make the "
+                 f"filter's Riccati equation numerically unsolvable (noise levels too far apart, or dt too "
+                 f"small or too large?)")
         # dlqe solves the filter's DARE; its P is the steady-state a-priori covariance.
         try:
             with np.errstate(all="ignore"):  # a failure is refused just below, with its cause

@@ -43,8 +43,8 @@ class LQR:
             raise ValueError("plant must be stabilizable: a mode outside the unit circle cannot be "
                              "moved by the inputs (for plant_model: is turn_ratio 0?)")
         # python-control's dlqr solves the DARE and returns K = (B'SB + R)^-1 B'SA.
-        cause = f"x_max = {tuple(x_max)}, u_max = {tuple(u_max)} and dt = {dt} s make the Riccati equation " \
-                f"numerically unsolvable (weights too far apart?)"
+        cause = (f"x_max = {x_max.tolist()}, u_max = {u_max.tolist()} and dt = {dt} s make the Riccati "
+                 f"equation numerically unsolvable (weights too far apart, or dt too small or too large?)")
         try:
             with np.errstate(all="ignore"):  # a failure is refused just below, with its cause
                 K, S, _ = control.dlqr(A_d, B_d, Q, R)
@@ -98,6 +98,8 @@ class LQR:
             raise ValueError(f"delay must be zero or positive, got {delay}")
         closed = self.A_d - self.B_d @ self.K
         steps = delay / self.dt
+        if not steps <= 1e9:
+            raise ValueError(f"delay must be at most 1e9 loop periods of dt = {self.dt} s, got {delay} s")
         if abs(steps - round(steps)) <= 1e-9 * max(1.0, steps):  # whole samples: a matrix power
             power = np.linalg.matrix_power(closed, int(round(steps)))
         else:

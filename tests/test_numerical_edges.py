@@ -317,3 +317,10 @@ def test_bench_cli_errors_are_one_line(argv):
                           text=True, timeout=120)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "error:" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_delays_too_long_for_an_integer_count(plant):
+    with pytest.raises(ValueError, match="delay must be at most 1e9 loop periods"):
+        ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT).latency_compensate(1e308)
+    with pytest.raises(ValueError, match="measurement_delay must be at most 1e9 loop periods"):
+        ds.simulate(plant, np.zeros((3, 3)), measurement_delay=1e308)
