@@ -119,10 +119,11 @@ def rmse(a, b, axis: int = -2) -> np.ndarray:
     a, b = _checks.moderate_array(a, "a"), _checks.moderate_array(b, "b")
     if a.shape != b.shape:
         raise ValueError(f"a and b must have the same shape, got {a.shape} and {b.shape}")
-    if isinstance(axis, (bool, np.bool_)) or not isinstance(axis, (int, np.integer)):
-        raise TypeError(f"axis must be an integer, got {type(axis).__name__}")
-    if not -a.ndim <= axis < a.ndim or a.shape[axis] == 0:
-        raise ValueError(f"axis must name a non-empty axis of a (shape {a.shape}), got {axis}")
+    axes = axis if isinstance(axis, tuple) else (axis,)
+    if any(isinstance(i, (bool, np.bool_)) or not isinstance(i, (int, np.integer)) for i in axes):
+        raise TypeError(f"axis must be an integer or a tuple of integers, got {axis!r}")
+    if a.size == 0 or any(not -a.ndim <= i < a.ndim for i in axes) or len(set(i % a.ndim for i in axes)) < len(axes):
+        raise ValueError(f"axis must name distinct axes of a non-empty a (shape {a.shape}), got {axis!r}")
     return np.sqrt(np.mean((a - b) ** 2, axis=axis))
 
 

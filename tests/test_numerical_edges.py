@@ -255,7 +255,7 @@ def test_loop_predict_refuses_and_keeps_state(plant):
 
 @pytest.mark.parametrize("call, error, match", [
     (lambda: ds.rmse([1, 2], [1, 2, 3]), ValueError, "a and b must have the same shape"),
-    (lambda: ds.rmse(np.zeros((4, 3)), np.zeros((4, 3)), axis=5), ValueError, "axis must name"),
+    (lambda: ds.rmse(np.zeros((4, 3)), np.zeros((4, 3)), axis=5), ValueError, "axis must name distinct axes"),
     (lambda: ds.rmse(["1"], [1]), TypeError, "a must be"),
     (lambda: ds.settling_time([0, 1], [1, 2], 0.0), ValueError, "target must be nonzero"),
     (lambda: ds.settling_time([0, 1], [1, 2, 3], 1.0), ValueError, "t and signal must be"),
