@@ -9,9 +9,17 @@ import importlib
 
 __version__ = "0.1.0"
 
-from .analysis import (Stability, controllability_matrix, controllability_rank, eigenvalues,
-                       is_detectable, is_stabilizable, observability_matrix, observability_rank,
-                       stability)
+from .analysis import (
+    Stability,
+    controllability_matrix,
+    controllability_rank,
+    eigenvalues,
+    is_detectable,
+    is_stabilizable,
+    observability_matrix,
+    observability_rank,
+    stability,
+)
 from .coupled import CoupledConstants, FrictionPlant, coupled_plant_model
 from .design import IMPROVED_DESIGN, PAPER_DESIGN, Design
 from .envelope import TurnEnvelope, settling_band, turn_envelope
@@ -20,14 +28,27 @@ from .kalman import KalmanFilter, discretize_aq, discretize_r
 from .latency import delayed_loop_matrix, delayed_loop_radius, max_stable_delay
 from .loop import InputErrorLoop, StateSpaceLoop, desaturate
 from .lqr import LQR, bryson
-from .model import (INPUT_NAMES, STATE_NAMES, STATE_UNITS, ModuleConstants, augment_with_input_error,
-                    discretize, plant_model)
+from .model import (
+    INPUT_NAMES,
+    STATE_NAMES,
+    STATE_UNITS,
+    ModuleConstants,
+    augment_with_input_error,
+    discretize,
+    plant_model,
+)
 from .printing import fmt, print_versions
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
-from .simulation import (TURN_SUMMARY_HEADER, SimulationResult, TurnSummary, rmse, settling_time, simulate,
-                         turn_summary)
-from .turning import (ExponentialProfile, TurnPlan, continuous_turn_limit, exponential_turn,
-                      optimize_module_state, profiled_turn, time_optimal_turn)
+from .simulation import TURN_SUMMARY_HEADER, SimulationResult, TurnSummary, rmse, settling_time, simulate, turn_summary
+from .turning import (
+    ExponentialProfile,
+    TurnPlan,
+    continuous_turn_limit,
+    exponential_turn,
+    optimize_module_state,
+    profiled_turn,
+    time_optimal_turn,
+)
 
 NOTEBOOK_TOOLS = ("bench", "classroom", "exercises", "interactive", "plots", "robot")
 

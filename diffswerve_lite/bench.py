@@ -20,7 +20,7 @@ import time
 
 import numpy as np
 
-from . import Design, KalmanFilter, LQR, PlantInversionFeedforward, StateSpaceLoop, plant_model, simulate
+from . import LQR, Design, KalmanFilter, PlantInversionFeedforward, StateSpaceLoop, plant_model, simulate
 from .model import discretize
 
 X_MAX, U_MAX, STATE_STD, MEAS_STD, DT = (0.1, 0.1, 0.01), (12, 12), (0.1,) * 3, (0.01,) * 3, 0.020

@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 
 import control
-from scipy.linalg import fractional_matrix_power
 import numpy as np
+from scipy.linalg import fractional_matrix_power
 
 from . import _checks
 from .analysis import is_stabilizable

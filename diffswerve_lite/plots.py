@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
+
 from .model import INPUT_NAMES, STATE_NAMES
 
 STATE_LABELS = ("v_top [rad/s]", "v_bottom [rad/s]", "θ [rad]")

@@ -9,7 +9,6 @@ import numbers
 
 import numpy as np
 
-
 MAX_DIGITS = 30  # fmt's limit on digits
 
 

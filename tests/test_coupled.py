@@ -117,7 +117,8 @@ def test_coupled_model_matches_wpilib_as_a_3_2_3_system():
     close(sampled.A @ x + sampled.B @ u, system.calculateX(x, u, dt))
     close(ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), dt).K,
           LinearQuadraticRegulator_3_2(A, B, (0.1, 0.1, 0.01), (12, 12), dt).K())
-    kf, wp_kf = ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, dt), KalmanFilter_3_2_3(system, (0.1,) * 3, (0.01,) * 3, dt)
+    kf = ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, dt)
+    wp_kf = KalmanFilter_3_2_3(system, (0.1,) * 3, (0.01,) * 3, dt)
     close(kf.P, wp_kf.P())
     for column in range(3):  # one correction from x_hat = 0 moves the estimate by K's column
         wp_kf.reset()

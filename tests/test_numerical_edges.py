@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 import diffswerve_lite as ds
-from diffswerve_lite import exercises, loop as loop_module, simulation
+from diffswerve_lite import exercises, simulation
+from diffswerve_lite import loop as loop_module
 
 DT = 0.02
 HUGE = 10**400

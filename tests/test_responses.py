@@ -27,7 +27,10 @@ def test_forced_response_theta_only_moves_with_the_common_mode():
     # Exact: theta at the end of phase 1 from the ZOH solution of eqs. 13-15.
     a, k, V = 23.0, 1 / 28, 12.0
     T = 5 * dt
-    v_sum = lambda t: 2 * V / 0.023 * (1 - np.exp(-a * t))
+
+    def v_sum(t):
+        return 2 * V / 0.023 * (1 - np.exp(-a * t))
+
     theta_exact = k / 2 * 2 * V / 0.023 * (T - (1 - np.exp(-a * T)) / a)
     assert theta[5] == pytest.approx(theta_exact, rel=1e-9)
     # Phase 2 starts with v_top + v_bottom = v_sum(T); it decays like e^(-a t), adding

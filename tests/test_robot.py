@@ -9,7 +9,6 @@ import pytest
 
 import diffswerve_lite as ds
 from diffswerve_lite.robot import CLAIMS, java_code, python_code
-
 from wpilib_oracle import assert_close, require
 
 PAPER = ds.ModuleConstants()
