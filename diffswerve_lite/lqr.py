@@ -6,6 +6,7 @@ import math
 
 import control
 import numpy as np
+import scipy.linalg
 from scipy.linalg import fractional_matrix_power
 
 from . import _checks
@@ -22,6 +23,24 @@ def bryson(max_values, name: str = "max_values") -> np.ndarray:
         raise ValueError(f"{name} must hold only positive tolerances (inf allowed), got {values}")
     _checks.squarable(values, name, "the weight 1/max^2")
     return np.diag(1.0 / values**2)  # 1/inf^2 = 0: that state or input is not penalized
+
+
+def refine_gain(K, S, A_d, B_d, Q, R):
+    """One Newton (Kleinman policy-iteration) step on the discrete Riccati equation: S is the
+    cost of K, S = (A - BK)' S (A - BK) + Q + K'RK, then K <- (R + B'SB)^-1 B'SA. Returns (K, S);
+    (K, S) as given where A - BK keeps a pole on the unit circle.
+
+    Written out because scipy's solve_discrete_are (behind python-control's dlqr) can leave K a
+    relative 1e-7 from optimal on designs whose weights are far apart; the step converges
+    quadratically, so one brings it to about 1e-11 (tests/test_wpilib_crosscheck.py).
+    """
+    closed = A_d - B_d @ K
+    if np.abs(np.linalg.eigvals(closed)).max() >= 1.0 - 1e-12:
+        return K, S  # a mode the weights leave alone (a zero weight on a pole at z = 1): no finite cost
+    with np.errstate(all="ignore"):  # a failure shows as a non-finite result, refused by the caller
+        S = scipy.linalg.solve_discrete_lyapunov(closed.T, Q + K.T @ R @ K)
+        K = np.linalg.solve(R + B_d.T @ S @ B_d, B_d.T @ S @ A_d)
+    return K, (S + S.T) / 2
 
 
 class LQR:
@@ -51,9 +70,11 @@ class LQR:
         except (ValueError, ArithmeticError, np.linalg.LinAlgError, control.ControlArgument) as error:
             raise ValueError(f"the LQR has no solution: {cause} ({error})") from None
         _checks.finite_result(K, "the LQR gain K", cause)
+        K, S = refine_gain(np.asarray(K, float), np.asarray(S, float), A_d, B_d, Q, R)
+        _checks.finite_result(K, "the LQR gain K", cause)
         _checks.finite_result(S, "the Riccati solution S", cause)
         self.dt, self.A_d, self.B_d, self.Q, self.R = float(dt), A_d, B_d, Q, R
-        self.K, self.S = np.asarray(K, float), np.asarray(S, float)
+        self.K, self.S = K, S
         self.u = np.zeros(m)
 
     @property

@@ -83,9 +83,19 @@ def test_faster_theta_refuses_a_design_that_ignores_theta():
 # 3. latency compensation: see also test_latency.py ----------------------------------------
 
 def test_latency_refusal_names_delay():
-    from test_latency import NEGATIVE
-    plant, dt, x_max, u_max = NEGATIVE[0]
-    lqr = ds.LQR(plant, x_max, u_max, dt)
+    # A design whose A_d - B_d K has a negative real eigenvalue (found by searching the same
+    # random physical designs as test_latency_compensation.py, without WPILib).
+    rng = np.random.default_rng(0)
+    for _ in range(600):
+        constants = ds.ModuleConstants(kv=rng.uniform(0.01, 0.05), ka=rng.uniform(0.0002, 0.005),
+                                       turn_ratio=rng.uniform(-0.1, 0.1))
+        dt = float(rng.choice([0.005, 0.01, 0.02, 0.05]))
+        lqr = ds.LQR(ds.plant_model(constants), tuple(10 ** rng.uniform(-3, 1, 3)), tuple(rng.uniform(2, 12, 2)), dt)
+        eig = lqr.closed_loop_eigenvalues
+        if np.any((eig.real < 0) & (np.abs(eig.imag) <= 1e-9 * np.abs(eig))):
+            break
+    else:
+        pytest.fail("no design with a negative real closed-loop eigenvalue in the sample")
     with pytest.raises(ValueError, match=rf"delay = {0.5 * dt} s is 0.5 loop periods"):
         lqr.latency_compensate(0.5 * dt)
     lqr.latency_compensate(dt)  # a whole period is an ordinary matrix power

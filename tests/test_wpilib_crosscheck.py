@@ -230,25 +230,21 @@ def gain_residual(K, A, B, Q, R):
 
 
 def test_riccati_residual_shows_which_gain_is_accurate():
-    """Wide designs (tolerances 1e-3 to 10, dt to 50 ms) where K differs from WPILib's by more
-    than 1e-8: one of the two gains is optimal to 1e-8 and the difference is the other's error.
+    """Wide designs (tolerances 1e-3 to 10, dt to 50 ms): our gain is optimal to 1e-9 in every one,
+    and where it differs from WPILib's by more than 1e-8 the difference is WPILib's error.
 
-    The finding, measured (a failure of ours, not WPILib's): in most such designs python-control's
-    DARE (scipy's solve_discrete_are) is the less accurate one, off by up to 8e-6 relative over
-    600 designs, while WPILib's gain is optimal to 2e-9; in a few it is the other way round. The
-    paper's design and the physical ranges above agree to 1e-9 (tests above)."""
-    from test_latency import random_designs
-    ours_worse = theirs_worse = 0
+    Measured before LQR refined python-control's gain with one Newton step: scipy's DARE was the
+    less accurate one there, off by up to 3e-7; WPILib's worst is about 5e-8 over these designs."""
+    from test_latency_compensation import random_designs
+    differing = 0
     for plant, dt, x_max, u_max in list(random_designs(200, seed=0)):
         wp_K = LinearQuadraticRegulator_3_2(np.asarray(plant.A), np.asarray(plant.B), x_max, u_max, dt).K()
         lqr = ds.LQR(plant, x_max, u_max, dt)
-        difference = np.abs(lqr.K - wp_K).max() / np.abs(wp_K).max()
-        if difference <= 1e-8:
-            continue
         ours = gain_residual(lqr.K, lqr.A_d, lqr.B_d, lqr.Q, lqr.R)
-        theirs = gain_residual(wp_K, lqr.A_d, lqr.B_d, lqr.Q, lqr.R)
-        assert min(ours, theirs) <= 1e-8 and min(ours, theirs) <= 0.3 * difference
-        assert 0.5 * difference <= max(ours, theirs) <= 2 * difference
-        ours_worse += ours > theirs
-        theirs_worse += theirs > ours
-    assert ours_worse >= 3 and theirs_worse >= 1
+        assert ours <= 1e-9, (x_max, u_max, dt, ours)
+        difference = np.abs(lqr.K - wp_K).max() / np.abs(wp_K).max()
+        if difference > 1e-8:
+            differing += 1
+            theirs = gain_residual(wp_K, lqr.A_d, lqr.B_d, lqr.Q, lqr.R)
+            assert 0.5 * difference <= theirs <= 2 * difference
+    assert differing >= 1  # the sample does hold designs where the two differ
