@@ -103,8 +103,9 @@ class JupyterLab:
         self.url = f"http://127.0.0.1:{port}"
 
     def page_url(self, relative_path: str) -> str:
-        """URL that opens ``relative_path`` (e.g. "notebooks/01_model.ipynb") in JupyterLab."""
-        return f"{self.url}/lab/tree/{relative_path}?token={self.token}"
+        """URL that opens ``relative_path`` (e.g. "notebooks/01_model.ipynb") in JupyterLab, alone:
+        in a new workspace, so no tab of an earlier page is restored next to it."""
+        return f"{self.url}/lab/workspaces/w{secrets.token_hex(4)}/tree/{relative_path}?token={self.token}"
 
     def api(self, path: str, method: str = "GET"):
         """JSON answer of the server's REST API at ``path`` (e.g. "status", "kernels")."""
@@ -241,3 +242,68 @@ def restart_and_run_all(page, timeout: float = 180_000) -> dict:
         return (failed || cells.every(c => c.execution_count !== null)) && ({KERNEL_IDLE_JS})();
     }}""", timeout=timeout)
     return notebook_json(page)
+
+
+# --- Sliders of an explorer (interactive.Explorer.widget(): sliders, an Image, an HTML text) ---
+
+EXPLORER_SELECTOR = ".jp-OutputArea-output .widget-vbox:has(.widget-slider):has(img)"
+# Resolves with [ms until the new image is loaded and painted, ms until the text changed], from the
+# key press on the slider's handle. Armed before the key is pressed.
+ARM_LATENCY_JS = """([explorer, slider]) => {
+    const box = document.querySelectorAll(%s)[explorer];
+    const handle = box.querySelectorAll('.widget-slider')[slider].querySelector('.noUi-handle');
+    const img = box.querySelector('img'), text = box.querySelector('.widget-html');
+    const oldSrc = img.src, oldText = text.textContent;
+    window.__latency = new Promise(resolve => {
+        let t0 = null, tText = null;
+        handle.addEventListener('keydown', () => { t0 = performance.now(); }, {once: true, capture: true});
+        const painted = () => requestAnimationFrame(() => {
+            const textWait = () => text.textContent !== oldText
+                ? resolve([performance.now() - t0, (tText || performance.now()) - t0])
+                : requestAnimationFrame(textWait);
+            textWait();
+        });
+        new MutationObserver((_, observer) => {
+            if (text.textContent !== oldText && tText === null) tText = performance.now();
+        }).observe(text, {subtree: true, childList: true, characterData: true});
+        new MutationObserver((_, observer) => {
+            if (img.src === oldSrc) return;
+            observer.disconnect();
+            if (img.complete && img.naturalWidth > 0) painted();
+            else img.addEventListener('load', painted, {once: true});
+        }).observe(img, {attributes: true, attributeFilter: ['src']});
+    });
+    handle.focus();
+}""" % json.dumps(EXPLORER_SELECTOR)
+
+
+def explorer_sliders(page) -> list[list[dict]]:
+    """For each explorer on the page, its sliders: description, value, min and max."""
+    return page.evaluate("""(selector) => [...document.querySelectorAll(selector)].map(box =>
+        [...box.querySelectorAll('.widget-slider')].map(s => {
+            const h = s.querySelector('.noUi-handle');
+            return {name: s.querySelector('.widget-label').textContent,
+                    value: +h.getAttribute('aria-valuenow'), min: +h.getAttribute('aria-valuemin'),
+                    max: +h.getAttribute('aria-valuemax'), readout: s.querySelector('.widget-readout').textContent};
+        }))""", EXPLORER_SELECTOR)
+
+
+def explorer_state(page, explorer: int) -> dict:
+    """The image (src, loaded, natural and shown size) and text of one explorer."""
+    return page.evaluate("""([selector, i]) => {
+        const box = document.querySelectorAll(selector)[i], img = box.querySelector('img');
+        return {src: img.src, loaded: img.complete && img.naturalWidth > 0, natural_width: img.naturalWidth,
+                shown_width: img.getBoundingClientRect().width, text: box.querySelector('.widget-html').textContent};
+    }""", [EXPLORER_SELECTOR, explorer])
+
+
+def move_slider(page, explorer: int, slider: int, key: str, timeout: float = 30_000) -> tuple[float, float]:
+    """Press ``key`` (e.g. "ArrowRight") on a focused slider; wait until the figure has changed,
+    loaded and been painted, and the text has changed. Returns (figure, text) latency in ms,
+    measured in the page with performance.now() from the key press."""
+    page.evaluate(ARM_LATENCY_JS, [explorer, slider])
+    page.keyboard.press(key)
+    figure_ms, text_ms = page.evaluate(
+        "(timeout) => Promise.race([window.__latency, new Promise((_, reject) => setTimeout("
+        "() => reject(new Error('the figure or the text did not change')), timeout))])", timeout)
+    return figure_ms, text_ms

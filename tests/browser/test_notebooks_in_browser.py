@@ -1,0 +1,194 @@
+"""What the student sees: every notebook, and every student copy, opened in JupyterLab in Chromium.
+
+Each notebook is opened once (module-scoped fixture) and driven in order: opened, checked, then
+"Restart Kernel and Run All Cells", checked again, then its sliders are moved. Every wait is for a
+state of the page (kernel idle, counts set, equations typeset, image loaded), never a fixed time.
+"""
+
+import json
+import re
+
+import pytest
+
+from diffswerve_lite import browser as real_browser
+from diffswerve_lite.classroom import notebook_paths
+
+NOTEBOOK_NAMES = [p.name for p in notebook_paths()]
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+WIDGET_FAILURES = ("Loading widget", "Error displaying widget")
+WIDGET_REPR = re.compile(r"\b(VBox|HBox|Box|\w*Slider|Image|HTML|Output)\((children|value|layout)=")
+RENDER_TIMEOUT = 30_000  # ms for MathJax, images and widgets to reach their state
+
+
+def display_blocks(nb: dict) -> int:
+    """The $$...$$ display equations in the markdown cells."""
+    return sum(len(re.findall(r"\$\$(.*?)\$\$", "".join(c["source"]), re.S))
+               for c in nb["cells"] if c["cell_type"] == "markdown")
+
+
+def png_outputs(nb: dict) -> int:
+    return sum("image/png" in o.get("data", {}) for c in nb["cells"] if c["cell_type"] == "code"
+               for o in c["outputs"])
+
+
+def widget_outputs(nb: dict) -> int:
+    return sum(WIDGET_VIEW in o.get("data", {}) for c in nb["cells"] if c["cell_type"] == "code"
+               for o in c["outputs"])
+
+
+def error_outputs(nb: dict) -> list[str]:
+    return [f"cell {i}: {o['ename']}: {o['evalue']}" for i, c in enumerate(nb["cells"])
+            if c["cell_type"] == "code" and "raises-exception" not in c["metadata"].get("tags", [])
+            for o in c["outputs"] if o["output_type"] == "error"]
+
+
+EQUATIONS = ".jp-MarkdownCell mjx-container[display='true']"
+IMAGES = ".jp-OutputArea-output[data-mime-type='image/png'] img"
+IMAGES_LOADED_JS = f"""(n) => {{
+    const images = [...document.querySelectorAll({json.dumps(IMAGES)})];
+    return images.length >= n && images.every(img => img.complete && img.naturalWidth > 0);
+}}"""
+
+
+def wait_until_rendered(page, nb):
+    """Wait until every display equation is typeset and every stored figure loaded; on a timeout
+    return, and let the assertions report the counts."""
+    from playwright.sync_api import TimeoutError
+    for condition, expected in ((f"(n) => document.querySelectorAll({json.dumps(EQUATIONS)}).length >= n",
+                                 display_blocks(nb)), (IMAGES_LOADED_JS, png_outputs(nb))):
+        try:
+            page.wait_for_function(condition, arg=expected, timeout=RENDER_TIMEOUT)
+        except TimeoutError:
+            pass
+
+
+def assert_equations_render(page, nb):
+    wait_until_rendered(page, nb)
+    assert page.locator(EQUATIONS).count() == display_blocks(nb), "display equations typeset vs $$ blocks"
+    errors = page.locator("mjx-merror").all_text_contents()
+    assert not errors, f"MathJax errors: {errors}"
+    raw = [t for t in page.locator(".jp-MarkdownCell .jp-RenderedMarkdown").all_text_contents() if "$$" in t]
+    assert not raw, f"raw TeX left: {raw[0][:200]}"
+
+
+def assert_figures_load(page, nb):
+    page.wait_for_function(IMAGES_LOADED_JS, arg=png_outputs(nb), timeout=RENDER_TIMEOUT)
+    assert page.locator(IMAGES).count() == png_outputs(nb)
+
+
+def assert_widgets_render(page, nb):
+    expected = widget_outputs(nb)
+    # A widget output holds the widget's root view; while loading, or after failing, it holds text.
+    selector = ".jp-OutputArea-output:has(> .jupyter-widgets)"
+    page.wait_for_function(f"""(n) => document.querySelectorAll({json.dumps(selector)}).length >= n
+        || /Error displaying widget/.test(document.body.textContent)""", arg=expected, timeout=RENDER_TIMEOUT)
+    assert page.locator(selector).count() == expected
+    text = page.locator(".jp-OutputArea").all_text_contents()
+    for failure in WIDGET_FAILURES:
+        assert not any(failure in t for t in text), failure
+    reprs = [m.group(0) for t in text for m in [WIDGET_REPR.search(t)] if m]
+    assert not reprs, f"a widget shown as its text repr: {reprs}"
+
+
+class Opened:
+    """One notebook of the served copy, open in a page, with what was seen on the way."""
+
+    def __init__(self, page, lab, path):
+        self.page, self.lab, self.path = page, lab, path
+        real_browser.open_notebook(page, lab, path)
+        self.stored = real_browser.notebook_json(page)
+        wait_until_rendered(page, self.stored)  # the checks on opening see a fully rendered page
+        self.dirty_after_opening = page.evaluate(real_browser.DIRTY_JS)
+        self.ran = None
+
+    def run_all(self):
+        if self.ran is None:
+            self.ran = real_browser.restart_and_run_all(self.page)
+        return self.ran
+
+
+@pytest.fixture(scope="module", params=NOTEBOOK_NAMES)
+def notebook(request, browser, jupyter_lab):
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    opened = Opened(context.new_page(), jupyter_lab, f"notebooks/{request.param}")
+    yield opened
+    context.close()
+
+
+@pytest.fixture(scope="module", params=NOTEBOOK_NAMES)
+def student_copy(request, browser, jupyter_lab):
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    opened = Opened(context.new_page(), jupyter_lab, f"student/{request.param}")
+    yield opened
+    context.close()
+
+
+class TestNotebook:
+    def test_not_modified_after_opening(self, notebook):
+        assert notebook.dirty_after_opening == {"model": False, "tab": False}
+
+    def test_equations_render_on_opening(self, notebook):
+        assert_equations_render(notebook.page, notebook.stored)
+
+    def test_stored_figures_load_on_opening(self, notebook):
+        assert_figures_load(notebook.page, notebook.stored)
+
+    def test_restart_and_run_all_has_no_error(self, notebook):
+        ran = notebook.run_all()
+        assert not error_outputs(ran)
+        counts = [c["execution_count"] for c in ran["cells"]
+                  if c["cell_type"] == "code" and "".join(c["source"]).strip()]
+        assert None not in counts
+
+    def test_equations_render_after_running(self, notebook):
+        assert_equations_render(notebook.page, notebook.run_all())
+
+    def test_figures_are_produced_and_load(self, notebook):
+        ran = notebook.run_all()
+        assert png_outputs(ran) == png_outputs(notebook.stored), "figures produced vs stored"
+        assert_figures_load(notebook.page, ran)
+
+    def test_widgets_render(self, notebook):
+        assert_widgets_render(notebook.page, notebook.run_all())
+
+    def test_each_slider_changes_the_figure_and_the_numbers(self, notebook):
+        ran = notebook.run_all()
+        page = notebook.page
+        explorers = real_browser.explorer_sliders(page)
+        assert len(explorers) == widget_outputs(ran)
+        for i, sliders in enumerate(explorers):
+            for j, slider in enumerate(sliders):
+                before = real_browser.explorer_state(page, i)
+                key = "ArrowRight" if slider["value"] < slider["max"] else "ArrowLeft"
+                real_browser.move_slider(page, i, j, key)  # waits for the new figure and text
+                after = real_browser.explorer_state(page, i)
+                assert after["loaded"], slider["name"]
+                assert after["src"] != before["src"] and after["text"] != before["text"], slider["name"]
+
+
+class TestStudentCopy:
+    def test_not_modified_after_opening(self, student_copy):
+        assert student_copy.dirty_after_opening == {"model": False, "tab": False}
+
+    def test_has_no_outputs_and_no_error(self, student_copy):
+        assert not any(c.get("outputs") for c in student_copy.stored["cells"])
+        assert student_copy.page.locator(".jp-OutputArea-output").count() == 0
+
+    def test_equations_render(self, student_copy):
+        assert_equations_render(student_copy.page, student_copy.stored)
+
+
+def test_the_modified_check_sees_a_rewritten_kernelspec(browser, jupyter_lab):
+    """The check above can fail: a notebook whose kernelspec ipykernel rewrites is seen modified."""
+    source = jupyter_lab.root / "notebooks" / NOTEBOOK_NAMES[0]
+    nb = json.loads(source.read_text(encoding="utf-8"))
+    nb["metadata"]["kernelspec"]["display_name"] = "Python 3"
+    (jupyter_lab.root / "control.ipynb").write_text(json.dumps(nb), encoding="utf-8")
+    context = browser.new_context()
+    try:
+        page = context.new_page()
+        real_browser.open_notebook(page, jupyter_lab, "control.ipynb")
+        wait_until_rendered(page, nb)
+        assert page.evaluate(real_browser.DIRTY_JS) == {"model": True, "tab": True}
+    finally:
+        context.close()
