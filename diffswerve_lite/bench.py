@@ -10,7 +10,11 @@ notebooks: the notebook suite under strict nbval, serially, against a floor of a
 notebooks that only import numpy, control, matplotlib and the package.
 
 widgets: the slider callbacks of notebooks 04-06, from new slider values to the redrawn PNG
-and text (target: at most 150 ms).
+and text (Python only).
+
+browser: the same sliders end to end in JupyterLab in headless Chromium: from a key press on the
+focused slider until the new figure has loaded and been painted, measured in the page with
+performance.now() (targets: median <= 150 ms, worst <= 250 ms per slider).
 """
 
 from __future__ import annotations
@@ -184,14 +188,49 @@ def bench_widgets(args) -> dict:
     return figures
 
 
+def bench_browser(args) -> dict:
+    import json
+    import statistics
+
+    from . import browser
+    from .classroom import NOTEBOOKS, notebook_paths
+    reason = browser.why_no_browser()
+    if reason:
+        raise SystemExit(reason)
+    with_sliders = [p.name for p in notebook_paths() if "interactive." in "".join(
+        "".join(c["source"]) for c in json.loads(p.read_text(encoding="utf-8"))["cells"] if c["cell_type"] == "code")]
+    figures = {}
+    print(f"sliders in JupyterLab in headless Chromium: key press -> new figure loaded and painted, "
+          f"{args.changes} changes per slider after one warm-up (targets: median <= 150 ms, worst <= 250 ms)")
+    with browser.jupyter_lab(NOTEBOOKS) as lab, browser.chromium() as chromium:
+        context = chromium.new_context(viewport={"width": 1280, "height": 900})
+        page = context.new_page()
+        for name in with_sliders:
+            browser.open_notebook(page, lab, f"notebooks/{name}")
+            browser.restart_and_run_all(page)
+            for i, sliders in enumerate(browser.explorer_sliders(page)):
+                for j, slider in enumerate(sliders):
+                    # Alternate right and left: the slider stays where the notebook put it.
+                    keys = ["ArrowRight", "ArrowLeft"] if slider["value"] < slider["max"] else ["ArrowLeft", "ArrowRight"]
+                    times = [browser.move_slider(page, i, j, keys[k % 2])[0] for k in range(args.changes + 1)][1:]
+                    label = f"{name[:2]} {slider['name']}"
+                    figures[f"{label} median [ms]"] = statistics.median(times)
+                    figures[f"{label} worst [ms]"] = max(times)
+                    print(f"  {label:24s} median {statistics.median(times):6.1f} ms, worst {max(times):6.1f} ms")
+        context.close()
+    return figures
+
+
 def main(argv=None) -> dict:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("what", nargs="?", choices=("loop", "notebooks", "widgets"), default="loop")
+    parser.add_argument("what", nargs="?", choices=("loop", "notebooks", "widgets", "browser"), default="loop")
     parser.add_argument("--steps", type=int, default=2000, help="loop: closed-loop steps")
     parser.add_argument("--trials", type=int, default=1000, help="loop: Monte Carlo trials")
     parser.add_argument("--repeats", type=int, default=5, help="runs; the best one counts")
+    parser.add_argument("--changes", type=int, default=12, help="browser: slider changes timed per slider")
     args = parser.parse_args(argv)
-    return {"loop": bench_loop, "notebooks": bench_notebooks, "widgets": bench_widgets}[args.what](args)
+    return {"loop": bench_loop, "notebooks": bench_notebooks, "widgets": bench_widgets,
+            "browser": bench_browser}[args.what](args)
 
 
 if __name__ == "__main__":

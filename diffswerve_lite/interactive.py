@@ -1,21 +1,26 @@
 """Sliders for the notebooks (ipywidgets): tune, release, see the figure and numbers redrawn.
 
-Each explorer keeps one matplotlib Figure and only moves its lines when a slider is released
-(``continuous_update=False``), then sends the PNG to an Image widget. ``Explorer.update`` is
-the whole callback, from slider values to new picture and text; the latency benchmark
-(python -m diffswerve_lite.bench widgets) times exactly that.
+Each explorer keeps one matplotlib Figure. On a slider change (released, or one key press:
+``continuous_update=False``) ``Explorer.update`` moves the lines and redraws only what changed
+(matplotlib's blitting: the artists marked animated over a cached background, unless an axis
+limit moved), then sends a PNG to an Image widget. The PNG has twice the pixels of the size it is
+shown at (HiDPI screens stay sharp) and is written with fast zlib compression: encoding is a
+large part of the time from slider to picture. The latency benchmarks are
+``python -m diffswerve_lite.bench widgets`` (this callback) and ``... bench browser`` (end to end).
 """
 
 from __future__ import annotations
 
-import io
 import math
+import struct
+import zlib
 
-import control
+import matplotlib
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from .loop import desaturate
 from .lqr import LQR
 from .model import plant_model
 from .plots import INPUT_LABELS, STATE_LABELS
@@ -24,38 +29,62 @@ from .simulation import rmse, simulate
 
 TURN = math.pi / 2  # rad, the 90 degree turn every explorer shows
 DT = 0.02  # s
+MAX_VOLTAGE = 12.0  # V, the battery
+CSS_DPI = 80  # px per inch the figure is shown at (the notebooks' figure.dpi)
+PIXEL_RATIO = 2  # device pixels per shown pixel in the PNG
+PNG_COMPRESSION = 1  # zlib level: fastest, and a plot is mostly flat colour anyway
+SLIDER_LAYOUT = {"width": "480px"}  # one slider a row: a decade spans more than 100 px
 
 
 class Explorer:
     """One figure, some sliders, a text panel. ``draw(fig)`` lays out the axes once and
-    returns ``redraw(**values) -> str``, which moves the lines and returns the numbers."""
+    returns ``redraw(**values) -> str``, which moves the lines and returns the numbers.
+    Artists that ``redraw`` changes are marked ``set_animated(True)`` by ``draw``."""
 
-    def __init__(self, draw, sliders: dict, figsize=(8.0, 4.5)):
-        self.figure = Figure(figsize=figsize, dpi=80, layout="constrained")
-        FigureCanvasAgg(self.figure)
+    def __init__(self, draw, sliders: dict, figsize=(9.0, 4.5)):
+        self.figure = Figure(figsize=figsize, dpi=CSS_DPI * PIXEL_RATIO, layout="constrained")
+        self.canvas = FigureCanvasAgg(self.figure)
         self.redraw = draw(self.figure)
         self.defaults = {name: spec[1] for name, spec in sliders.items()}
         self.sliders = sliders
         self.png, self.text = b"", ""
+        self._background, self._limits = None, None
         self.update(**self.defaults)
         self.figure.set_layout_engine("none")  # laid out once: later redraws skip the solver
 
+    @property
+    def shown_size(self) -> tuple[int, int]:
+        """(width, height) in CSS px the figure is shown at: half its PNG's pixels."""
+        width, height = self.figure.get_size_inches() * CSS_DPI
+        return int(round(width)), int(round(height))
+
     def update(self, **values) -> None:
         self.text = self.redraw(**values)
-        for ax in self.figure.axes:
-            ax.relim()
-            ax.autoscale_view()
-        buffer = io.BytesIO()
-        self.figure.savefig(buffer, format="png")
-        self.png = buffer.getvalue()
+        # Limits on tick marks: they move only when the data crosses a tick, and the cached
+        # background stays valid in between.
+        with matplotlib.rc_context({"axes.autolimit_mode": "round_numbers"}):
+            for ax in self.figure.axes:
+                ax.relim()
+                ax.autoscale_view(scalex=False)  # each explorer fixes its time axis
+        limits = [(ax.get_xlim(), ax.get_ylim()) for ax in self.figure.axes]
+        if limits != self._limits:  # ticks move: a full draw, then cache what stays
+            self.canvas.draw()  # draws everything but the animated artists
+            self._background, self._limits = self.canvas.copy_from_bbox(self.figure.bbox), limits
+        else:
+            self.canvas.restore_region(self._background)
+        for artist in self.figure.findobj(lambda a: a.get_animated() and a.get_visible()):
+            self.figure.draw_artist(artist)
+        self.png = png_bytes(np.asarray(self.canvas.buffer_rgba()))
 
     def widget(self):
         import ipywidgets as widgets
         controls = {name: cls(value=value, min=lo, max=hi, step=step, description=name,
                               continuous_update=False, readout_format=readout,
-                              style={"description_width": "initial"})
+                              style={"description_width": "140px"}, layout=SLIDER_LAYOUT)
                     for name, (cls, value, lo, hi, step, readout) in self.sliders.items()}
-        image = widgets.Image(value=self.png, format="png")
+        width, height = self.shown_size
+        image = widgets.Image(value=self.png, format="png",
+                              layout={"width": f"{width}px", "height": f"{height}px"})
         text = widgets.HTML(f"<pre>{self.text}</pre>")
 
         def changed(_):
@@ -64,35 +93,86 @@ class Explorer:
 
         for control_ in controls.values():
             control_.observe(changed, names="value")
-        return widgets.VBox([widgets.HBox(list(controls.values())), image, text])
+        return widgets.VBox([*controls.values(), image, text])
+
+
+def png_bytes(rgba: np.ndarray) -> bytes:
+    """A PNG of an (height, width, 4) uint8 RGBA array, rows unfiltered, zlib level 1.
+
+    Written here because Pillow (what matplotlib's savefig uses) always chooses a filter for
+    every row, which makes encoding a 1440 x 720 figure about 3x slower than the zlib pass
+    itself; on a plot, unfiltered rows compress about as well."""
+    height, width, _ = rgba.shape
+    rows = np.zeros((height, 1 + 4 * width), np.uint8)  # each row: filter type 0 (None), pixels
+    rows[:, 1:] = rgba.reshape(height, -1)
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+    header = struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)  # 8 bits, RGBA, deflate, no interlace
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
+            + chunk(b"IDAT", zlib.compress(rows.tobytes(), PNG_COMPRESSION)) + chunk(b"IEND", b""))
+
+
+def _animated(*artists):
+    for artist in artists:
+        artist.set_animated(True)
+    return list(artists)
+
+
+LEGEND = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "fontsize": "small"}  # right of the axes, off the data
+
+
+def _voltage_axes(ax, limit_label=True):
+    """Voltage axes fixed at 1.15 x the battery's 12 V, with the limit lines (animated: they move)."""
+    limits = _animated(*(ax.axhline(level, color="r", ls=":", lw=1) for level in (MAX_VOLTAGE, -MAX_VOLTAGE)))
+    if limit_label:
+        limits[0].set_label(f"±{MAX_VOLTAGE:g} V limit")
+    ax.set_ylim(-1.15 * MAX_VOLTAGE, 1.15 * MAX_VOLTAGE)
+    ax.set_autoscaley_on(False)
+    ax.set_ylabel("voltage [V]")
+    ax.set_xlabel("time [s]")
+    return limits
 
 
 def _lqr_figure(fig):
     plant = plant_model()
     ax_theta, ax_u = fig.subplots(2, 1, sharex=True)
-    theta_line, = ax_theta.plot([], [])
-    ax_theta.axhline(TURN, color="k", ls="--", lw=1)
-    u_line, = ax_u.plot([], [], label="V_top = V_bottom")
+    theta_line, = _animated(*ax_theta.plot([], [], label="θ"))
+    ax_theta.axhline(TURN, color="k", ls="--", lw=1, label="reference")
+    u_line, = _animated(*ax_u.step([], [], where="post", label="V_top = V_bottom"))
+    _voltage_axes(ax_u)
     ax_theta.set_ylabel(STATE_LABELS[2])
-    ax_u.set_ylabel("voltage [V]")
-    ax_u.set_xlabel("time [s]")
-    ax_u.legend(loc="upper right")
+    ax_theta.set_xlim(0.0, 3.0)
+    ax_theta.legend(**LEGEND)
+    ax_u.legend(**LEGEND)
+    title, = _animated(ax_theta.set_title(" "))
 
     def redraw(velocity_tolerance, theta_tolerance, dt):
         lqr = LQR(plant, (velocity_tolerance, velocity_tolerance, theta_tolerance), (12.0, 12.0), dt)
-        t = np.arange(int(round(3.0 / dt)) + 1) * dt
-        r = np.array([[0.0], [0.0], [TURN]])
-        closed = control.ss(lqr.A_d - lqr.B_d @ lqr.K, lqr.B_d @ lqr.K, np.eye(3), 0, dt)
-        x = control.forced_response(closed, t, np.tile(r, (1, t.size))).states
-        u = lqr.K @ (r - x)
-        theta_line.set_data(t, x[2])
-        u_line.set_data(t, u[0])
-        ax_theta.set_title(f"LQR alone, x_max = [{velocity_tolerance:.3g}, {velocity_tolerance:.3g}, "
-                           f"{theta_tolerance:.3g}], dt = {dt:g} s")
+        steps = int(round(3.0 / dt))
+        t = np.arange(steps + 1) * dt
+        r = np.array([0.0, 0.0, TURN])
+        # The loop's rule (WPILib's desaturateInputVector): an input above the battery's 12 V is
+        # scaled down with the other one, so the plot shows what the motors can do.
+        x, u, asked = np.zeros((steps + 1, 3)), np.zeros((steps + 1, 2)), 0.0
+        for k in range(steps + 1):
+            wanted = lqr.K @ (r - x[k])
+            asked = max(asked, float(np.abs(wanted).max()))
+            u[k] = desaturate(wanted, MAX_VOLTAGE)
+            if k < steps:
+                x[k + 1] = lqr.A_d @ x[k] + lqr.B_d @ u[k]
+        theta_line.set_data(t, x[:, 2])
+        u_line.set_data(t, u[:, 0])
+        title.set_text(f"LQR alone, x_max = [{velocity_tolerance:.3g}, {velocity_tolerance:.3g}, "
+                       f"{theta_tolerance:.3g}], dt = {dt:g} s")
+        if asked > MAX_VOLTAGE:
+            peak = f"peak |u|: asks {fmt(asked, 1)} V, the loop scales it to {fmt(MAX_VOLTAGE, 0)} V"
+        else:
+            peak = f"peak |u| = {fmt(asked, 2)} V (the battery has {fmt(MAX_VOLTAGE, 0)} V)"
         return ("K =\n" + fmt(lqr.K, 4) +
                 "\nclosed-loop |z|   : " + fmt(np.sort(np.abs(lqr.closed_loop_eigenvalues))[::-1], 4) +
                 "\ntime constants [s]: " + fmt(np.sort(lqr.time_constants)[::-1], 4) +
-                f"\npeak |u| = {fmt(np.abs(u).max(), 2)} V, theta at 3 s = {fmt(x[2, -1], 3)} rad")
+                f"\n{peak}, theta at 3 s = {fmt(x[-1, 2], 3)} rad")
     return redraw
 
 
@@ -101,11 +181,14 @@ def _kalman_figure(fig):
     axes = fig.subplots(2, 1, sharex=True)
     lines = []
     for ax, i in zip(axes, (0, 2)):
-        lines.append((ax.plot([], [], ".", ms=3, alpha=0.5, label="measurement")[0],
-                      ax.plot([], [], label="estimate")[0], ax.plot([], [], "k--", lw=1, label="true")[0]))
+        lines.append(_animated(ax.plot([], [], ".", ms=3, alpha=0.5, label="measurement")[0],
+                               ax.plot([], [], label="estimate")[0],
+                               ax.plot([], [], "k--", lw=1, label="true")[0]))
         ax.set_ylabel(STATE_LABELS[i])
-    axes[0].legend(loc="upper right")
+    axes[0].legend(**LEGEND)
     axes[1].set_xlabel("time [s]")
+    axes[1].set_xlim(0.0, 150 * DT)
+    title, = _animated(axes[0].set_title(" "))
 
     def redraw(state_std, meas_std, seed):
         references = np.tile([0.0, 0.0, TURN], (150, 1))
@@ -114,6 +197,7 @@ def _kalman_figure(fig):
             measured.set_data(run.t, run.y[:, i])
             estimated.set_data(run.t, run.xhat[:, i])
             true.set_data(run.t, run.x[:, i])
+        title.set_text(f"Kalman filter, state_std = {state_std:.3g}, meas_std = {meas_std:.3g}, seed = {seed}")
         return ("RMSE of the measurement: " + fmt(rmse(run.y, run.x), 5) +
                 "\nRMSE of the estimate   : " + fmt(rmse(run.xhat, run.x), 5))
     return redraw
@@ -126,41 +210,49 @@ def _loop_figure(fig):
     references[t >= 0.2, :2] = [300.0, -300.0]
     references[t >= 1.0, 2] = TURN
     ax_w, ax_theta, ax_u = fig.subplots(3, 1, sharex=True)
-    ax_w.plot(t + DT, (references[:, 0] - references[:, 1]) / 2, "k--", lw=1)
-    ax_theta.plot(t + DT, references[:, 2], "k--", lw=1)
-    wheel, = ax_w.plot([], [])
-    theta, = ax_theta.plot([], [])
-    u_lines = [ax_u.step([], [], where="post", label=label)[0] for label in INPUT_LABELS]
-    limits = [ax_u.axhline(0.0, color="r", ls=":", lw=1) for _ in range(2)]
+    ax_w.plot(t + DT, (references[:, 0] - references[:, 1]) / 2, "k--", lw=1, label="reference")
+    ax_theta.plot(t + DT, references[:, 2], "k--", lw=1, label="reference")
+    wheel, = _animated(*ax_w.plot([], [], label="true"))
+    estimate, = _animated(*ax_theta.plot([], [], lw=1, alpha=0.8, label="estimate"))
+    theta, = _animated(*ax_theta.plot([], [], label="true", color="C0"))
+    u_lines = [_animated(ax_u.step([], [], where="post", label=label)[0])[0] for label in INPUT_LABELS]
+    limits = _voltage_axes(ax_u)
     ax_w.set_ylabel("wheel [rad/s]")
     ax_theta.set_ylabel(STATE_LABELS[2])
-    ax_u.set_ylabel("voltage [V]")
-    ax_u.set_xlabel("time [s]")
-    ax_u.legend(loc="upper right")
+    ax_w.set_xlim(0.0, t[-1] + DT)
+    ax_w.legend(**LEGEND)
+    ax_theta.legend(**LEGEND)
+    legend, = _animated(ax_u.legend(**LEGEND))
+    title, = _animated(ax_w.set_title(" "))
 
     def redraw(meas_std, max_voltage, seed):
         run = simulate(plant, DT, references, meas_std=(meas_std,) * 3, max_voltage=max_voltage, seed=seed)
         wheel.set_data(run.t, (run.x[:, 0] - run.x[:, 1]) / 2)
         theta.set_data(run.t, run.x[:, 2])
+        estimate.set_data(run.t, run.xhat[:, 2])
         for line, column in zip(u_lines, run.u.T):
             line.set_data(run.t, column)
         for line, level in zip(limits, (max_voltage, -max_voltage)):
             line.set_ydata([level, level])
+        legend.get_texts()[-1].set_text(f"±{max_voltage:g} V limit")
+        title.set_text(f"closed loop, meas_std = {meas_std:.3g}, max_voltage = {max_voltage:g} V, seed = {seed}")
         saturated = np.isclose(np.abs(run.u).max(axis=1), max_voltage)
         return (f"peak |u| = {fmt(np.abs(run.u).max(), 2)} V, steps at the limit: {int(saturated.sum())}, "
-                f"wheel speed at the end: {fmt((run.x[-1, 0] - run.x[-1, 1]) / 2, 2)} rad/s (reference 300)")
+                f"wheel speed at the end: {fmt((run.x[-1, 0] - run.x[-1, 1]) / 2, 2)} rad/s (reference 300)"
+                f"\nRMSE of the estimate: " + fmt(rmse(run.xhat, run.x), 4))
     return redraw
 
 
 def _log(value, lo, hi):
+    """A slider over the decades 10**lo .. 10**hi, in steps of 0.05 decade."""
     import ipywidgets as widgets
-    return (widgets.FloatLogSlider, value, lo, hi, 0.1, ".3g")
+    return (widgets.FloatLogSlider, value, lo, hi, 0.05, ".3g")
 
 
 def lqr_explorer() -> Explorer:
     """Notebook 04: Bryson tolerances and dt -> K, poles, time constants and the LQR's turn."""
     import ipywidgets as widgets
-    return Explorer(_lqr_figure, {"velocity_tolerance": _log(0.1, -2, 2), "theta_tolerance": _log(0.01, -4, 0),
+    return Explorer(_lqr_figure, {"velocity_tolerance": _log(0.1, -2, 2), "theta_tolerance": _log(0.01, -3, 0),
                                   "dt": (widgets.FloatSlider, 0.02, 0.005, 0.05, 0.005, ".3f")})
 
 
@@ -176,4 +268,4 @@ def loop_explorer() -> Explorer:
     import ipywidgets as widgets
     return Explorer(_loop_figure, {"meas_std": _log(0.01, -3, 0),
                                    "max_voltage": (widgets.FloatSlider, 12.0, 2.0, 12.0, 0.5, ".1f"),
-                                   "seed": (widgets.IntSlider, 1, 0, 9, 1, "d")}, figsize=(8.0, 5.5))
+                                   "seed": (widgets.IntSlider, 1, 0, 9, 1, "d")}, figsize=(9.0, 5.5))

@@ -13,8 +13,14 @@ STYLE = {"figure.figsize": (8.0, 5.0), "figure.dpi": 80, "axes.grid": True, "gri
 
 
 def use_style() -> None:
-    """Apply the notebooks' plot style (fixed size, so the figure text nbval sees is stable)."""
+    """Apply the notebooks' plot style (fixed size, so the figure text nbval sees is stable).
+
+    In a notebook with the inline backend, figures are also sent at twice their pixels and shown
+    at their size ("retina"), so they stay sharp on HiDPI screens."""
     plt.rcParams.update(STYLE)
+    if "inline" in plt.get_backend():
+        from matplotlib_inline.backend_inline import set_matplotlib_formats
+        set_matplotlib_formats("retina")
 
 
 def _trial(array, trial):
