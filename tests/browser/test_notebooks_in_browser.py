@@ -74,6 +74,10 @@ def assert_equations_render(page, nb):
 def assert_figures_load(page, nb):
     page.wait_for_function(IMAGES_LOADED_JS, arg=png_outputs(nb), timeout=RENDER_TIMEOUT)
     assert page.locator(IMAGES).count() == png_outputs(nb)
+    sizes = page.evaluate(f"""() => [...document.querySelectorAll({json.dumps(IMAGES)})].map(
+        img => [img.naturalWidth, img.getBoundingClientRect().width])""")
+    stretched = [size for size in sizes if size[1] > size[0] + 0.5]
+    assert not stretched, f"figures shown wider than their pixels (natural, shown): {stretched}"
 
 
 def assert_widgets_render(page, nb):
@@ -163,6 +167,8 @@ class TestNotebook:
                 real_browser.move_slider(page, i, j, key)  # waits for the new figure and text
                 after = real_browser.explorer_state(page, i)
                 assert after["loaded"], slider["name"]
+                # HiDPI: two device pixels per shown pixel, never stretched
+                assert after["shown_width"] * 2 == pytest.approx(after["natural_width"], abs=1), slider["name"]
                 assert after["src"] != before["src"] and after["text"] != before["text"], slider["name"]
 
 
