@@ -20,6 +20,7 @@ performance.now() (targets: median <= 150 ms, worst <= 250 ms per slider).
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -172,7 +173,8 @@ def bench_widgets(args) -> dict:
     from .plots import use_style
     use_style()  # the notebooks' look: same figure cost
     figures = {}
-    print(f"slider callbacks (new values -> redrawn PNG and text), {args.repeats} runs of each of 3 settings")
+    print(f"slider callbacks (new values -> redrawn PNG and text), {args.repeats} runs of each of 3 settings, "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     for name, (make, settings) in cases.items():
         explorer = make()
         times = []
@@ -199,7 +201,7 @@ def bench_browser(args) -> dict:
         raise SystemExit(reason)
     with_sliders = [p.name for p in notebook_paths() if "interactive." in "".join(
         "".join(c["source"]) for c in json.loads(p.read_text(encoding="utf-8"))["cells"] if c["cell_type"] == "code")]
-    figures = {}
+    figures = {"load average before [1 min]": os.getloadavg()[0]}
     print(f"sliders in JupyterLab in headless Chromium: key press -> new figure loaded and painted, "
           f"{args.changes} changes per slider after one warm-up (targets: median <= 150 ms, worst <= 250 ms)")
     with browser.jupyter_lab(NOTEBOOKS) as lab, browser.chromium() as chromium:
@@ -218,6 +220,9 @@ def bench_browser(args) -> dict:
                     figures[f"{label} worst [ms]"] = max(times)
                     print(f"  {label:24s} median {statistics.median(times):6.1f} ms, worst {max(times):6.1f} ms")
         context.close()
+    figures["load average after [1 min]"] = os.getloadavg()[0]
+    print(f"  load average (1 min) before {figures['load average before [1 min]']:.1f}, after "
+          f"{figures['load average after [1 min]']:.1f}, on {os.cpu_count()} cores: other work slows every figure")
     return figures
 
 

@@ -203,11 +203,29 @@ DIRTY_JS = f"""() => ({{model: {_CURRENT}.model.dirty,
 
 
 def open_notebook(page, lab: JupyterLab, relative_path: str, timeout: float = PAGE_TIMEOUT) -> None:
-    """Open a notebook of ``lab`` in ``page`` and wait until its kernel is connected and idle."""
-    page.goto(lab.page_url(relative_path))
+    """Open a notebook of ``lab`` in ``page``, alone, and wait until its kernel is connected and idle.
+
+    A page that shows ``lab`` already closes its notebooks (shutting their kernels down) and opens
+    this one in place, which saves loading JupyterLab again."""
+    if page.url.startswith(lab.url + "/lab") and page.evaluate("() => !!window.jupyterapp"):
+        close_notebooks(page)
+        page.evaluate("(path) => { window.jupyterapp.commands.execute('docmanager:open', {path}); }",
+                      relative_path)
+    else:
+        page.goto(lab.page_url(relative_path))
     page.wait_for_function(f"() => window.jupyterapp && {_CURRENT} && {_CURRENT}.context "
                            f"&& {_CURRENT}.context.path === {json.dumps(relative_path)}", timeout=timeout)
     wait_for_idle_kernel(page, timeout)
+
+
+def close_notebooks(page) -> None:
+    """Shut down the kernels of the open documents and close them, unsaved (the server's copy)."""
+    page.evaluate("""async () => {
+        for (const widget of Array.from(window.jupyterapp.shell.widgets('main'))) {
+            if (widget.sessionContext) await widget.sessionContext.shutdown();
+            widget.dispose();
+        }
+    }""")
 
 
 def wait_for_idle_kernel(page, timeout: float = PAGE_TIMEOUT) -> None:

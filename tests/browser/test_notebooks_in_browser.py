@@ -111,20 +111,25 @@ class Opened:
         return self.ran
 
 
-@pytest.fixture(scope="module", params=NOTEBOOK_NAMES)
-def notebook(request, browser, jupyter_lab):
+@pytest.fixture(scope="module")
+def lab_page(browser, jupyter_lab):
+    """One page for the module: each notebook opens in it in place of the previous one."""
     context = browser.new_context(viewport={"width": 1280, "height": 900})
-    opened = Opened(context.new_page(), jupyter_lab, f"notebooks/{request.param}")
-    yield opened
+    page = context.new_page()
+    yield page
+    if "/lab" in page.url:
+        real_browser.close_notebooks(page)  # and their kernels
     context.close()
 
 
 @pytest.fixture(scope="module", params=NOTEBOOK_NAMES)
-def student_copy(request, browser, jupyter_lab):
-    context = browser.new_context(viewport={"width": 1280, "height": 900})
-    opened = Opened(context.new_page(), jupyter_lab, f"student/{request.param}")
-    yield opened
-    context.close()
+def notebook(request, lab_page, jupyter_lab):
+    return Opened(lab_page, jupyter_lab, f"notebooks/{request.param}")
+
+
+@pytest.fixture(scope="module", params=NOTEBOOK_NAMES)
+def student_copy(request, lab_page, jupyter_lab):
+    return Opened(lab_page, jupyter_lab, f"student/{request.param}")
 
 
 class TestNotebook:
@@ -184,17 +189,11 @@ class TestStudentCopy:
         assert_equations_render(student_copy.page, student_copy.stored)
 
 
-def test_the_modified_check_sees_a_rewritten_kernelspec(browser, jupyter_lab):
+def test_the_modified_check_sees_a_rewritten_kernelspec(lab_page, jupyter_lab):
     """The check above can fail: a notebook whose kernelspec ipykernel rewrites is seen modified."""
     source = jupyter_lab.root / "notebooks" / NOTEBOOK_NAMES[0]
     nb = json.loads(source.read_text(encoding="utf-8"))
     nb["metadata"]["kernelspec"]["display_name"] = "Python 3"
     (jupyter_lab.root / "control.ipynb").write_text(json.dumps(nb), encoding="utf-8")
-    context = browser.new_context()
-    try:
-        page = context.new_page()
-        real_browser.open_notebook(page, jupyter_lab, "control.ipynb")
-        wait_until_rendered(page, nb)
-        assert page.evaluate(real_browser.DIRTY_JS) == {"model": True, "tab": True}
-    finally:
-        context.close()
+    opened = Opened(lab_page, jupyter_lab, "control.ipynb")
+    assert opened.dirty_after_opening == {"model": True, "tab": True}
