@@ -204,7 +204,8 @@ def bench_browser(args) -> dict:
     figures = {"load average before [1 min]": os.getloadavg()[0]}
     print(f"sliders in JupyterLab in headless Chromium: key press -> new figure loaded and painted, "
           f"{args.changes} changes per slider after one warm-up (targets: median <= 150 ms, worst <= 250 ms)")
-    with browser.jupyter_lab(NOTEBOOKS) as lab, browser.chromium() as chromium:
+    # JupyterLab's default settings, as a student has them (the tests render every cell instead).
+    with browser.jupyter_lab(NOTEBOOKS, settings=browser.NO_NEWS) as lab, browser.chromium() as chromium:
         context = chromium.new_context(viewport={"width": 1280, "height": 900})
         page = context.new_page()
         for name in with_sliders:

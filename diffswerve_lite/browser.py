@@ -35,11 +35,9 @@ PACKAGE_ROOT = pathlib.Path(__file__).resolve().parent.parent
 START_TIMEOUT = 60.0  # s, until JupyterLab answers its API
 # JupyterLab settings for the server under test: render every cell (no windowing, so every
 # equation and figure is in the page), and no news or update checks (no network).
-LAB_SETTINGS = {
-    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
-    "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
-                                                                        "checkForUpdates": False},
-}
+NO_NEWS = {"@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
+                                                                             "checkForUpdates": False}}
+LAB_SETTINGS = {"@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"}, **NO_NEWS}
 
 
 def find_chromium(playwright=None) -> str | None:
@@ -144,11 +142,12 @@ class JupyterLab:
 
 
 @contextlib.contextmanager
-def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIMEOUT):
+def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIMEOUT, settings=None):
     """Yield a ``JupyterLab`` serving a temporary copy of ``notebooks`` as ``root/notebooks``.
 
     The repository is never served: autosave only writes to the copy. The server gets a free
-    port, a random token, its own settings/workspace/runtime folders (``LAB_SETTINGS``), and
+    port, a random token, its own settings/workspace/runtime folders (``settings``, by default
+    ``LAB_SETTINGS``; ``NO_NEWS`` keeps JupyterLab's own defaults, as a student has them), and
     kernels that import this checkout of the package. On exit (also on failure) the server and
     its kernels are shut down and the copy is deleted."""
     with tempfile.TemporaryDirectory(prefix="diffswerve-lab-") as tmp:
@@ -156,7 +155,7 @@ def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIME
         root = tmp / "root"
         shutil.copytree(notebooks, root / "notebooks",
                         ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
-        for name, values in LAB_SETTINGS.items():
+        for name, values in (LAB_SETTINGS if settings is None else settings).items():
             target = tmp / "settings" / name
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_text(json.dumps(values))

@@ -217,12 +217,13 @@ def _loop_figure(fig):
     theta, = _animated(*ax_theta.plot([], [], label="true", color="C0"))
     u_lines = [_animated(ax_u.step([], [], where="post", label=label)[0])[0] for label in INPUT_LABELS]
     limits = _voltage_axes(ax_u)
+    limits[0].set_label("±max_voltage")  # its value is in the title: an animated legend costs ~20 ms
     ax_w.set_ylabel("wheel [rad/s]")
     ax_theta.set_ylabel(STATE_LABELS[2])
     ax_w.set_xlim(0.0, t[-1] + DT)
     ax_w.legend(**LEGEND)
     ax_theta.legend(**LEGEND)
-    legend, = _animated(ax_u.legend(**LEGEND))
+    ax_u.legend(**LEGEND)
     title, = _animated(ax_w.set_title(" "))
 
     def redraw(meas_std, max_voltage, seed):
@@ -234,7 +235,6 @@ def _loop_figure(fig):
             line.set_data(run.t, column)
         for line, level in zip(limits, (max_voltage, -max_voltage)):
             line.set_ydata([level, level])
-        legend.get_texts()[-1].set_text(f"±{max_voltage:g} V limit")
         title.set_text(f"closed loop, meas_std = {meas_std:.3g}, max_voltage = {max_voltage:g} V, seed = {seed}")
         saturated = np.isclose(np.abs(run.u).max(axis=1), max_voltage)
         return (f"peak |u| = {fmt(np.abs(run.u).max(), 2)} V, steps at the limit: {int(saturated.sum())}, "

@@ -160,8 +160,9 @@ def test_loop_explorer_text_and_legend_follow_the_sliders():
         assert f"meas_std = {meas_std:g}" in explorer.figure.axes[0].get_title()
     assert len(texts) == 3
     explorer.update(meas_std=0.01, max_voltage=8.0, seed=1)
-    labels = [t.get_text() for t in explorer.figure.axes[2].get_legend().get_texts()]
-    assert "±8 V limit" in labels
+    assert "max_voltage = 8 V" in explorer.figure.axes[0].get_title()
+    assert sorted(line.get_ydata()[0] for line in explorer.figure.axes[2].get_lines()[2:]) == [-8.0, 8.0]
+    assert "±max_voltage" in [t.get_text() for t in explorer.figure.axes[2].get_legend().get_texts()]
 
 
 def test_explorer_legends_are_off_the_data():
