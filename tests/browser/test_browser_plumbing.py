@@ -4,6 +4,8 @@ These need no browser."""
 import os
 import stat
 
+import pytest
+
 from diffswerve_lite import browser
 from diffswerve_lite.classroom import NOTEBOOKS, notebook_paths
 
@@ -23,7 +25,8 @@ def test_a_missing_browser_is_not_found_and_the_reason_says_how_to_get_one(tmp_p
     assert "apt-get install chromium" in browser.HOW_TO_GET_ONE and browser.ENV_VAR in browser.HOW_TO_GET_ONE
 
 
-def test_jupyter_lab_serves_a_copy_and_stops(tmp_path):
+def test_jupyter_lab_serves_a_copy_and_stops():
+    pytest.importorskip("jupyterlab", reason="pip install jupyterlab to test the JupyterLab fixture")
     with browser.jupyter_lab() as lab:
         served = lab.api("contents/notebooks")
         assert sorted(item["name"] for item in served["content"]) == [p.name for p in notebook_paths()]
