@@ -10,12 +10,17 @@ notebooks: the notebook suite under strict nbval, serially, against a floor of a
 notebooks that only import numpy, control, matplotlib and the package.
 
 widgets: the slider callbacks of notebooks 04-06, from new slider values to the redrawn PNG
-and text (target: at most 150 ms).
+and text (Python only).
+
+browser: the same sliders end to end in JupyterLab in headless Chromium: from a key press on the
+focused slider until the new figure has loaded and been painted, measured in the page with
+performance.now() (targets: median <= 150 ms, worst <= 250 ms per slider).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import numpy as np
@@ -169,7 +174,8 @@ def bench_widgets(args) -> dict:
     from .plots import use_style
     use_style()  # the notebooks' look: same figure cost
     figures = {}
-    print(f"slider callbacks (new values -> redrawn PNG and text), {args.repeats} runs of each of 3 settings")
+    print(f"slider callbacks (new values -> redrawn PNG and text), {args.repeats} runs of each of 3 settings, "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     for name, (make, settings) in cases.items():
         explorer = make()
         times = []
@@ -182,6 +188,43 @@ def bench_widgets(args) -> dict:
         figures[f"{name} slowest [ms]"] = max(times) * 1000
         print(f"  {name:22s} median {np.median(times) * 1000:6.1f} ms, slowest {max(times) * 1000:6.1f} ms"
               f"   (target <= 150)")
+    return figures
+
+
+def bench_browser(args) -> dict:
+    import json
+    import statistics
+
+    from . import browser
+    from .classroom import NOTEBOOKS, notebook_paths
+    reason = browser.why_no_browser()
+    if reason:
+        raise SystemExit(reason)
+    with_sliders = [p.name for p in notebook_paths() if "interactive." in "".join(
+        "".join(c["source"]) for c in json.loads(p.read_text(encoding="utf-8"))["cells"] if c["cell_type"] == "code")]
+    figures = {"load average before [1 min]": os.getloadavg()[0]}
+    print(f"sliders in JupyterLab in headless Chromium: key press -> new figure loaded and painted, "
+          f"{args.changes} changes per slider after one warm-up (targets: median <= 150 ms, worst <= 250 ms)")
+    # JupyterLab's default settings, as a student has them (the tests render every cell instead).
+    with browser.jupyter_lab(NOTEBOOKS, settings=browser.NO_NEWS) as lab, browser.chromium() as chromium:
+        context = chromium.new_context(viewport={"width": 1280, "height": 900})
+        page = context.new_page()
+        for name in with_sliders:
+            browser.open_notebook(page, lab, f"notebooks/{name}")
+            browser.restart_and_run_all(page)
+            for i, sliders in enumerate(browser.explorer_sliders(page)):
+                for j, slider in enumerate(sliders):
+                    # Alternate right and left: the slider stays where the notebook put it.
+                    keys = ["ArrowRight", "ArrowLeft"] if slider["value"] < slider["max"] else ["ArrowLeft", "ArrowRight"]
+                    times = [browser.move_slider(page, i, j, keys[k % 2])[0] for k in range(args.changes + 1)][1:]
+                    label = f"{name[:2]} {slider['name']}"
+                    figures[f"{label} median [ms]"] = statistics.median(times)
+                    figures[f"{label} worst [ms]"] = max(times)
+                    print(f"  {label:24s} median {statistics.median(times):6.1f} ms, worst {max(times):6.1f} ms")
+        context.close()
+    figures["load average after [1 min]"] = os.getloadavg()[0]
+    print(f"  load average (1 min) before {figures['load average before [1 min]']:.1f}, after "
+          f"{figures['load average after [1 min]']:.1f}, on {os.cpu_count()} cores: other work slows every figure")
     return figures
 
 
@@ -206,13 +249,16 @@ class OneLineParser(argparse.ArgumentParser):
 
 def main(argv=None) -> dict:
     parser = OneLineParser(prog="python -m diffswerve_lite.bench", description=__doc__.splitlines()[0])
-    parser.add_argument("what", nargs="?", choices=("loop", "notebooks", "widgets"), default="loop")
+    parser.add_argument("what", nargs="?", choices=("loop", "notebooks", "widgets", "browser"), default="loop")
     parser.add_argument("--steps", type=bounded_int(1, 1_000_000), default=2000, help="loop: closed-loop steps")
     parser.add_argument("--trials", type=bounded_int(1, 100_000), default=1000, help="loop: Monte Carlo trials")
     parser.add_argument("--repeats", type=bounded_int(1, 100), default=5, help="runs; the best one counts")
+    parser.add_argument("--changes", type=bounded_int(1, 1000), default=12,
+                        help="browser: slider changes timed per slider")
     args = parser.parse_args(argv)
     try:
-        return {"loop": bench_loop, "notebooks": bench_notebooks, "widgets": bench_widgets}[args.what](args)
+        return {"loop": bench_loop, "notebooks": bench_notebooks, "widgets": bench_widgets,
+                "browser": bench_browser}[args.what](args)
     except ValueError as error:  # e.g. simulate's memory guard for --steps x --trials
         parser.exit(2, f"{parser.prog}: error: {error}\n")
 

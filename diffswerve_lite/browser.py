@@ -35,11 +35,9 @@ PACKAGE_ROOT = pathlib.Path(__file__).resolve().parent.parent
 START_TIMEOUT = 60.0  # s, until JupyterLab answers its API
 # JupyterLab settings for the server under test: render every cell (no windowing, so every
 # equation and figure is in the page), and no news or update checks (no network).
-LAB_SETTINGS = {
-    "@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"},
-    "@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
-                                                                        "checkForUpdates": False},
-}
+NO_NEWS = {"@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
+                                                                             "checkForUpdates": False}}
+LAB_SETTINGS = {"@jupyterlab/notebook-extension/tracker.jupyterlab-settings": {"windowingMode": "none"}, **NO_NEWS}
 
 
 def find_chromium(playwright=None) -> str | None:
@@ -103,8 +101,9 @@ class JupyterLab:
         self.url = f"http://127.0.0.1:{port}"
 
     def page_url(self, relative_path: str) -> str:
-        """URL that opens ``relative_path`` (e.g. "notebooks/01_model.ipynb") in JupyterLab."""
-        return f"{self.url}/lab/tree/{relative_path}?token={self.token}"
+        """URL that opens ``relative_path`` (e.g. "notebooks/01_model.ipynb") in JupyterLab, alone:
+        in a new workspace, so no tab of an earlier page is restored next to it."""
+        return f"{self.url}/lab/workspaces/w{secrets.token_hex(4)}/tree/{relative_path}?token={self.token}"
 
     def api(self, path: str, method: str = "GET"):
         """JSON answer of the server's REST API at ``path`` (e.g. "status", "kernels")."""
@@ -143,11 +142,12 @@ class JupyterLab:
 
 
 @contextlib.contextmanager
-def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIMEOUT):
+def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIMEOUT, settings=None):
     """Yield a ``JupyterLab`` serving a temporary copy of ``notebooks`` as ``root/notebooks``.
 
     The repository is never served: autosave only writes to the copy. The server gets a free
-    port, a random token, its own settings/workspace/runtime folders (``LAB_SETTINGS``), and
+    port, a random token, its own settings/workspace/runtime folders (``settings``, by default
+    ``LAB_SETTINGS``; ``NO_NEWS`` keeps JupyterLab's own defaults, as a student has them), and
     kernels that import this checkout of the package. On exit (also on failure) the server and
     its kernels are shut down and the copy is deleted."""
     with tempfile.TemporaryDirectory(prefix="diffswerve-lab-") as tmp:
@@ -155,7 +155,7 @@ def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIME
         root = tmp / "root"
         shutil.copytree(notebooks, root / "notebooks",
                         ignore=shutil.ignore_patterns(".ipynb_checkpoints", "__pycache__"))
-        for name, values in LAB_SETTINGS.items():
+        for name, values in (LAB_SETTINGS if settings is None else settings).items():
             target = tmp / "settings" / name
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_text(json.dumps(values))
@@ -202,11 +202,29 @@ DIRTY_JS = f"""() => ({{model: {_CURRENT}.model.dirty,
 
 
 def open_notebook(page, lab: JupyterLab, relative_path: str, timeout: float = PAGE_TIMEOUT) -> None:
-    """Open a notebook of ``lab`` in ``page`` and wait until its kernel is connected and idle."""
-    page.goto(lab.page_url(relative_path))
+    """Open a notebook of ``lab`` in ``page``, alone, and wait until its kernel is connected and idle.
+
+    A page that shows ``lab`` already closes its notebooks (shutting their kernels down) and opens
+    this one in place, which saves loading JupyterLab again."""
+    if page.url.startswith(lab.url + "/lab") and page.evaluate("() => !!window.jupyterapp"):
+        close_notebooks(page)
+        page.evaluate("(path) => { window.jupyterapp.commands.execute('docmanager:open', {path}); }",
+                      relative_path)
+    else:
+        page.goto(lab.page_url(relative_path))
     page.wait_for_function(f"() => window.jupyterapp && {_CURRENT} && {_CURRENT}.context "
                            f"&& {_CURRENT}.context.path === {json.dumps(relative_path)}", timeout=timeout)
     wait_for_idle_kernel(page, timeout)
+
+
+def close_notebooks(page) -> None:
+    """Shut down the kernels of the open documents and close them, unsaved (the server's copy)."""
+    page.evaluate("""async () => {
+        for (const widget of Array.from(window.jupyterapp.shell.widgets('main'))) {
+            if (widget.sessionContext) await widget.sessionContext.shutdown();
+            widget.dispose();
+        }
+    }""")
 
 
 def wait_for_idle_kernel(page, timeout: float = PAGE_TIMEOUT) -> None:
@@ -241,3 +259,68 @@ def restart_and_run_all(page, timeout: float = 180_000) -> dict:
         return (failed || cells.every(c => c.execution_count !== null)) && ({KERNEL_IDLE_JS})();
     }}""", timeout=timeout)
     return notebook_json(page)
+
+
+# --- Sliders of an explorer (interactive.Explorer.widget(): sliders, an Image, an HTML text) ---
+
+EXPLORER_SELECTOR = ".jp-OutputArea-output .widget-vbox:has(.widget-slider):has(img)"
+# Resolves with [ms until the new image is loaded and painted, ms until the text changed], from the
+# key press on the slider's handle. Armed before the key is pressed.
+ARM_LATENCY_JS = """([explorer, slider]) => {
+    const box = document.querySelectorAll(%s)[explorer];
+    const handle = box.querySelectorAll('.widget-slider')[slider].querySelector('.noUi-handle');
+    const img = box.querySelector('img'), text = box.querySelector('.widget-html');
+    const oldSrc = img.src, oldText = text.textContent;
+    window.__latency = new Promise(resolve => {
+        let t0 = null, tText = null;
+        handle.addEventListener('keydown', () => { t0 = performance.now(); }, {once: true, capture: true});
+        const painted = () => requestAnimationFrame(() => {
+            const textWait = () => text.textContent !== oldText
+                ? resolve([performance.now() - t0, (tText || performance.now()) - t0])
+                : requestAnimationFrame(textWait);
+            textWait();
+        });
+        new MutationObserver((_, observer) => {
+            if (text.textContent !== oldText && tText === null) tText = performance.now();
+        }).observe(text, {subtree: true, childList: true, characterData: true});
+        new MutationObserver((_, observer) => {
+            if (img.src === oldSrc) return;
+            observer.disconnect();
+            if (img.complete && img.naturalWidth > 0) painted();
+            else img.addEventListener('load', painted, {once: true});
+        }).observe(img, {attributes: true, attributeFilter: ['src']});
+    });
+    handle.focus();
+}""" % json.dumps(EXPLORER_SELECTOR)
+
+
+def explorer_sliders(page) -> list[list[dict]]:
+    """For each explorer on the page, its sliders: description, value, min and max."""
+    return page.evaluate("""(selector) => [...document.querySelectorAll(selector)].map(box =>
+        [...box.querySelectorAll('.widget-slider')].map(s => {
+            const h = s.querySelector('.noUi-handle');
+            return {name: s.querySelector('.widget-label').textContent,
+                    value: +h.getAttribute('aria-valuenow'), min: +h.getAttribute('aria-valuemin'),
+                    max: +h.getAttribute('aria-valuemax'), readout: s.querySelector('.widget-readout').textContent};
+        }))""", EXPLORER_SELECTOR)
+
+
+def explorer_state(page, explorer: int) -> dict:
+    """The image (src, loaded, natural and shown size) and text of one explorer."""
+    return page.evaluate("""([selector, i]) => {
+        const box = document.querySelectorAll(selector)[i], img = box.querySelector('img');
+        return {src: img.src, loaded: img.complete && img.naturalWidth > 0, natural_width: img.naturalWidth,
+                shown_width: img.getBoundingClientRect().width, text: box.querySelector('.widget-html').textContent};
+    }""", [EXPLORER_SELECTOR, explorer])
+
+
+def move_slider(page, explorer: int, slider: int, key: str, timeout: float = 30_000) -> tuple[float, float]:
+    """Press ``key`` (e.g. "ArrowRight") on a focused slider; wait until the figure has changed,
+    loaded and been painted, and the text has changed. Returns (figure, text) latency in ms,
+    measured in the page with performance.now() from the key press."""
+    page.evaluate(ARM_LATENCY_JS, [explorer, slider])
+    page.keyboard.press(key)
+    figure_ms, text_ms = page.evaluate(
+        "(timeout) => Promise.race([window.__latency, new Promise((_, reject) => setTimeout("
+        "() => reject(new Error('the figure or the text did not change')), timeout))])", timeout)
+    return figure_ms, text_ms
