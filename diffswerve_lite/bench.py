@@ -215,7 +215,9 @@ def bench_browser(args) -> dict:
             for i, sliders in enumerate(browser.explorer_sliders(page)):
                 for j, slider in enumerate(sliders):
                     # Alternate right and left: the slider stays where the notebook put it.
-                    keys = ["ArrowRight", "ArrowLeft"] if slider["value"] < slider["max"] else ["ArrowLeft", "ArrowRight"]
+                    keys = ["ArrowRight", "ArrowLeft"]
+                    if slider["value"] >= slider["max"]:
+                        keys.reverse()
                     times = [browser.move_slider(page, i, j, keys[k % 2])[0] for k in range(args.changes + 1)][1:]
                     label = f"{name[:2]} {slider['name']}"
                     figures[f"{label} median [ms]"] = statistics.median(times)

@@ -123,7 +123,7 @@ class JupyterLab:
                 return
             except (urllib.error.URLError, ConnectionError, TimeoutError):
                 if time.monotonic() > deadline:
-                    raise RuntimeError(f"jupyter lab did not answer on port {self.port} within {timeout:g} s")
+                    raise RuntimeError(f"jupyter lab did not answer on port {self.port} within {timeout:g} s") from None
                 time.sleep(0.1)  # polling interval, not a wait for a state
 
     def _stop(self) -> None:
