@@ -3,6 +3,9 @@
 They skip, with one line saying how to get a browser, when Playwright or Chromium is missing.
 """
 
+import json
+import platform
+
 import pytest
 
 from diffswerve_lite import browser as real_browser
@@ -33,8 +36,22 @@ def jupyter_lab(browser):
     ``diffswerve_lite.browser.open_notebook(page, jupyter_lab, path)`` opens it and waits for its
     kernel. The server and its kernels are shut down at the end of the session."""
     with real_browser.jupyter_lab() as lab:
+        for path in notebook_paths(lab.root / "notebooks"):
+            as_on_this_python(path)
         export(notebook_paths(lab.root / "notebooks"), lab.root / "student", "student")
         yield lab
+
+
+def as_on_this_python(path):
+    """Record this Python's version in a served copy's language_info, as a refresh here would.
+
+    JupyterLab writes the kernel's language_info into a notebook when it opens it, so on any
+    Python but the one the notebooks were refreshed with (3.11 in the repository; the floor
+    environment runs 3.10) that one field changes and the notebook is marked modified.
+    Nothing else may: test_the_modified_check_sees_another_python shows this field alone does it."""
+    nb = json.loads(path.read_text(encoding="utf-8"))
+    nb["metadata"]["language_info"]["version"] = platform.python_version()
+    path.write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
 
 
 @pytest.fixture

@@ -197,3 +197,15 @@ def test_the_modified_check_sees_a_rewritten_kernelspec(lab_page, jupyter_lab):
     (jupyter_lab.root / "control.ipynb").write_text(json.dumps(nb), encoding="utf-8")
     opened = Opened(lab_page, jupyter_lab, "control.ipynb")
     assert opened.dirty_after_opening == {"model": True, "tab": True}
+
+
+def test_the_modified_check_sees_another_python(lab_page, jupyter_lab):
+    """Opened by another Python than it was stored with, a notebook is marked modified: JupyterLab
+    records the kernel's version in language_info (README, "Install notes"). The served copies
+    carry this Python's version (conftest.as_on_this_python), so the checks above test the rest."""
+    source = jupyter_lab.root / "notebooks" / NOTEBOOK_NAMES[0]
+    nb = json.loads(source.read_text(encoding="utf-8"))
+    nb["metadata"]["language_info"]["version"] = "3.0.0"
+    (jupyter_lab.root / "other_python.ipynb").write_text(json.dumps(nb), encoding="utf-8")
+    opened = Opened(lab_page, jupyter_lab, "other_python.ipynb")
+    assert opened.dirty_after_opening == {"model": True, "tab": True}
