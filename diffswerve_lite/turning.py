@@ -42,6 +42,17 @@ class TurnPlan:
         return self.time
 
 
+def _check_profile(margin, hold):
+    """A reference's share of the spare voltage, in (0, 1], and its hold time, s, at least 0."""
+    margin = _checks.positive_scalar(margin, "margin")
+    if margin > 1.0:
+        raise ValueError(f"margin must be in (0, 1], got {margin}")
+    hold = _checks.finite_scalar(hold, "hold")
+    if hold < 0.0:
+        raise ValueError(f"hold must be zero or positive, got {hold}")
+    return margin, hold
+
+
 def _check_turn(constants, dt, angle, wheel_speed, max_voltage):
     if not isinstance(constants, ModuleConstants):
         raise TypeError(f"constants must be a ModuleConstants, got {type(constants).__name__}")
@@ -307,12 +318,7 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     then the other, for a first-order velocity system.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
-    margin = _checks.positive_scalar(margin, "margin")
-    if margin > 1.0:
-        raise ValueError(f"margin must be in (0, 1], got {margin}")
-    hold = _checks.finite_scalar(hold, "hold")
-    if hold < 0.0:
-        raise ValueError(f"hold must be zero or positive, got {hold}")
+    margin, hold = _check_profile(margin, hold)
     sampled = discretize(plant_model(constants), dt)
     A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
     # The common mode alone: s = (v_top + v_bottom)/2 and theta, driven by c = (V_top + V_bottom)/2.
@@ -467,12 +473,7 @@ def exponential_turn(constants: ModuleConstants, dt: float, angle: float, *, whe
     It is continuous, so it does not obey the sampled model exactly (unlike profiled_turn).
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
-    margin = _checks.positive_scalar(margin, "margin")
-    if margin > 1.0:
-        raise ValueError(f"margin must be in (0, 1], got {margin}")
-    hold = _checks.finite_scalar(hold, "hold")
-    if hold < 0.0:
-        raise ValueError(f"hold must be zero or positive, got {hold}")
+    margin, hold = _check_profile(margin, hold)
     if constants.turn_ratio == 0.0:
         raise ValueError("the turn cannot be reached: turn_ratio is 0")
     ratio = abs(constants.turn_ratio)
