@@ -42,14 +42,17 @@ class TurnPlan:
         return self.time
 
 
-def _check_profile(margin, hold):
-    """A reference's share of the spare voltage, in (0, 1], and its hold time, s, at least 0."""
+def _check_profile(margin, hold, dt):
+    """A reference's share of the spare voltage, in (0, 1], and its hold time, s: at least 0 and
+    at most MAX_STEPS samples of dt (the rows of the reference are allocated)."""
     margin = _checks.positive_scalar(margin, "margin")
     if margin > 1.0:
         raise ValueError(f"margin must be in (0, 1], got {margin}")
     hold = _checks.finite_scalar(hold, "hold")
     if hold < 0.0:
         raise ValueError(f"hold must be zero or positive, got {hold}")
+    if hold / dt > MAX_STEPS:
+        raise ValueError(f"hold must be at most MAX_STEPS = {MAX_STEPS} samples of dt = {dt} s, got {hold} s")
     return margin, hold
 
 
@@ -318,7 +321,7 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     then the other, for a first-order velocity system.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
-    margin, hold = _check_profile(margin, hold)
+    margin, hold = _check_profile(margin, hold, dt)
     sampled = discretize(plant_model(constants), dt)
     A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
     # The common mode alone: s = (v_top + v_bottom)/2 and theta, driven by c = (V_top + V_bottom)/2.
@@ -473,7 +476,7 @@ def exponential_turn(constants: ModuleConstants, dt: float, angle: float, *, whe
     It is continuous, so it does not obey the sampled model exactly (unlike profiled_turn).
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
-    margin, hold = _check_profile(margin, hold)
+    margin, hold = _check_profile(margin, hold, dt)
     if constants.turn_ratio == 0.0:
         raise ValueError("the turn cannot be reached: turn_ratio is 0")
     ratio = abs(constants.turn_ratio)

@@ -439,3 +439,10 @@ def test_hold_wheel_speed_wants_a_bool():
         ds.time_optimal_turn(PAPER, 0.02, 1.0, hold_wheel_speed="yes")
     assert ds.continuous_turn_limit(PAPER, 0.0) == 0.0
     assert ds.continuous_turn_limit(PAPER, 1e4) > 100  # long turns: no overflow
+
+
+def test_hold_is_bounded_before_anything_is_allocated():
+    with pytest.raises(ValueError, match="hold must be at most MAX_STEPS"):
+        ds.profiled_turn(PAPER, 0.02, 1.0, hold=1e9)
+    with pytest.raises(ValueError, match="hold must be at most MAX_STEPS"):
+        ds.exponential_turn(PAPER, 0.02, 1.0, hold=1e9)
