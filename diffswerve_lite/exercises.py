@@ -52,6 +52,9 @@ def _never_raises(checker):
     return checked
 
 
+NEVER = 1e6  # s: a closed-loop time constant this long means a state the design leaves alone
+
+
 def _unanswered(answer) -> bool:
     return answer is None or answer is Ellipsis
 
@@ -70,7 +73,12 @@ def _number(answer, expected: float, why: str, *, unit: str = "", rel: float = 1
         return Feedback(False, f"Expected a finite number, got {answer!r}.")
     if math.isclose(answer, expected, rel_tol=rel, abs_tol=abs_tol):
         return Feedback(True, f"Correct: {fmt(expected, digits)}{unit}. {why}")
-    return Feedback(False, f"Not quite: you gave {fmt(answer, digits)}{unit}. Hint: {why}")
+    shown = fmt(answer, digits) if float(fmt(answer, digits)) == answer else f"{answer:.6g}"
+    units = ""
+    for factor in (1000.0, 0.001):  # ms for s, mV for V, ...: the commonest slip
+        if expected and math.isclose(answer, expected * factor, rel_tol=rel, abs_tol=abs_tol):
+            units = f" That is {factor:g} times the answer: check the units{unit and ' (' + unit.strip() + ')'}."
+    return Feedback(False, f"Not quite: you gave {shown}{unit}.{units} Hint: {why}")
 
 
 def _array(answer, expected: np.ndarray, why: str, *, rtol: float = 1e-3, atol: float = 1e-9) -> Feedback:
@@ -182,7 +190,7 @@ def check_faster_theta(x_max, target: float = 1.0, dt: float = 0.02):
         tau = float(LQR(plant_model(), x_max, (12, 12), dt).time_constants.max())
     except (TypeError, ValueError) as error:
         return Feedback(False, f"That x_max is not a valid design: {error}")
-    if math.isinf(tau):  # a pole at |z| = 1: some state is never brought back
+    if not math.isfinite(tau) or tau > NEVER:  # a pole at (or within rounding of) |z| = 1
         return Feedback(False, "Not yet: a closed-loop pole sits on the unit circle, so one state is "
                                "never controlled (is its tolerance inf?). Hint: every state needs a "
                                "finite tolerance, and a smaller theta tolerance weighs theta errors more.")

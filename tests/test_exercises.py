@@ -74,3 +74,15 @@ def test_fmt_is_deterministic_text():
     assert ds.fmt(np.array([[1.0, -0.0]]), 2) == "[[1.00, 0.00]]"
     assert ds.fmt(np.array([0j, 1 - 2j]), 1) == "[0.0, 1.0-2.0j]"
     assert ds.fmt(-1e-20, 2, sci=True) == "-1.00e-20"
+
+
+def test_feedback_names_a_units_slip_and_shows_the_answer_as_given():
+    ms = ex.check_time_constant(43.48)  # the notebooks print 43.48 ms; the answer is in s
+    assert ms.correct is False and "1000 times the answer: check the units (s)" in ms.message
+    assert "you gave 2.5." in ex.check_rank_without_turn_ratio(2.5).message  # not rounded to 2
+
+
+def test_a_design_that_leaves_theta_alone_is_never_correct():
+    for x_max in ((0.1, 0.1, math.inf), (math.inf,) * 3):
+        feedback = ex.check_faster_theta(x_max)
+        assert feedback.correct is False and "never controlled" in feedback.message
