@@ -181,11 +181,12 @@ def _kalman_figure(fig):
     plant = plant_model()
     axes = fig.subplots(2, 1, sharex=True)
     lines = []
+    # Errors, not values: 0.01 rad/s of noise is invisible on a 0-11 rad/s axis (notebook 05).
     for ax, i in zip(axes, (0, 2)):
-        lines.append(_animated(ax.plot([], [], ".", ms=3, alpha=0.5, label="measurement")[0],
-                               ax.plot([], [], label="estimate")[0],
-                               ax.plot([], [], "k--", lw=1, label="true")[0]))
-        ax.set_ylabel(STATE_LABELS[i])
+        ax.axhline(0.0, color="k", lw=1)
+        lines.append(_animated(ax.plot([], [], ".", ms=3, alpha=0.5, label="measurement - true")[0],
+                               ax.plot([], [], label="estimate - true")[0]))
+        ax.set_ylabel(f"{STATE_LABELS[i].split(' ')[0]} error {STATE_LABELS[i].split(' ')[1]}")
     axes[0].legend(**LEGEND)
     axes[1].set_xlabel("time [s]")
     axes[1].set_xlim(0.0, 150 * DT)
@@ -195,10 +196,9 @@ def _kalman_figure(fig):
         references = np.tile([0.0, 0.0, TURN], (150, 1))
         run = simulate(plant, references, Design(dt=DT, state_std=(state_std,) * 3, meas_std=(meas_std,) * 3),
                        seed=seed)
-        for (measured, estimated, true), i in zip(lines, (0, 2)):
-            measured.set_data(run.t, run.y[:, i])
-            estimated.set_data(run.t, run.xhat[:, i])
-            true.set_data(run.t, run.x[:, i])
+        for (measured, estimated), i in zip(lines, (0, 2)):
+            measured.set_data(run.t, run.y[:, i] - run.x[:, i])
+            estimated.set_data(run.t, run.xhat[:, i] - run.x[:, i])
         title.set_text(f"Kalman filter, state_std = {state_std:.3g}, meas_std = {meas_std:.3g}, seed = {seed}")
         return ("RMSE of the measurement: " + fmt(rmse(run.y, run.x), 5) +
                 "\nRMSE of the estimate   : " + fmt(rmse(run.xhat, run.x), 5))

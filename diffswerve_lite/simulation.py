@@ -83,6 +83,9 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
                          f"use fewer steps or trials, or raise that limit")
     dt = design.dt
     delay_steps = delay_in_steps(measurement_delay, dt)
+    if delay_steps >= len(references):
+        raise ValueError(f"measurement_delay must be shorter than the run ({len(references)} steps of dt = "
+                         f"{dt} s): with {delay_steps} steps of delay no measurement would arrive")
     loop = design.loop(plant, measurement_delay)
     meas_std = np.asarray(design.meas_std)
     if isinstance(true_plant, FrictionPlant):

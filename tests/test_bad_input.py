@@ -296,3 +296,8 @@ def test_design(changes, error, match):
     with pytest.raises(error, match=match):
         ds.PAPER_DESIGN.replace(**changes)
     assert ds.PAPER_DESIGN == ds.Design()  # a rejected change leaves the design as it was
+
+
+def test_a_delay_as_long_as_the_run_is_refused(plant):
+    with pytest.raises(ValueError, match="measurement_delay must be shorter than the run"):
+        ds.simulate(plant, np.zeros((5, 3)), measurement_delay=0.1)  # 5 steps of 20 ms
