@@ -182,11 +182,12 @@ def test_measurement_delay_steps_is_bounded(plant):
     with pytest.raises(ValueError, match=r"measurement_delay_steps must be an integer from 0 to MAX_DELAY_STEPS"):
         ds.StateSpaceLoop(plant, design.lqr(plant), design.kalman(plant),
                           ds.PlantInversionFeedforward(plant, DT), measurement_delay_steps=10**7)
+    references = np.zeros((too_many + 1, 3))  # a run longer than the delay
     with pytest.raises(ValueError, match="MAX_DELAY_STEPS"):
-        ds.simulate(plant, np.zeros((3, 3)), design.replace(delay_aware_estimate=True),
+        ds.simulate(plant, references, design.replace(delay_aware_estimate=True),
                     measurement_delay=too_many * DT)
     # A delay the estimator is not told of costs nothing per step: no bound needed.
-    ds.simulate(plant, np.zeros((3, 3)), design, measurement_delay=too_many * DT)
+    ds.simulate(plant, references, design, measurement_delay=too_many * DT)
 
 
 # 8. weights and variances that under- or overflow -----------------------------------------
