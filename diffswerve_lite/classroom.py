@@ -60,6 +60,7 @@ def student_copy(nb):
 def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
     """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html"."""
     import nbformat
+    from . import exports
     outdir.mkdir(parents=True, exist_ok=True)
     written = []
     for path in paths:
@@ -68,19 +69,11 @@ def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
             target = outdir / path.name
             nbformat.write(student_copy(nb), target)
         else:
-            from nbconvert import HTMLExporter, SlidesExporter
-            if kind == "slides":
-                # reveal.js from its CDN, as nbconvert does by default; setup and solution cells
-                # carry slide_type "skip" in the notebooks.
-                exporter = SlidesExporter(reveal_scroll=True)
-                target = outdir / f"{path.stem}.slides.html"
-            else:
-                exporter = HTMLExporter()
-                target = outdir / f"{path.stem}.html"
-            body, _ = exporter.from_notebook_node(nb)
-            target.write_text(body, encoding="utf-8")
+            target = exports.write(nb, path, outdir, kind)
         written.append(target)
         print(f"wrote {target}")
+    if kind != "student":
+        print(f"wrote {exports.finish(outdir, paths)}")
     return written
 
 
