@@ -56,8 +56,11 @@ TEMPLATES = {
 {% block footer_js %}
 <script src="{{ resources.reveal.url_prefix }}/dist/reveal.js"></script>
 <script>
+// "linear": the right arrow (and a presenter's clicker) steps through the sub-slides too, instead of
+// jumping to the next column of the deck.
 Reveal.initialize({
     controls: true, progress: true, history: true, transition: "{{ resources.reveal.transition }}",
+    navigationMode: "linear",
     width: {{ resources.reveal.width | default('960', true) }},
     height: {{ resources.reveal.height | default('700', true) }},
 });

@@ -37,27 +37,89 @@ def test_every_notebook_has_slideshow_metadata_with_setup_and_solutions_skipped(
                 assert cell["metadata"]["slideshow"]["slide_type"] == "skip", (path.name, cell["source"][:40])
 
 
+SLIDER_NOTEBOOKS = ("04_feedforward_and_lqr", "05_kalman", "06_closed_loop")
+ASSETS = ("_static/reveal.js/dist/reveal.js", "_static/reveal.js/dist/reveal.css",
+          "_static/reveal.js/dist/theme/white.css", "_static/reveal.js/LICENSE",
+          "_static/reveal.js/dist/theme/fonts/source-sans-pro/LICENSE",
+          "_static/mathjax/MathJax.js", "_static/mathjax/LICENSE", "_static/README.md", "index.html")
+
+
+def loaded_urls(page):
+    """The URLs a page loads by itself: script src, stylesheet href, CSS @import and url()."""
+    return (re.findall(r'<script[^>]*\bsrc="([^"]*)"', page) + re.findall(r'<link[^>]*\bhref="([^"]*)"', page)
+            + re.findall(r"@import\s+url\(([^)]*)\)", page) + re.findall(r"\burl\((?!data:)['\"]?([^)'\"]+)", page))
+
+
+def assert_self_contained(folder, page):
+    """Every script, stylesheet and font the page loads is a file under ``folder`` (the browser test
+    opens them offline; this runs where no browser is installed)."""
+    for url in loaded_urls(page):
+        assert "://" not in url and not url.startswith("//"), url
+        assert (folder / url.split("?")[0]).is_file(), url
+
+
 def test_slides(tmp_path):
     written = classroom.export(NOTEBOOKS, tmp_path, "slides")
     assert [p.name for p in written] == [f"{p.stem}.slides.html" for p in NOTEBOOKS]
+    assert all((tmp_path / name).is_file() for name in ASSETS)
     solutions = dict()
     for path, source in solution_sources():
         solutions.setdefault(path.stem, []).append(source.splitlines()[-1])
     for deck in written:
         page = deck.read_text()
-        assert "reveal.js" in page and "Reveal.initialize" in page
+        assert "_static/reveal.js/dist/reveal.js" in page and "Reveal.initialize" in page
+        assert_self_contained(tmp_path, page)
         visible = text_of(page)
         assert "%matplotlib inline" not in visible  # the setup cell is skipped
         for line in solutions.get(deck.name.split(".")[0], []):
             assert line not in visible, (deck.name, line)
+        # A slider has no stored output: on a slide its code is replaced by a pointer to the notebook.
+        stem = deck.name.split(".")[0]
+        assert (".widget()" in visible) is False, deck.name
+        assert ("The sliders run in the live notebook" in visible) == (stem in SLIDER_NOTEBOOKS), deck.name
+        assert "figure above" not in visible, deck.name
 
 
 def test_html_has_the_outputs(tmp_path):
     written = classroom.export(NOTEBOOKS, tmp_path, "html")
     assert [p.name for p in written] == [f"{p.stem}.html" for p in NOTEBOOKS]
+    assert all((tmp_path / name).is_file() for name in ASSETS if "reveal" not in name)
     validation = text_of((tmp_path / "02_validation.html").read_text())
     assert "rank(R) = 3 of n = 3" in validation
     assert "data:image/png;base64" in (tmp_path / "03_step_and_forced_response.html").read_text()
+    for page in written:
+        assert_self_contained(tmp_path, page.read_text())
+    kalman = text_of((tmp_path / "05_kalman.html").read_text())
+    assert "kalman_explorer().widget()" in kalman and "The sliders run in the live notebook" in kalman
+
+
+def test_links_between_notebooks_point_to_the_pages():
+    from diffswerve_lite import exports
+    source = "the [pseudoinverse](00_start_here.ipynb#Pseudoinverse), [06](06_closed_loop.ipynb), [web](https://x.org/a.ipynb)"
+    assert exports.linked_to_pages(source) == ("the [pseudoinverse](00_start_here.html#Pseudoinverse), "
+                                               "[06](06_closed_loop.html), [web](https://x.org/a.ipynb)")
+
+
+def test_index_lists_every_notebook_in_paper_order(tmp_path):
+    classroom.export(NOTEBOOKS, tmp_path, "slides")
+    classroom.export(NOTEBOOKS, tmp_path, "html")
+    index = (tmp_path / "index.html").read_text()
+    assert_self_contained(tmp_path, index)
+    hrefs = re.findall(r'<a href="([^"]+)"', index)
+    assert hrefs == [name for p in NOTEBOOKS for name in (f"{p.stem}.html", f"{p.stem}.slides.html")]
+    assert "We build the continuous-time model of one differential swerve module" in text_of(index)
+
+
+def test_vendored_versions_are_the_recorded_ones():
+    """vendor/README.md is the one record of the versions: it must name the files' own."""
+    from diffswerve_lite import exports
+    record = (exports.VENDOR / "README.md").read_text()
+    reveal = (exports.VENDOR / "reveal.js/dist/reveal.js").read_text()[:200]
+    assert re.search(r"reveal\.js (\d+\.\d+\.\d+)", reveal).group(1) in record  # the file's own header
+    mathjax = (exports.mathjax_folder() / "MathJax.js").read_text()
+    assert re.search(r'MathJax\.version="([\d.]+)"', mathjax).group(1) in record
+    from importlib.metadata import version
+    assert f"jupyter-server-mathjax` {version('jupyter-server-mathjax')}" in record
 
 
 def test_student_copies_have_no_solutions_and_run(tmp_path):

@@ -1,0 +1,161 @@
+"""The exported decks and pages, opened from file:// in Chromium with every other request blocked:
+nothing is fetched from another host, every equation renders, every deck moves on the arrow key and
+shows no empty slide, and index.html links every page and deck."""
+
+import json
+import pathlib
+
+import pytest
+
+from diffswerve_lite import classroom
+
+NOTEBOOKS = classroom.notebook_paths()
+TIMEOUT = 60_000  # ms, for any one state
+# MathJax 2's HTML-CSS output declares a font at about:blank to test font loading; Chromium refuses it
+# before any request is made. It is not a file and not a host.
+NOT_A_REQUEST = ("about:blank",)
+
+MATHJAX_DONE_JS = """() => new Promise(resolve => {
+    const wait = () => (window.MathJax && MathJax.Hub && MathJax.isReady)
+        ? MathJax.Hub.Queue(() => resolve(true)) : setTimeout(wait, 20);  // polling, not a fixed wait
+    wait();
+})"""
+# Equations MathJax could not typeset (a TeX error is an merror node), equations with no rendered
+# frame, "[Math Processing Error]", and prose still holding TeX ($...$ or a \command).
+MATH_REPORT_JS = r"""() => {
+    const bad = node => !!node && (node.type === 'merror' || (node.data || []).some(bad));
+    const scripts = [...document.querySelectorAll('script[type^="math/tex"]')];
+    const walker = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT, {acceptNode: n =>
+        n.parentElement.closest('script, style, pre, code, .jp-InputArea, .jp-OutputArea')
+            ? NodeFilter.FILTER_REJECT : NodeFilter.FILTER_ACCEPT});
+    const raw = [];
+    for (let n; (n = walker.nextNode());) {
+        if (/\$|\\[a-zA-Z(\[]/.test(n.textContent)) raw.push(n.textContent.trim().slice(0, 80));
+    }
+    return {equations: scripts.length,
+            errors: MathJax.Hub.getAllJax().filter(jax => bad(jax.root)).map(jax => jax.originalText),
+            unrendered: scripts.filter(s => !document.getElementById(s.id + '-Frame')).map(s => s.textContent),
+            processing_error: document.body.textContent.includes('Math Processing Error'),
+            raw_tex: raw};
+}"""
+# The slides reveal.js shows (sections without nested sections) with what a viewer would see on them.
+SLIDES_JS = """() => [...document.querySelectorAll('.reveal .slides section')]
+    .filter(s => !s.querySelector('section')).map(s => {
+        const copy = s.cloneNode(true);
+        copy.querySelectorAll('script, style').forEach(e => e.remove());
+        return {text: copy.textContent.trim().slice(0, 60), pictures: s.querySelectorAll('img, svg').length,
+                indices: Reveal.getIndices(s)};
+    })"""
+
+
+@pytest.fixture(scope="module")
+def outdir(tmp_path_factory):
+    """The decks and the pages exported into one folder, as the README says."""
+    folder = tmp_path_factory.mktemp("export")
+    classroom.export(NOTEBOOKS, folder, "slides")
+    classroom.export(NOTEBOOKS, folder, "html")
+    return folder
+
+
+class Offline:
+    """A page that may load file:// URLs only: any other request is aborted and recorded."""
+
+    def __init__(self, browser, outdir: pathlib.Path):
+        self.context = browser.new_context(viewport={"width": 1280, "height": 800})
+        self.page = self.context.new_page()
+        self.outdir = outdir.resolve().as_uri() + "/"
+        self.blocked, self.files, self.failed, self.errors = [], [], [], []
+        self.page.route("**/*", self._route)
+        self.page.on("requestfailed", lambda r: r.url not in NOT_A_REQUEST and self.failed.append(r.url))
+        self.page.on("pageerror", lambda error: self.errors.append(str(error)))
+
+    def _route(self, route):
+        url = route.request.url
+        if url.startswith("file://"):
+            self.files.append(url)
+            route.continue_()
+        else:
+            self.blocked.append(url)
+            route.abort()
+
+    def open(self, name: str) -> None:
+        self.page.goto(self.outdir + name)
+        self.page.evaluate(MATHJAX_DONE_JS)
+
+    def assert_self_contained(self):
+        assert self.blocked == [], f"requests to other hosts: {self.blocked}"
+        assert self.failed == [], f"failed to load: {self.failed}"
+        outside = [url for url in self.files if not url.startswith(self.outdir)]
+        assert outside == [], f"loaded from outside OUTDIR: {outside}"
+        assert self.errors == [], f"script errors: {self.errors}"
+
+    def assert_math_rendered(self, expect_equations=True):
+        report = self.page.evaluate(MATH_REPORT_JS)
+        assert report["errors"] == [], f"MathJax errors in: {report['errors']}"
+        assert not report["processing_error"], "[Math Processing Error] on the page"
+        assert report["unrendered"] == [], f"equations not rendered: {report['unrendered'][:5]}"
+        assert report["raw_tex"] == [], f"TeX left in the text: {report['raw_tex'][:5]}"
+        if expect_equations:
+            assert report["equations"] > 0, "no equation found: was the TeX processed at all?"
+        return report
+
+
+@pytest.fixture
+def offline(browser, outdir):
+    offline = Offline(browser, outdir)
+    yield offline
+    offline.context.close()
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_page_renders_offline(offline, outdir, path):
+    offline.open(f"{path.stem}.html")
+    offline.assert_math_rendered()
+    links = offline.page.evaluate("() => [...document.querySelectorAll('a[href]')].map(a => a.getAttribute('href'))")
+    assert not [href for href in links if ".ipynb" in href], "a link still points to a notebook"
+    local = {href.split("#")[0] for href in links if not href.startswith(("#", "http:", "https:", "mailto:"))}
+    assert [href for href in local if not (outdir / href).is_file()] == [], "broken links between pages"
+    offline.assert_self_contained()
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_deck_renders_offline_and_moves_on_the_arrow_key(offline, path):
+    page = offline.page
+    offline.open(f"{path.stem}.slides.html")
+    page.wait_for_function("() => window.Reveal && Reveal.isReady()", timeout=TIMEOUT)
+    slides = page.evaluate(SLIDES_JS)
+    assert len(slides) >= 2, "the deck is one slide: reveal.js did not split it"
+    empty = [s["indices"] for s in slides if not s["text"] and not s["pictures"]]
+    assert empty == [], f"empty slides at {empty}"
+    offline.assert_math_rendered()  # every slide, shown or not, was typeset
+
+    where = "() => { const i = Reveal.getIndices(); return JSON.stringify({h: i.h, v: i.v}); }"
+    visited = {page.evaluate(where)}
+    for _ in range(500):  # bound: more key presses than any deck has slides and fragments
+        if page.evaluate("() => Reveal.isLastSlide() && !Reveal.availableFragments().next"):
+            break
+        before = page.evaluate("JSON.stringify(Reveal.getIndices())")
+        page.keyboard.press("ArrowRight")
+        page.wait_for_function(f"() => JSON.stringify(Reveal.getIndices()) !== {json.dumps(before)}",
+                               timeout=TIMEOUT)
+        visited.add(page.evaluate(where))
+    assert page.evaluate("Reveal.isLastSlide()"), "ArrowRight did not reach the last slide"
+    shown = {json.dumps({"h": s["indices"]["h"], "v": s["indices"]["v"]}, separators=(",", ":")) for s in slides}
+    assert shown == visited, f"ArrowRight skipped slides: {sorted(shown - visited)}"
+    offline.page.evaluate(MATHJAX_DONE_JS)  # slides re-typeset when shown
+    offline.assert_math_rendered()
+    offline.assert_self_contained()
+
+
+def test_index_lists_and_links_every_notebook_in_order(offline, outdir):
+    offline.open("index.html")
+    items = offline.page.evaluate("""() => [...document.querySelectorAll('li')].map(li => ({
+        title: li.querySelector('h2').textContent, opening: li.querySelector('p').textContent.trim(),
+        links: [...li.querySelectorAll('a')].map(a => a.getAttribute('href'))}))""")
+    assert [item["links"] for item in items] == [[f"{p.stem}.html", f"{p.stem}.slides.html"] for p in NOTEBOOKS]
+    for item, path in zip(items, NOTEBOOKS):
+        assert item["title"].startswith(path.stem.split("_")[0]), (item["title"], path.name)
+        assert len(item["opening"]) > 20, f"no opening line for {path.name}"
+        assert all((outdir / href).is_file() for href in item["links"])
+    offline.assert_math_rendered()
+    offline.assert_self_contained()
