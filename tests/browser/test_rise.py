@@ -1,0 +1,98 @@
+"""Presenting live with RISE (jupyterlab-rise) in JupyterLab: every notebook opens as a slideshow from
+its slideshow metadata, the setup and solution cells are skipped, the right arrow moves on, and a code
+cell run on a slide shows its output on that slide. No request leaves the machine."""
+
+import json
+import urllib.request
+
+import nbformat
+import pytest
+
+from diffswerve_lite import browser as real_browser
+from diffswerve_lite import classroom
+
+NOTEBOOKS = classroom.notebook_paths()
+TIMEOUT = 60_000  # ms, for any one state
+SKIPPED_TAGS = {"setup", "solution"}  # tags whose cells a slideshow never shows
+
+
+@pytest.fixture(scope="module")
+def lab(jupyter_lab):
+    """The session's JupyterLab with RISE's theme set to "white", as the README tells instructors
+    (the default "simple" theme asks Google Fonts): through JupyterLab's settings API, as the
+    Settings Editor does."""
+    request = urllib.request.Request(
+        f"{jupyter_lab.url}/lab/api/settings/jupyterlab-rise:plugin", method="PUT",
+        data=json.dumps({"raw": json.dumps({"theme": "white"})}).encode(),
+        headers={"Authorization": f"token {jupyter_lab.token}", "Content-Type": "application/json"})
+    with urllib.request.urlopen(request, timeout=10):
+        pass
+    return jupyter_lab
+
+
+def skipped(cell) -> bool:
+    return bool(SKIPPED_TAGS & set(cell.metadata.get("tags", [])))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_rise_presents_the_notebook_and_runs_a_cell_on_its_slide(page, lab, path):
+    nb = nbformat.read(path, as_version=4)
+    elsewhere = []  # requests to anything but this JupyterLab
+    page.route("**/*", lambda route: route.continue_() if route.request.url.startswith((lab.url, "data:", "blob:"))
+               else (elsewhere.append(route.request.url), route.abort()))
+    relative = f"notebooks/{path.name}"
+    real_browser.open_notebook(page, lab, relative)
+    # As the README says: run the notebook once (the skipped setup cell too), then present it.
+    ran = real_browser.restart_and_run_all(page)["cells"]
+    count = max(c["execution_count"] or 0 for c in ran if c["cell_type"] == "code")
+    target = next(i for i, c in enumerate(nb.cells) if c.cell_type == "code"
+                  and c.metadata["slideshow"]["slide_type"] != "skip" and ran[i]["outputs"])
+    expected = "".join("".join(o.get("text", "")) for o in ran[target]["outputs"] if o["output_type"] == "stream")
+    pictures = sum("image/png" in o.get("data", {}) for o in ran[target]["outputs"])
+    page.evaluate("() => { window.jupyterapp.shell.currentWidget.content.activeCellIndex = 0; }")
+
+    real_browser.run_command(page, "RISE:preview")  # Alt+R: the slideshow in a panel beside the notebook
+    page.wait_for_selector("iframe[src*='/rise/']", timeout=TIMEOUT)
+    frame = page.locator("iframe[src*='/rise/']").element_handle().content_frame()
+    frame.wait_for_selector(".reveal .slides section.present .jp-Cell", timeout=TIMEOUT)
+    frame.wait_for_function(f"() => document.querySelectorAll('.reveal .slides .jp-Cell').length === {len(nb.cells)}",
+                            timeout=TIMEOUT)
+
+    # Skipped: the setup and solution cells (slide_type "skip") and nothing else.
+    hidden = frame.evaluate("""() => [...document.querySelectorAll('.reveal .slides .jp-Cell')].map(
+        c => c.classList.contains('reveal-skip'))""")
+    assert hidden == [c.metadata["slideshow"]["slide_type"] == "skip" for c in nb.cells]
+    assert all(hidden[i] for i, c in enumerate(nb.cells) if skipped(c))
+
+    # The right arrow moves on until the slide holding the target cell is shown.
+    cells = ".reveal .slides .jp-Cell"
+    on_slide = f"() => document.querySelectorAll('{cells}')[{target}].closest('section').classList.contains('present')"
+    frame.locator(".reveal").click(position={"x": 5, "y": 5})  # focus the slideshow, in command mode
+    for _ in range(len(nb.cells)):
+        if frame.evaluate(on_slide):
+            break
+        before = frame.evaluate("() => document.querySelector('.reveal .slides section.present:not(.stack)').innerHTML.length"
+                                " + '|' + [...document.querySelectorAll('.reveal .slides section')].indexOf("
+                                "document.querySelector('.reveal .slides section.present:not(.stack)'))")
+        page.keyboard.press("ArrowRight")
+        frame.wait_for_function(
+            "(before) => [...document.querySelectorAll('.reveal .slides section')].indexOf("
+            "document.querySelector('.reveal .slides section.present:not(.stack)')) !== +before.split('|')[1]",
+            arg=before, timeout=TIMEOUT)
+    assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the first code cell"
+
+    # Run it on the slide: select it, Shift+Enter. It gets the kernel's next count, and its output
+    # (the same as in the notebook) is on this slide.
+    cell = frame.locator(cells).nth(target)
+    cell.locator(".jp-InputArea-prompt").click()
+    page.keyboard.press("Shift+Enter")
+    cell.locator(".jp-InputArea-prompt", has_text=f"[{count + 1}]").wait_for(timeout=TIMEOUT)
+    frame.wait_for_function(
+        "([i, text, pictures]) => { const c = document.querySelectorAll('.reveal .slides .jp-Cell')[i];"
+        " const out = c.querySelector('.jp-OutputArea'); if (!out) return false;"
+        " const shown = [...out.querySelectorAll('.jp-OutputArea-output')].filter(o => !o.querySelector('img'))"
+        "     .map(o => o.textContent).join('');"
+        " return shown.trim() === text.trim() && out.querySelectorAll('img').length === pictures"
+        " && c.closest('section').classList.contains('present') && out.getBoundingClientRect().height > 0; }",
+        arg=[target, expected, pictures], timeout=TIMEOUT)
+    assert elsewhere == [], f"requests that left the machine: {elsewhere}"
