@@ -68,31 +68,37 @@ def test_rise_presents_the_notebook_and_runs_a_cell_on_its_slide(page, lab, path
     cells = ".reveal .slides .jp-Cell"
     on_slide = f"() => document.querySelectorAll('{cells}')[{target}].closest('section').classList.contains('present')"
     frame.locator(".reveal").click(position={"x": 5, "y": 5})  # focus the slideshow, in command mode
+    # Where the slideshow is: the shown slide and how many of its fragments are visible (an arrow
+    # press moves one or the other).
+    where = ("() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');"
+             " return [...document.querySelectorAll('.reveal .slides section')].indexOf(s) + ':'"
+             " + s.querySelectorAll('.fragment.visible').length; }")
     for _ in range(len(nb.cells)):
         if frame.evaluate(on_slide):
             break
-        before = frame.evaluate("() => document.querySelector('.reveal .slides section.present:not(.stack)').innerHTML.length"
-                                " + '|' + [...document.querySelectorAll('.reveal .slides section')].indexOf("
-                                "document.querySelector('.reveal .slides section.present:not(.stack)'))")
+        before = frame.evaluate(where)
         page.keyboard.press("ArrowRight")
-        frame.wait_for_function(
-            "(before) => [...document.querySelectorAll('.reveal .slides section')].indexOf("
-            "document.querySelector('.reveal .slides section.present:not(.stack)')) !== +before.split('|')[1]",
-            arg=before, timeout=TIMEOUT)
+        frame.wait_for_function(f"(before) => ({where})() !== before", arg=before, timeout=TIMEOUT)
     assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the first code cell"
 
-    # Run it on the slide: select it, Shift+Enter. It gets the kernel's next count, and its output
+    # Run it on the slide: select it, Ctrl+Enter (Shift+Enter selects the next cell, and RISE follows
+    # it to the next slide when that cell is there). It gets the kernel's next count, and its output
     # (the same as in the notebook) is on this slide.
     cell = frame.locator(cells).nth(target)
     cell.locator(".jp-InputArea-prompt").click()
-    page.keyboard.press("Shift+Enter")
+    page.keyboard.press("Control+Enter")
     cell.locator(".jp-InputArea-prompt", has_text=f"[{count + 1}]").wait_for(timeout=TIMEOUT)
-    frame.wait_for_function(
-        "([i, text, pictures]) => { const c = document.querySelectorAll('.reveal .slides .jp-Cell')[i];"
-        " const out = c.querySelector('.jp-OutputArea'); if (!out) return false;"
-        " const shown = [...out.querySelectorAll('.jp-OutputArea-output')].filter(o => !o.querySelector('img'))"
-        "     .map(o => o.textContent).join('');"
-        " return shown.trim() === text.trim() && out.querySelectorAll('img').length === pictures"
-        " && c.closest('section').classList.contains('present') && out.getBoundingClientRect().height > 0; }",
-        arg=[target, expected, pictures], timeout=TIMEOUT)
+    shown_js = ("(i) => { const c = document.querySelectorAll('.reveal .slides .jp-Cell')[i];"
+                " const out = c.querySelector('.jp-OutputArea'); if (!out) return null;"
+                " return {text: [...out.querySelectorAll('.jp-OutputArea-output')].filter(o => !o.querySelector('img'))"
+                "     .map(o => o.textContent).join('').trim(), pictures: out.querySelectorAll('img').length,"
+                " on_slide: c.closest('section').classList.contains('present')"
+                "     && out.getBoundingClientRect().height > 0}; }")
+    want = {"text": expected.strip(), "pictures": pictures, "on_slide": True}
+    try:
+        frame.wait_for_function(f"([i, want]) => JSON.stringify(({shown_js})(i)) === JSON.stringify(want)",
+                                arg=[target, want], timeout=TIMEOUT)
+    except Exception:  # a timeout: say what the slide shows instead
+        assert frame.evaluate(shown_js, target) == want
+        raise
     assert elsewhere == [], f"requests that left the machine: {elsewhere}"
