@@ -91,10 +91,11 @@ Reveal.on("slidechanged", scrollTallSlides);
 
 def mathjax_folder() -> pathlib.Path:
     """MathJax 2 as the jupyter-server-mathjax package ships it (found without importing the server)."""
+    from .classroom import ClassroomError
     spec = importlib.util.find_spec("jupyter_server_mathjax")
     if spec is None or not spec.submodule_search_locations:
-        raise RuntimeError("the exports need MathJax from jupyter-server-mathjax: "
-                           "python -m pip install jupyter-server-mathjax")
+        raise ClassroomError("the exports need MathJax from jupyter-server-mathjax: "
+                             "python -m pip install jupyter-server-mathjax")
     return pathlib.Path(list(spec.submodule_search_locations)[0]) / "static"
 
 

@@ -10,9 +10,13 @@ from diffswerve_lite import exercises as ex
 
 # (checker, a right answer worked out here from the paper, a wrong answer)
 CASES = [
+    (ex.check_pseudoinverse, [[0.001, 0, 0], [0, 0.001, 0]], [[1000, 0, 0], [0, 1000, 0]]),
+    (ex.check_coupling_term, -0.023 * (1 / 0.0005 - 1 / 0.002) / 2, 0.0),
+    (ex.check_friction_speed, 2.7 / 0.023, 3 / 0.023),
     (ex.check_free_speed, 12 / 0.023, 12 * 0.023),
     (ex.check_turn_rate, 100 / 28, 200 / 28),
-    (ex.check_a_matrix, [[-10, 0, 0], [0, -10, 0], [1 / 40, 1 / 40, 0]], [[-10, 0, 0], [0, -10, 0], [1 / 20, 1 / 20, 0]]),
+    (ex.check_a_matrix, [[-10, 0, 0], [0, -10, 0], [1 / 40, 1 / 40, 0]],
+     [[-10, 0, 0], [0, -10, 0], [1 / 20, 1 / 20, 0]]),
     (ex.check_rank_without_turn_ratio, 2, 3),
     (ex.check_discrete_eigenvalues, [1.0, math.exp(-0.46), math.exp(-0.46)], [0.0, -23.0, -23.0]),
     (ex.check_theta_ramp_rate, 12 / 0.023 / 28, 12 / 0.023 / 56),
@@ -22,7 +26,11 @@ CASES = [
     (ex.check_per_sample_std, 0.01 / math.sqrt(0.02), 0.01),
     (ex.check_theta_gain, float(ds.KalmanFilter(ds.plant_model(), (0.1,) * 3, (0.1,) * 3, 0.02).K[2, 2]), 0.181),
     (ex.check_peak_voltage, 6.0, 12.0),
-    (ex.check_optimal_turn_time, ds.time_optimal_turn(ds.ModuleConstants(), 0.02, math.pi / 4).time, 0.16),
+    (ex.check_band_limit, ds.time_optimal_turn(ds.ModuleConstants(), 0.02, math.pi / 4, band=0.02).time, 0.2),
+    (ex.check_headroom, 6.0, 12.0),
+    (ex.check_input_error_volts, [-0.2 * 0.023 * 130.0, 0.2 * 0.023 * 130.0], [0.6, -0.6]),
+    (ex.check_delay_radius, float(np.abs(np.linalg.eigvals(
+        ds.delayed_loop_matrix(ds.plant_model(), ds.IMPROVED_DESIGN, 0.02))).max()), 0.9),
     (ex.check_optimized_state, (-10.0, -2.0), (170.0, 2.0)),
 ]
 

@@ -151,7 +151,7 @@ def test_index_lists_and_links_every_notebook_in_order(offline, outdir):
     offline.open("index.html")
     items = offline.page.evaluate("""() => [...document.querySelectorAll('li')].map(li => ({
         title: li.querySelector('h2').textContent, opening: li.querySelector('p').textContent.trim(),
-        links: [...li.querySelectorAll('a')].map(a => a.getAttribute('href'))}))""")
+        links: [...li.querySelectorAll('.links a')].map(a => a.getAttribute('href'))}))""")
     assert [item["links"] for item in items] == [[f"{p.stem}.html", f"{p.stem}.slides.html"] for p in NOTEBOOKS]
     for item, path in zip(items, NOTEBOOKS):
         assert item["title"].startswith(path.stem.split("_")[0]), (item["title"], path.name)
