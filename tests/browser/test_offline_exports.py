@@ -21,12 +21,13 @@ MATHJAX_DONE_JS = """() => new Promise(resolve => {
     wait();
 })"""
 # Equations MathJax could not typeset (a TeX error is an merror node), equations with no rendered
-# frame, "[Math Processing Error]", and prose still holding TeX ($...$ or a \command).
+# frame, "[Math Processing Error]", and prose still holding TeX ($...$ or a \command). reveal.js's
+# hidden status line for screen readers (.aria-status) repeats the slide's text with the TeX source.
 MATH_REPORT_JS = r"""() => {
     const bad = node => !!node && (node.type === 'merror' || (node.data || []).some(bad));
     const scripts = [...document.querySelectorAll('script[type^="math/tex"]')];
     const walker = document.createTreeWalker(document.body, NodeFilter.SHOW_TEXT, {acceptNode: n =>
-        n.parentElement.closest('script, style, pre, code, .jp-InputArea, .jp-OutputArea')
+        n.parentElement.closest('script, style, pre, code, .jp-InputArea, .jp-OutputArea, .aria-status')
             ? NodeFilter.FILTER_REJECT : NodeFilter.FILTER_ACCEPT});
     const raw = [];
     for (let n; (n = walker.nextNode());) {

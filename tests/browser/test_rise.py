@@ -51,54 +51,62 @@ def test_rise_presents_the_notebook_and_runs_a_cell_on_its_slide(page, lab, path
     pictures = sum("image/png" in o.get("data", {}) for o in ran[target]["outputs"])
     page.evaluate("() => { window.jupyterapp.shell.currentWidget.content.activeCellIndex = 0; }")
 
-    real_browser.run_command(page, "RISE:preview")  # Alt+R: the slideshow in a panel beside the notebook
-    page.wait_for_selector("iframe[src*='/rise/']", timeout=TIMEOUT)
-    frame = page.locator("iframe[src*='/rise/']").element_handle().content_frame()
-    frame.wait_for_selector(".reveal .slides section.present .jp-Cell", timeout=TIMEOUT)
-    frame.wait_for_function(f"() => document.querySelectorAll('.reveal .slides .jp-Cell').length === {len(nb.cells)}",
-                            timeout=TIMEOUT)
-
-    # Skipped: the setup and solution cells (slide_type "skip") and nothing else.
-    hidden = frame.evaluate("""() => [...document.querySelectorAll('.reveal .slides .jp-Cell')].map(
-        c => c.classList.contains('reveal-skip'))""")
-    assert hidden == [c.metadata["slideshow"]["slide_type"] == "skip" for c in nb.cells]
-    assert all(hidden[i] for i, c in enumerate(nb.cells) if skipped(c))
-
-    # The right arrow moves on until the slide holding the target cell is shown.
-    cells = ".reveal .slides .jp-Cell"
-    on_slide = f"() => document.querySelectorAll('{cells}')[{target}].closest('section').classList.contains('present')"
-    frame.locator(".reveal").click(position={"x": 5, "y": 5})  # focus the slideshow, in command mode
-    # Where the slideshow is: the shown slide and how many of its fragments are visible (an arrow
-    # press moves one or the other).
-    where = ("() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');"
-             " return [...document.querySelectorAll('.reveal .slides section')].indexOf(s) + ':'"
-             " + s.querySelectorAll('.fragment.visible').length; }")
-    for _ in range(len(nb.cells)):
-        if frame.evaluate(on_slide):
-            break
-        before = frame.evaluate(where)
-        page.keyboard.press("ArrowRight")
-        frame.wait_for_function(f"(before) => ({where})() !== before", arg=before, timeout=TIMEOUT)
-    assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the first code cell"
-
-    # Run it on the slide: select it, Ctrl+Enter (Shift+Enter selects the next cell, and RISE follows
-    # it to the next slide when that cell is there). It gets the kernel's next count, and its output
-    # (the same as in the notebook) is on this slide.
-    cell = frame.locator(cells).nth(target)
-    cell.locator(".jp-InputArea-prompt").click()
-    page.keyboard.press("Control+Enter")
-    cell.locator(".jp-InputArea-prompt", has_text=f"[{count + 1}]").wait_for(timeout=TIMEOUT)
-    shown_js = ("(i) => { const c = document.querySelectorAll('.reveal .slides .jp-Cell')[i];"
-                " const out = c.querySelector('.jp-OutputArea'); if (!out) return null;"
-                " return {text: [...out.querySelectorAll('.jp-OutputArea-output')].filter(o => !o.querySelector('img'))"
-                "     .map(o => o.textContent).join('').trim(), pictures: out.querySelectorAll('img').length,"
-                " on_slide: c.closest('section').classList.contains('present')"
-                "     && out.getBoundingClientRect().height > 0}; }")
-    want = {"text": expected.strip(), "pictures": pictures, "on_slide": True}
     try:
-        frame.wait_for_function(f"([i, want]) => JSON.stringify(({shown_js})(i)) === JSON.stringify(want)",
-                                arg=[target, want], timeout=TIMEOUT)
-    except Exception:  # a timeout: say what the slide shows instead
-        assert frame.evaluate(shown_js, target) == want
-        raise
+        real_browser.run_command(page, "RISE:preview")  # Alt+R: the slideshow in a panel beside the notebook
+        iframe = f"iframe[src*='/rise/{relative}']"
+        page.wait_for_selector(iframe, timeout=TIMEOUT)
+        frame = page.locator(iframe).element_handle().content_frame()
+        frame.wait_for_selector(".reveal .slides section.present .jp-Cell", timeout=TIMEOUT)
+        frame.wait_for_function(f"() => document.querySelectorAll('.reveal .slides .jp-Cell').length === {len(nb.cells)}",
+                                timeout=TIMEOUT)
+
+        # Skipped: the setup and solution cells (slide_type "skip") and nothing else.
+        hidden = frame.evaluate("""() => [...document.querySelectorAll('.reveal .slides .jp-Cell')].map(
+            c => c.classList.contains('reveal-skip'))""")
+        assert hidden == [c.metadata["slideshow"]["slide_type"] == "skip" for c in nb.cells]
+        assert all(hidden[i] for i, c in enumerate(nb.cells) if skipped(c))
+
+        # The right arrow moves on until the slide holding the target cell is shown.
+        cells = ".reveal .slides .jp-Cell"
+        on_slide = f"() => document.querySelectorAll('{cells}')[{target}].closest('section').classList.contains('present')"
+        frame.locator(".reveal").click(position={"x": 5, "y": 5})  # focus the slideshow, in command mode
+        # Where the slideshow is: the shown slide and how many of its fragments are visible (an arrow
+        # press moves one or the other).
+        where = ("() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');"
+                 " return [...document.querySelectorAll('.reveal .slides section')].indexOf(s) + ':'"
+                 " + s.querySelectorAll('.fragment.visible').length; }")
+        for _ in range(len(nb.cells)):
+            if frame.evaluate(on_slide):
+                break
+            before = frame.evaluate(where)
+            page.keyboard.press("ArrowRight")
+            frame.wait_for_function(f"(before) => ({where})() !== before", arg=before, timeout=TIMEOUT)
+        assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the first code cell"
+
+        # Run it on the slide: select it, Ctrl+Enter (Shift+Enter selects the next cell, and RISE follows
+        # it to the next slide when that cell is there). It gets the kernel's next count, and its output
+        # (the same as in the notebook) is on this slide.
+        cell = frame.locator(cells).nth(target)
+        cell.locator(".jp-InputArea-prompt").click()
+        page.keyboard.press("Control+Enter")
+        cell.locator(".jp-InputArea-prompt", has_text=f"[{count + 1}]").wait_for(timeout=TIMEOUT)
+        shown_js = ("([i, stream]) => { const c = document.querySelectorAll('.reveal .slides .jp-Cell')[i];"
+                    " const out = c.querySelector('.jp-OutputArea'); if (!out) return null;"
+                    " const outputs = [...out.querySelectorAll('.jp-OutputArea-output')];"
+                    " return {outputs: outputs.length, pictures: out.querySelectorAll('img').length,"
+                    " stream_shown: outputs.map(o => o.textContent).join('').includes(stream),"
+                    " on_slide: c.closest('section').classList.contains('present')"
+                    "     && out.getBoundingClientRect().height > 0}; }")
+        want = {"outputs": len(ran[target]["outputs"]), "pictures": pictures, "stream_shown": True, "on_slide": True}
+        stream = expected.strip()
+        try:
+            frame.wait_for_function(f"([i, stream, want]) => JSON.stringify(({shown_js})([i, stream]))"
+                                    " === JSON.stringify(want)", arg=[target, stream, want], timeout=TIMEOUT)
+        except Exception:  # a timeout: say what the slide shows instead
+            assert frame.evaluate(shown_js, [target, stream]) == want
+            raise
+    finally:
+        # Close the slideshow and the notebook: JupyterLab would restore them beside the next one.
+        real_browser.run_command(page, "application:close-all")
+        page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=TIMEOUT)
     assert elsewhere == [], f"requests that left the machine: {elsewhere}"
