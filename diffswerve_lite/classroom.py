@@ -162,6 +162,7 @@ def prepare_outdir(outdir: pathlib.Path) -> None:
 def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
     """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html"."""
     import nbformat
+
     from . import exports
     prepare_outdir(outdir)
     notebooks = [(path, read(path)) for path in paths]  # every file checked before anything is written

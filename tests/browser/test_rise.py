@@ -19,11 +19,12 @@ SKIPPED_TAGS = {"setup", "solution"}  # tags whose cells a slideshow never shows
 @pytest.fixture(scope="module")
 def lab(jupyter_lab):
     """The session's JupyterLab with RISE's theme set to "white", as the README tells instructors
-    (the default "simple" theme asks Google Fonts): through JupyterLab's settings API, as the
+    (the default "simple" theme asks Google Fonts), and no slide transition, so that a slide's
+    cells are not moving when the test clicks one: through JupyterLab's settings API, as the
     Settings Editor does."""
     request = urllib.request.Request(
         f"{jupyter_lab.url}/lab/api/settings/jupyterlab-rise:plugin", method="PUT",
-        data=json.dumps({"raw": json.dumps({"theme": "white"})}).encode(),
+        data=json.dumps({"raw": json.dumps({"theme": "white", "transition": "none"})}).encode(),
         headers={"Authorization": f"token {jupyter_lab.token}", "Content-Type": "application/json"})
     with urllib.request.urlopen(request, timeout=10):
         pass
@@ -34,16 +35,22 @@ def skipped(cell) -> bool:
     return bool(SKIPPED_TAGS & set(cell.metadata.get("tags", [])))
 
 
+# The notebook in which a cell is also run on its slide: running is the same for every notebook, and
+# each run costs a restart and a full run of the notebook.
+RUN_IN = "01_model"
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_rise_presents_the_notebook_and_runs_a_cell_on_its_slide(page, lab, path):
+def test_rise_presents_the_notebook(page, lab, path):
     nb = nbformat.read(path, as_version=4)
     elsewhere = []  # requests to anything but this JupyterLab
     page.route("**/*", lambda route: route.continue_() if route.request.url.startswith((lab.url, "data:", "blob:"))
                else (elsewhere.append(route.request.url), route.abort()))
     relative = f"notebooks/{path.name}"
     real_browser.open_notebook(page, lab, relative)
+    run_a_cell = path.stem == RUN_IN
     # As the README says: run the notebook once (the skipped setup cell too), then present it.
-    ran = real_browser.restart_and_run_all(page)["cells"]
+    ran = real_browser.restart_and_run_all(page)["cells"] if run_a_cell else nb.cells
     count = max(c["execution_count"] or 0 for c in ran if c["cell_type"] == "code")
     target = next(i for i, c in enumerate(nb.cells) if c.cell_type == "code"
                   and c.metadata["slideshow"]["slide_type"] != "skip" and ran[i]["outputs"])
@@ -57,8 +64,8 @@ def test_rise_presents_the_notebook_and_runs_a_cell_on_its_slide(page, lab, path
         page.wait_for_selector(iframe, timeout=TIMEOUT)
         frame = page.locator(iframe).element_handle().content_frame()
         frame.wait_for_selector(".reveal .slides section.present .jp-Cell", timeout=TIMEOUT)
-        frame.wait_for_function(f"() => document.querySelectorAll('.reveal .slides .jp-Cell').length === {len(nb.cells)}",
-                                timeout=TIMEOUT)
+        frame.wait_for_function("() => document.querySelectorAll('.reveal .slides .jp-Cell').length"
+                                f" === {len(nb.cells)}", timeout=TIMEOUT)
 
         # Skipped: the setup and solution cells (slide_type "skip") and nothing else.
         hidden = frame.evaluate("""() => [...document.querySelectorAll('.reveal .slides .jp-Cell')].map(
@@ -68,7 +75,8 @@ def test_rise_presents_the_notebook_and_runs_a_cell_on_its_slide(page, lab, path
 
         # The right arrow moves on until the slide holding the target cell is shown.
         cells = ".reveal .slides .jp-Cell"
-        on_slide = f"() => document.querySelectorAll('{cells}')[{target}].closest('section').classList.contains('present')"
+        on_slide = (f"() => document.querySelectorAll('{cells}')[{target}].closest('section')"
+                    ".classList.contains('present')")
         frame.locator(".reveal").click(position={"x": 5, "y": 5})  # focus the slideshow, in command mode
         # Where the slideshow is: the shown slide and how many of its fragments are visible (an arrow
         # press moves one or the other).
@@ -83,28 +91,30 @@ def test_rise_presents_the_notebook_and_runs_a_cell_on_its_slide(page, lab, path
             frame.wait_for_function(f"(before) => ({where})() !== before", arg=before, timeout=TIMEOUT)
         assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the first code cell"
 
-        # Run it on the slide: select it, Ctrl+Enter (Shift+Enter selects the next cell, and RISE follows
-        # it to the next slide when that cell is there). It gets the kernel's next count, and its output
-        # (the same as in the notebook) is on this slide.
-        cell = frame.locator(cells).nth(target)
-        cell.locator(".jp-InputArea-prompt").click()
-        page.keyboard.press("Control+Enter")
-        cell.locator(".jp-InputArea-prompt", has_text=f"[{count + 1}]").wait_for(timeout=TIMEOUT)
-        shown_js = ("([i, stream]) => { const c = document.querySelectorAll('.reveal .slides .jp-Cell')[i];"
-                    " const out = c.querySelector('.jp-OutputArea'); if (!out) return null;"
-                    " const outputs = [...out.querySelectorAll('.jp-OutputArea-output')];"
-                    " return {outputs: outputs.length, pictures: out.querySelectorAll('img').length,"
-                    " stream_shown: outputs.map(o => o.textContent).join('').includes(stream),"
-                    " on_slide: c.closest('section').classList.contains('present')"
-                    "     && out.getBoundingClientRect().height > 0}; }")
-        want = {"outputs": len(ran[target]["outputs"]), "pictures": pictures, "stream_shown": True, "on_slide": True}
-        stream = expected.strip()
-        try:
-            frame.wait_for_function(f"([i, stream, want]) => JSON.stringify(({shown_js})([i, stream]))"
-                                    " === JSON.stringify(want)", arg=[target, stream, want], timeout=TIMEOUT)
-        except Exception:  # a timeout: say what the slide shows instead
-            assert frame.evaluate(shown_js, [target, stream]) == want
-            raise
+        if run_a_cell:
+            # Run it on the slide: select it, Ctrl+Enter (Shift+Enter selects the next cell, and RISE follows
+            # it to the next slide when that cell is there). It gets the kernel's next count, and its output
+            # (the same as in the notebook) is on this slide.
+            cell = frame.locator(cells).nth(target)
+            cell.locator(".jp-InputArea-prompt").click()
+            page.keyboard.press("Control+Enter")
+            cell.locator(".jp-InputArea-prompt", has_text=f"[{count + 1}]").wait_for(timeout=TIMEOUT)
+            shown_js = ("([i, stream]) => { const c = document.querySelectorAll('.reveal .slides .jp-Cell')[i];"
+                        " const out = c.querySelector('.jp-OutputArea'); if (!out) return null;"
+                        " const outputs = [...out.querySelectorAll('.jp-OutputArea-output')];"
+                        " return {outputs: outputs.length, pictures: out.querySelectorAll('img').length,"
+                        " stream_shown: outputs.map(o => o.textContent).join('').includes(stream),"
+                        " on_slide: c.closest('section').classList.contains('present')"
+                        "     && out.getBoundingClientRect().height > 0}; }")
+            want = {"outputs": len(ran[target]["outputs"]), "pictures": pictures, "stream_shown": True,
+                    "on_slide": True}
+            stream = expected.strip()
+            try:
+                frame.wait_for_function(f"([i, stream, want]) => JSON.stringify(({shown_js})([i, stream]))"
+                                        " === JSON.stringify(want)", arg=[target, stream, want], timeout=TIMEOUT)
+            except Exception:  # a timeout: say what the slide shows instead
+                assert frame.evaluate(shown_js, [target, stream]) == want
+                raise
     finally:
         # Close the slideshow and the notebook: JupyterLab would restore them beside the next one.
         real_browser.run_command(page, "application:close-all")
