@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import control
 import numpy as np
@@ -25,6 +26,9 @@ def bryson(max_values, name: str = "max_values") -> np.ndarray:
     return np.diag(1.0 / values**2)  # 1/inf^2 = 0: that state or input is not penalized
 
 
+MAX_REFINEMENT = 1e-5  # relative: a Newton step larger than this is not a correction of rounding
+
+
 def refine_gain(K, S, A_d, B_d, Q, R):
     """One Newton (Kleinman policy-iteration) step on the discrete Riccati equation: S is the
     cost of K, S = (A - BK)' S (A - BK) + Q + K'RK, then K <- (R + B'SB)^-1 B'SA. Returns (K, S);
@@ -37,10 +41,18 @@ def refine_gain(K, S, A_d, B_d, Q, R):
     closed = A_d - B_d @ K
     if np.abs(np.linalg.eigvals(closed)).max() >= 1.0 - 1e-12:
         return K, S  # a mode the weights leave alone (a zero weight on a pole at z = 1): no finite cost
-    with np.errstate(all="ignore"):  # a failure shows as a non-finite result, refused by the caller
-        S = scipy.linalg.solve_discrete_lyapunov(closed.T, Q + K.T @ R @ K)
-        K = np.linalg.solve(R + B_d.T @ S @ B_d, B_d.T @ S @ A_d)
-    return K, (S + S.T) / 2
+    # The step is a correction of about dlqr's error (1e-7 relative at worst): where the Lyapunov solve is
+    # too ill-conditioned to give one (poles whose products are near 1), keep dlqr's answer, silently.
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", scipy.linalg.LinAlgWarning)
+        try:
+            S_K = scipy.linalg.solve_discrete_lyapunov(closed.T, Q + K.T @ R @ K)
+            K_new = np.linalg.solve(R + B_d.T @ S_K @ B_d, B_d.T @ S_K @ A_d)
+        except (np.linalg.LinAlgError, ValueError):
+            return K, S
+    if not np.isfinite(K_new).all() or np.abs(K_new - K).max() > MAX_REFINEMENT * np.abs(K).max():
+        return K, S
+    return K_new, (S_K + S_K.T) / 2
 
 
 class LQR:

@@ -2,6 +2,7 @@
 
 import math
 
+import control
 import numpy as np
 import pytest
 import scipy.integrate
@@ -205,3 +206,12 @@ def test_input_error_loop_needs_the_augmented_filter(plant):
     loop.reset([1.0, 2.0, 3.0])
     np.testing.assert_array_equal(loop.xhat, [1.0, 2.0, 3.0])
     np.testing.assert_array_equal(loop.input_error, [0.0, 0.0])
+
+
+@pytest.mark.parametrize("x_max, dt", [((20.0, 20.0, 0.001), 0.005), ((100.0, 100.0, 1e-4), 0.005)])
+def test_gain_refinement_is_silent_and_small_where_its_solve_is_ill_conditioned(plant, x_max, dt):
+    """The slider of notebook 04 reaches designs where the Newton step's Lyapunov solve is near singular:
+    no warning reaches the student (warnings are errors here), and K stays dlqr's to 1e-5."""
+    lqr = ds.LQR(plant, x_max, (12, 12), dt)
+    K_dlqr, _, _ = control.dlqr(lqr.A_d, lqr.B_d, lqr.Q, lqr.R)
+    np.testing.assert_allclose(lqr.K, K_dlqr, rtol=0, atol=1e-5 * np.abs(K_dlqr).max())
