@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import os
 import pathlib
+import subprocess
 import sys
 import tempfile
 
@@ -76,15 +77,16 @@ def execute(nb, cwd: pathlib.Path, path: pathlib.Path | None = None):
     from nbclient import NotebookClient
     from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
     failed = []  # cell indices whose error was reported; the last one is the one that stops the run
-    # The kernel's own log (ipykernel >= 7 warns on every start about unencrypted local TCP) would
-    # reach our stderr; errors still do.
+    # The kernel's own stderr (ipykernel >= 7 warns on every start about unencrypted local TCP; libzmq
+    # can print an assertion as a killed kernel dies) would reach ours: what a cell does is reported
+    # from its outputs instead (a failing cell as one line, below).
     client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3", record_timing=False,
                             coalesce_streams=True, resources={"metadata": {"path": str(cwd)}},
                             extra_arguments=["--IPKernelApp.log_level=ERROR"],
                             on_cell_error=lambda cell, cell_index, execute_reply: failed.append(cell_index))
     name = path if path is not None else "notebook"
     try:
-        client.execute()
+        client.execute(stderr=subprocess.DEVNULL)  # passed on to the kernel's Popen
     except CellExecutionError as error:
         value = (error.evalue.strip().splitlines() or [""])[0]
         raise ClassroomError(f"{name}: cell {failed[-1] + 1 if failed else '?'} failed: {error.ename}: {value}") \

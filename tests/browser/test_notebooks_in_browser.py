@@ -189,13 +189,18 @@ class TestStudentCopy:
         assert_equations_render(student_copy.page, student_copy.stored)
 
 
+def opened_copy(page, lab, name, change):
+    """Open a served copy of the first notebook after ``change(metadata)``, as ``name``."""
+    nb = json.loads((lab.root / "notebooks" / NOTEBOOK_NAMES[0]).read_text(encoding="utf-8"))
+    change(nb["metadata"])
+    (lab.root / name).write_text(json.dumps(nb), encoding="utf-8")
+    return Opened(page, lab, name)
+
+
 def test_the_modified_check_sees_a_rewritten_kernelspec(lab_page, jupyter_lab):
     """The check above can fail: a notebook whose kernelspec ipykernel rewrites is seen modified."""
-    source = jupyter_lab.root / "notebooks" / NOTEBOOK_NAMES[0]
-    nb = json.loads(source.read_text(encoding="utf-8"))
-    nb["metadata"]["kernelspec"]["display_name"] = "Python 3"
-    (jupyter_lab.root / "control.ipynb").write_text(json.dumps(nb), encoding="utf-8")
-    opened = Opened(lab_page, jupyter_lab, "control.ipynb")
+    opened = opened_copy(lab_page, jupyter_lab, "control.ipynb",
+                         lambda metadata: metadata["kernelspec"].update(display_name="Python 3"))
     assert opened.dirty_after_opening == {"model": True, "tab": True}
 
 
@@ -203,9 +208,6 @@ def test_the_modified_check_sees_another_python(lab_page, jupyter_lab):
     """Opened by another Python than it was stored with, a notebook is marked modified: JupyterLab
     records the kernel's version in language_info (README, "Install notes"). The served copies
     carry this Python's version (conftest.as_on_this_python), so the checks above test the rest."""
-    source = jupyter_lab.root / "notebooks" / NOTEBOOK_NAMES[0]
-    nb = json.loads(source.read_text(encoding="utf-8"))
-    nb["metadata"]["language_info"]["version"] = "3.0.0"
-    (jupyter_lab.root / "other_python.ipynb").write_text(json.dumps(nb), encoding="utf-8")
-    opened = Opened(lab_page, jupyter_lab, "other_python.ipynb")
+    opened = opened_copy(lab_page, jupyter_lab, "other_python.ipynb",
+                         lambda metadata: metadata["language_info"].update(version="3.0.0"))
     assert opened.dirty_after_opening == {"model": True, "tab": True}
