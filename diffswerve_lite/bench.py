@@ -186,8 +186,8 @@ def bench_widgets(args) -> dict:
                 times.append(time.perf_counter() - start)
         figures[f"{name} median [ms]"] = float(np.median(times)) * 1000
         figures[f"{name} slowest [ms]"] = max(times) * 1000
-        print(f"  {name:22s} median {np.median(times) * 1000:6.1f} ms, slowest {max(times) * 1000:6.1f} ms"
-              f"   (target <= 150)")
+        print(f"  {name:22s} median {np.median(times) * 1000:6.1f} ms, slowest {max(times) * 1000:6.1f} ms, "
+              f"{explorer.full_draws - 1} of {len(times)} redrew the whole figure (the rest: the lines only)")
     return figures
 
 

@@ -3,22 +3,39 @@
 Each explorer keeps one matplotlib Figure. On a slider change (released, or one key press:
 ``continuous_update=False``) ``Explorer.update`` moves the lines and redraws only what changed
 (matplotlib's blitting: the artists marked animated over a cached background, unless an axis
-limit moved), then sends a PNG to an Image widget. The PNG has twice the pixels of the size it is
-shown at (HiDPI screens stay sharp) and is written with fast zlib compression: encoding is a
-large part of the time from slider to picture. The latency benchmarks are
-``python -m diffswerve_lite.bench widgets`` (this callback) and ``... bench browser`` (end to end).
+limit moved), then sends the numbers and a PNG to the page. The PNG has twice the pixels of the
+size it is shown at (HiDPI screens stay sharp) and is written with fast zlib compression.
+
+Where the time from slider to picture went, measured in the browser (``bench browser``), and what
+each explorer does about it:
+- a full redraw of the figure (tick labels, legends) costs 40-60 ms, a blit 10-20 ms. So every
+  axis keeps fixed limits while the data fit (``fit_ylim``): moving a slider redraws the lines
+  only, and a new noise seed does not move an axis;
+- OpenBLAS's second thread, once woken by one of scipy's solves (the DARE, expm), busy-waits
+  through the rest of the callback and takes the core the browser needs (twice the CPU time for
+  the same wall time). On 3 x 3 matrices it never helps: ``update`` runs with one BLAS thread
+  (threadpoolctl) and restores the count after;
+- a full garbage collection of a notebook's kernel (some 170 000 objects, mostly the libraries)
+  took 70-150 ms, and one came due every few dozen slider moves. Making an explorer collects
+  once and then freezes what is there (``gc.freeze``), so later collections skip those objects.
+  The cost: cyclic garbage among those objects is no longer collected (what is garbage at
+  that moment was collected just before);
+- the numbers are sent before the picture, so the picture is the last thing the page waits for.
+The benchmarks are ``python -m diffswerve_lite.bench widgets`` (this callback) and ``... bench browser``
+(end to end).
 """
 
 from __future__ import annotations
 
+import gc
 import math
 import struct
 import zlib
 
-import matplotlib
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from threadpoolctl import ThreadpoolController
 
 from .design import Design
 from .loop import desaturate
@@ -29,6 +46,8 @@ from .printing import fmt
 from .simulation import rmse, simulate
 
 TURN = math.pi / 2  # rad, the 90 degree turn every explorer shows
+THETA_HOME = (-0.25, 2.0)  # rad, theta's axis while the turn stays inside it
+WHEEL_HOME = (-50.0, 350.0)  # motor rad/s, 06's wheel axis: the spin-up to 300 rad/s
 DT = 0.02  # s
 MAX_VOLTAGE = 12.0  # V, the battery
 CSS_DPI = 80  # px per inch the figure is shown at (the notebooks' figure.dpi)
@@ -45,13 +64,18 @@ class Explorer:
     def __init__(self, draw, sliders: dict, figsize=(9.0, 4.5)):
         self.figure = Figure(figsize=figsize, dpi=CSS_DPI * PIXEL_RATIO, layout="constrained")
         self.canvas = FigureCanvasAgg(self.figure)
+        self.blas = ThreadpoolController()
         self.redraw = draw(self.figure)
+        self.animated = self.figure.findobj(lambda artist: artist.get_animated())
         self.defaults = {name: spec[1] for name, spec in sliders.items()}
         self.sliders = sliders
         self.png, self.text = b"", ""
+        self.full_draws = 0  # updates that redrew the whole figure, not only the lines
         self._background, self._limits = None, None
         self.update(**self.defaults)
         self.figure.set_layout_engine("none")  # laid out once: later redraws skip the solver
+        gc.collect()  # see the module docstring: no full collection of the libraries during a slider move
+        gc.freeze()
 
     @property
     def shown_size(self) -> tuple[int, int]:
@@ -60,22 +84,19 @@ class Explorer:
         return int(round(width)), int(round(height))
 
     def update(self, **values) -> None:
-        self.text = self.redraw(**values)
-        # Limits on tick marks: they move only when the data crosses a tick, and the cached
-        # background stays valid in between.
-        with matplotlib.rc_context({"axes.autolimit_mode": "round_numbers"}):
-            for ax in self.figure.axes:
-                ax.relim()
-                ax.autoscale_view(scalex=False)  # each explorer fixes its time axis
-        limits = [(ax.get_xlim(), ax.get_ylim()) for ax in self.figure.axes]
-        if limits != self._limits:  # ticks move: a full draw, then cache what stays
-            self.canvas.draw()  # draws everything but the animated artists
-            self._background, self._limits = self.canvas.copy_from_bbox(self.figure.bbox), limits
-        else:
-            self.canvas.restore_region(self._background)
-        for artist in self.figure.findobj(lambda a: a.get_animated() and a.get_visible()):
-            self.figure.draw_artist(artist)
-        self.png = png_bytes(np.asarray(self.canvas.buffer_rgba()))
+        with self.blas.limit(limits=1, user_api="blas"):  # see the module docstring
+            self.text = self.redraw(**values)  # sets every axis' limits (fit_ylim)
+            limits = [(ax.get_xlim(), ax.get_ylim()) for ax in self.figure.axes]
+            if limits != self._limits:  # ticks move: a full draw, then cache what stays
+                self.canvas.draw()  # draws everything but the animated artists
+                self._background, self._limits = self.canvas.copy_from_bbox(self.figure.bbox), limits
+                self.full_draws += 1
+            else:
+                self.canvas.restore_region(self._background)
+            for artist in self.animated:
+                if artist.get_visible():
+                    self.figure.draw_artist(artist)
+            self.png = png_bytes(np.asarray(self.canvas.buffer_rgba()))
 
     def widget(self):
         import ipywidgets as widgets
@@ -90,7 +111,8 @@ class Explorer:
 
         def changed(_):
             self.update(**{name: c.value for name, c in controls.items()})
-            image.value, text.value = self.png, f"<pre>{self.text}</pre>"
+            text.value = f"<pre>{self.text}</pre>"
+            image.value = self.png  # last: the page waits for the picture
 
         for control_ in controls.values():
             control_.observe(changed, names="value")
@@ -111,7 +133,28 @@ def png_bytes(rgba: np.ndarray) -> bytes:
         return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
     header = struct.pack(">IIBBBBB", width, height, 8, 6, 0, 0, 0)  # 8 bits, RGBA, deflate, no interlace
     return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header)
-            + chunk(b"IDAT", zlib.compress(rows.tobytes(), PNG_COMPRESSION)) + chunk(b"IEND", b""))
+            + chunk(b"IDAT", zlib.compress(rows, PNG_COMPRESSION)) + chunk(b"IEND", b""))
+
+
+def nice_ceil(value: float) -> float:
+    """The smallest 1, 2 or 5 x 10^k at or above ``value`` (> 0): round axis limits."""
+    power = 10.0 ** math.floor(math.log10(value))
+    return next(power * m for m in (1.0, 2.0, 5.0, 10.0) if power * m >= value * (1 - 1e-12))
+
+
+def fit_ylim(ax, home: tuple[float, float], *series) -> None:
+    """Keep ``ax``'s y limits at ``home`` while every array of ``series`` fits inside; beyond that,
+    widen the side that overflows to a round number (``nice_ceil``) holding the data.
+
+    Limits that stay put let ``Explorer.update`` blit (redraw the lines only) instead of
+    redrawing the whole figure. The data are finite (the loop refuses to diverge)."""
+    low, high = home
+    data_low, data_high = min(float(np.min(s)) for s in series), max(float(np.max(s)) for s in series)
+    if data_low < low:
+        low = -nice_ceil(-data_low) if data_low < 0 else 0.0
+    if data_high > high:
+        high = nice_ceil(data_high) if data_high > 0 else 0.0
+    ax.set_ylim(low, high)
 
 
 def _animated(*artists):
@@ -164,6 +207,7 @@ def _lqr_figure(fig):
                 x[k + 1] = lqr.A_d @ x[k] + lqr.B_d @ u[k]
         theta_line.set_data(t, x[:, 2])
         u_line.set_data(t, u[:, 0])
+        fit_ylim(ax_theta, THETA_HOME, x[:, 2])
         title.set_text(f"LQR alone, x_max = [{velocity_tolerance:.3g}, {velocity_tolerance:.3g}, "
                        f"{theta_tolerance:.3g}], dt = {dt:g} s")
         if asked > MAX_VOLTAGE:
@@ -196,9 +240,14 @@ def _kalman_figure(fig):
         references = np.tile([0.0, 0.0, TURN], (150, 1))
         run = simulate(plant, references, Design(dt=DT, state_std=(state_std,) * 3, meas_std=(meas_std,) * 3),
                        seed=seed)
-        for (measured, estimated), i in zip(lines, (0, 2)):
-            measured.set_data(run.t, run.y[:, i] - run.x[:, i])
-            estimated.set_data(run.t, run.xhat[:, i] - run.x[:, i])
+        # The error axes follow meas_std only, so a new seed redraws the lines, not the axes:
+        # 4 sigma holds all 150 samples in about 99 % of runs, and fit_ylim widens for the rest.
+        home = nice_ceil(4 * meas_std)
+        for ax, (measured, estimated), i in zip(axes, lines, (0, 2)):
+            errors = run.y[:, i] - run.x[:, i], run.xhat[:, i] - run.x[:, i]
+            measured.set_data(run.t, errors[0])
+            estimated.set_data(run.t, errors[1])
+            fit_ylim(ax, (-home, home), *errors)
         title.set_text(f"Kalman filter, state_std = {state_std:.3g}, meas_std = {meas_std:.3g}, seed = {seed}")
         return ("RMSE of the measurement: " + fmt(rmse(run.y, run.x), 5) +
                 "\nRMSE of the estimate   : " + fmt(rmse(run.xhat, run.x), 5))
@@ -234,6 +283,8 @@ def _loop_figure(fig):
         wheel.set_data(run.t, (run.x[:, 0] - run.x[:, 1]) / 2)
         theta.set_data(run.t, run.x[:, 2])
         estimate.set_data(run.t, run.xhat[:, 2])
+        fit_ylim(ax_w, WHEEL_HOME, wheel.get_ydata())
+        fit_ylim(ax_theta, THETA_HOME, run.x[:, 2], run.xhat[:, 2])
         for line, column in zip(u_lines, run.u.T):
             line.set_data(run.t, column)
         for line, level in zip(limits, (max_voltage, -max_voltage)):

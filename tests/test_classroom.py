@@ -1,8 +1,7 @@
-"""The classroom build commands: slides, student copies, HTML, and the interactive cells."""
+"""The classroom build commands: slides, student copies, HTML, refresh and the CLI."""
 
 import errno
 import html
-import io
 import json
 import os
 import re
@@ -10,12 +9,11 @@ import subprocess
 import sys
 
 import matplotlib
-import numpy as np
 import pytest
 
 matplotlib.use("Agg")
 
-from diffswerve_lite import classroom, interactive  # noqa: E402
+from diffswerve_lite import classroom  # noqa: E402
 
 NOTEBOOKS = classroom.notebook_paths()
 
@@ -148,103 +146,6 @@ def test_student_copies_have_no_solutions_and_run(tmp_path):
         for cell in checks:
             shown = "".join(o.get("data", {}).get("text/plain", "") for o in cell.outputs)
             assert shown.startswith("Not answered yet"), (copy.name, shown)
-
-
-EXPLORER_CASES = [
-    (interactive.lqr_explorer, dict(velocity_tolerance=1.0, theta_tolerance=0.005, dt=0.01)),
-    (interactive.kalman_explorer, dict(state_std=0.5, meas_std=0.05, seed=3)),
-    (interactive.loop_explorer, dict(meas_std=0.05, max_voltage=8.0, seed=2)),
-]
-
-
-def decoded(png):
-    from PIL import Image
-    return np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))
-
-
-@pytest.mark.parametrize("make, values", EXPLORER_CASES)
-def test_explorers_redraw_on_release(make, values):
-    explorer = make()
-    box = explorer.widget()
-    *sliders, image, text = box.children
-    assert [s.description for s in sliders] == list(values)
-    assert all(s.continuous_update is False for s in sliders)
-    before_png, before_text = explorer.png, explorer.text
-    for slider in sliders:
-        slider.value = values[slider.description]
-    assert explorer.png != before_png and explorer.text != before_text
-    assert image.value == explorer.png and explorer.text in text.value
-    assert explorer.png.startswith(b"\x89PNG")
-
-
-@pytest.mark.parametrize("make, values", EXPLORER_CASES)
-def test_explorer_image_is_hidpi_and_shown_at_its_size(make, values):
-    explorer = make()
-    image = explorer.widget().children[-2]
-    height, width, _ = decoded(explorer.png).shape
-    assert image.layout.width == f"{width // interactive.PIXEL_RATIO}px"
-    assert image.layout.height == f"{height // interactive.PIXEL_RATIO}px"
-    assert (width // interactive.PIXEL_RATIO, height // interactive.PIXEL_RATIO) == explorer.shown_size
-
-
-@pytest.mark.parametrize("make, values", EXPLORER_CASES)
-def test_explorer_update_draws_what_a_full_draw_draws(make, values):
-    # Updates redraw only the animated artists over a cached background: nothing of the
-    # earlier picture may stay. Compare with a full draw of the same state.
-    explorer = make()
-    small_change = {name: value for name, value in explorer.defaults.items()}
-    for settings in (values, small_change):
-        explorer.update(**settings)
-        blitted = decoded(explorer.png)
-        animated = explorer.figure.findobj(lambda a: a.get_animated())
-        for artist in animated:
-            artist.set_animated(False)
-        explorer.canvas.draw()
-        full = np.asarray(explorer.canvas.buffer_rgba())
-        for artist in animated:
-            artist.set_animated(True)
-        explorer.update(**settings)  # the cache again, as a slider change would find it
-        differing = np.any(blitted != full, axis=-1).mean()
-        assert differing < 0.01, f"{differing:.1%} of the pixels differ from a full draw"
-
-
-def test_png_bytes_round_trip():
-    rgba = np.random.default_rng(0).integers(0, 256, size=(7, 5, 4), dtype=np.uint8)
-    np.testing.assert_array_equal(decoded(interactive.png_bytes(rgba)), rgba)
-
-
-def test_lqr_explorer_says_when_the_loop_scales_the_input():
-    explorer = interactive.lqr_explorer()
-    assert "(the battery has 12 V)" in explorer.text
-    explorer.update(velocity_tolerance=1.0, theta_tolerance=0.001, dt=0.02)
-    asked = float(re.search(r"asks (\d+\.\d) V, the loop scales it to 12 V", explorer.text).group(1))
-    assert asked > 12.0
-    voltage = explorer.figure.axes[1].get_lines()[-1].get_ydata()
-    assert np.abs(voltage).max() == pytest.approx(12.0)  # the figure shows what the text says
-
-
-def test_loop_explorer_text_and_legend_follow_the_sliders():
-    explorer = interactive.loop_explorer()
-    texts = {explorer.text}
-    for meas_std in (0.05, 0.2):
-        explorer.update(meas_std=meas_std, max_voltage=12.0, seed=1)
-        texts.add(explorer.text)
-        assert f"meas_std = {meas_std:g}" in explorer.figure.axes[0].get_title()
-    assert len(texts) == 3
-    explorer.update(meas_std=0.01, max_voltage=8.0, seed=1)
-    assert "max_voltage = 8 V" in explorer.figure.axes[0].get_title()
-    assert sorted(line.get_ydata()[0] for line in explorer.figure.axes[2].get_lines()[2:]) == [-8.0, 8.0]
-    assert "±max_voltage" in [t.get_text() for t in explorer.figure.axes[2].get_legend().get_texts()]
-
-
-def test_explorer_legends_are_off_the_data():
-    for make, _ in EXPLORER_CASES:
-        explorer = make()
-        renderer = explorer.canvas.get_renderer()
-        for ax in explorer.figure.axes:
-            legend = ax.get_legend()
-            if legend is not None:
-                assert legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1
 
 
 def test_refresh_strips_widget_views():

@@ -1,0 +1,201 @@
+"""The notebooks' sliders (interactive.py): what an explorer draws, and what keeps a slider move fast."""
+
+import gc
+import io
+import re
+
+import matplotlib
+import numpy as np
+import pytest
+
+matplotlib.use("Agg")
+
+from threadpoolctl import ThreadpoolController  # noqa: E402
+
+from diffswerve_lite import interactive  # noqa: E402
+
+EXPLORER_CASES = [
+    (interactive.lqr_explorer, dict(velocity_tolerance=1.0, theta_tolerance=0.005, dt=0.01)),
+    (interactive.kalman_explorer, dict(state_std=0.5, meas_std=0.05, seed=3)),
+    (interactive.loop_explorer, dict(meas_std=0.05, max_voltage=8.0, seed=2)),
+]
+
+
+def decoded(png):
+    from PIL import Image
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))
+
+
+@pytest.mark.parametrize("make, values", EXPLORER_CASES)
+def test_explorers_redraw_on_release(make, values):
+    explorer = make()
+    box = explorer.widget()
+    *sliders, image, text = box.children
+    assert [s.description for s in sliders] == list(values)
+    assert all(s.continuous_update is False for s in sliders)
+    before_png, before_text = explorer.png, explorer.text
+    for slider in sliders:
+        slider.value = values[slider.description]
+    assert explorer.png != before_png and explorer.text != before_text
+    assert image.value == explorer.png and explorer.text in text.value
+    assert explorer.png.startswith(b"\x89PNG")
+
+
+@pytest.mark.parametrize("make, values", EXPLORER_CASES)
+def test_explorer_image_is_hidpi_and_shown_at_its_size(make, values):
+    explorer = make()
+    image = explorer.widget().children[-2]
+    height, width, _ = decoded(explorer.png).shape
+    assert image.layout.width == f"{width // interactive.PIXEL_RATIO}px"
+    assert image.layout.height == f"{height // interactive.PIXEL_RATIO}px"
+    assert (width // interactive.PIXEL_RATIO, height // interactive.PIXEL_RATIO) == explorer.shown_size
+
+
+@pytest.mark.parametrize("make, values", EXPLORER_CASES)
+def test_explorer_update_draws_what_a_full_draw_draws(make, values):
+    # Updates redraw only the animated artists over a cached background: nothing of the
+    # earlier picture may stay. Compare with a full draw of the same state.
+    explorer = make()
+    small_change = {name: value for name, value in explorer.defaults.items()}
+    for settings in (values, small_change):
+        explorer.update(**settings)
+        blitted = decoded(explorer.png)
+        animated = explorer.figure.findobj(lambda a: a.get_animated())
+        for artist in animated:
+            artist.set_animated(False)
+        explorer.canvas.draw()
+        full = np.asarray(explorer.canvas.buffer_rgba())
+        for artist in animated:
+            artist.set_animated(True)
+        explorer.update(**settings)  # the cache again, as a slider change would find it
+        differing = np.any(blitted != full, axis=-1).mean()
+        assert differing < 0.01, f"{differing:.1%} of the pixels differ from a full draw"
+
+
+def test_png_bytes_round_trip():
+    rgba = np.random.default_rng(0).integers(0, 256, size=(7, 5, 4), dtype=np.uint8)
+    np.testing.assert_array_equal(decoded(interactive.png_bytes(rgba)), rgba)
+
+
+def test_lqr_explorer_says_when_the_loop_scales_the_input():
+    explorer = interactive.lqr_explorer()
+    assert "(the battery has 12 V)" in explorer.text
+    explorer.update(velocity_tolerance=1.0, theta_tolerance=0.001, dt=0.02)
+    asked = float(re.search(r"asks (\d+\.\d) V, the loop scales it to 12 V", explorer.text).group(1))
+    assert asked > 12.0
+    voltage = explorer.figure.axes[1].get_lines()[-1].get_ydata()
+    assert np.abs(voltage).max() == pytest.approx(12.0)  # the figure shows what the text says
+
+
+def test_loop_explorer_text_and_legend_follow_the_sliders():
+    explorer = interactive.loop_explorer()
+    texts = {explorer.text}
+    for meas_std in (0.05, 0.2):
+        explorer.update(meas_std=meas_std, max_voltage=12.0, seed=1)
+        texts.add(explorer.text)
+        assert f"meas_std = {meas_std:g}" in explorer.figure.axes[0].get_title()
+    assert len(texts) == 3
+    explorer.update(meas_std=0.01, max_voltage=8.0, seed=1)
+    assert "max_voltage = 8 V" in explorer.figure.axes[0].get_title()
+    assert sorted(line.get_ydata()[0] for line in explorer.figure.axes[2].get_lines()[2:]) == [-8.0, 8.0]
+    assert "±max_voltage" in [t.get_text() for t in explorer.figure.axes[2].get_legend().get_texts()]
+
+
+def test_explorer_legends_are_off_the_data():
+    for make, _ in EXPLORER_CASES:
+        explorer = make()
+        renderer = explorer.canvas.get_renderer()
+        for ax in explorer.figure.axes:
+            legend = ax.get_legend()
+            if legend is not None:
+                assert legend.get_window_extent(renderer).x0 >= ax.get_window_extent(renderer).x1
+
+
+@pytest.mark.parametrize("value, expected", [(0.001, 0.001), (0.04, 0.05), (0.05, 0.05), (0.0501, 0.1),
+                                             (1.0, 1.0), (1.2, 2.0), (3.0, 5.0), (7.0, 10.0), (312.5, 500.0)])
+def test_nice_ceil_is_the_next_1_2_5(value, expected):
+    assert interactive.nice_ceil(value) == pytest.approx(expected, rel=1e-12)
+
+
+@pytest.mark.parametrize("data, limits", [
+    ([0.0, 1.9], (-1.0, 2.0)),  # inside: home
+    ([0.0, 3.3], (-1.0, 5.0)),  # over the top: the top widens to a round number
+    ([-1.5, 1.0], (-2.0, 2.0)),  # under the bottom
+    ([-30.0, 120.0], (-50.0, 200.0)),
+])
+def test_fit_ylim_keeps_home_while_the_data_fit(data, limits):
+    from matplotlib.figure import Figure
+    ax = Figure().subplots()
+    interactive.fit_ylim(ax, (-1.0, 2.0), np.array(data[:1]), np.array(data[1:]))
+    assert ax.get_ylim() == pytest.approx(limits)
+
+
+def test_fit_ylim_widens_a_positive_home_down_to_zero():
+    from matplotlib.figure import Figure
+    ax = Figure().subplots()
+    interactive.fit_ylim(ax, (1.0, 2.0), np.array([0.5, 1.5]))
+    assert ax.get_ylim() == pytest.approx((0.0, 2.0))
+
+
+def count_full_draws(explorer, settings):
+    """How many of these updates redrew the whole figure (an axis limit moved) instead of blitting."""
+    before = explorer.full_draws
+    for values in settings:
+        explorer.update(**values)
+    return explorer.full_draws - before
+
+
+@pytest.mark.parametrize("make, slider", [(interactive.kalman_explorer, "seed"), (interactive.loop_explorer, "seed"),
+                                          (interactive.loop_explorer, "max_voltage")])
+def test_a_new_seed_or_voltage_redraws_the_lines_only(make, slider):
+    explorer = make()
+    _, value, low, high, step, _ = explorer.sliders[slider]
+    values = np.arange(low, high + step / 2, step)
+    settings = [{**explorer.defaults, slider: type(value)(v)} for v in values]
+    assert count_full_draws(explorer, settings) == 0
+
+
+def test_kalman_axes_follow_meas_std_not_the_noise():
+    explorer = interactive.kalman_explorer()
+    kept = 0
+    for seed in range(100):
+        explorer.update(state_std=0.1, meas_std=0.0125, seed=seed)  # 4 sigma = 0.05: the axis at its tightest
+        kept += all(ax.get_ylim() == pytest.approx((-0.05, 0.05)) for ax in explorer.figure.axes)
+        for ax in explorer.figure.axes:  # every sample inside its axes
+            low, high = ax.get_ylim()
+            for drawn in ax.get_lines():
+                assert low <= np.min(drawn.get_ydata()) and np.max(drawn.get_ydata()) <= high
+    assert kept >= 95, f"the axes moved for {100 - kept} of 100 seeds"
+    explorer.update(state_std=0.1, meas_std=0.2, seed=0)
+    assert all(ax.get_ylim() == pytest.approx((-1.0, 1.0)) for ax in explorer.figure.axes)
+
+
+def test_an_update_runs_on_one_blas_thread_and_restores_the_count():
+    explorer = interactive.loop_explorer()
+    before = [lib.num_threads for lib in ThreadpoolController().select(user_api="blas").lib_controllers]
+    seen = []
+    redraw = explorer.redraw
+
+    def spying(**values):
+        seen.extend(lib.num_threads for lib in ThreadpoolController().select(user_api="blas").lib_controllers)
+        return redraw(**values)
+    explorer.redraw = spying
+    explorer.update(meas_std=0.05, max_voltage=8.0, seed=2)
+    assert seen and set(seen) == {1}
+    assert [lib.num_threads for lib in ThreadpoolController().select(user_api="blas").lib_controllers] == before
+
+
+def test_making_an_explorer_freezes_the_heap_it_finds():
+    gc.unfreeze()
+    interactive.lqr_explorer()
+    assert gc.get_freeze_count() > 10_000  # the libraries, at least
+
+
+def test_the_picture_is_sent_after_the_numbers():
+    explorer = interactive.kalman_explorer()
+    *sliders, image, text = explorer.widget().children
+    order = []
+    image.observe(lambda change: order.append("image"), names="value")
+    text.observe(lambda change: order.append("text"), names="value")
+    sliders[-1].value = 4
+    assert order == ["text", "image"]
