@@ -14,7 +14,8 @@ and text (Python only).
 
 browser: the same sliders end to end in JupyterLab in headless Chromium: from a key press on the
 focused slider until the new figure has loaded and been painted, measured in the page with
-performance.now() (targets: median <= 150 ms, worst <= 250 ms per slider).
+performance.now() (targets: median <= 150 ms, worst <= 250 ms per slider). Then the floor: the
+same round trip with a callback that only swaps two stored pictures (comm, transfer, decoding, paint).
 """
 
 from __future__ import annotations
@@ -191,9 +192,27 @@ def bench_widgets(args) -> dict:
     return figures
 
 
+# The floor of bench browser: 06's explorer whose update only swaps two stored pictures and texts.
+FLOOR_NOTEBOOK = "floor_swap_only.ipynb"
+FLOOR_SOURCE = """from diffswerve_lite import interactive
+explorer = interactive.loop_explorer()
+stored = []
+for values in ({"meas_std": 0.01, "max_voltage": 12.0, "seed": 1}, {"meas_std": 0.2, "max_voltage": 6.0, "seed": 2}):
+    explorer.update(**values)
+    stored.append((explorer.png, explorer.text))
+
+def swap(**values):
+    explorer.png, explorer.text = stored[values["seed"] % 2]
+
+explorer.update = swap
+explorer.widget()"""
+
+
 def bench_browser(args) -> dict:
     import json
     import statistics
+
+    import nbformat
 
     from . import browser
     from .classroom import NOTEBOOKS, notebook_paths
@@ -207,19 +226,24 @@ def bench_browser(args) -> dict:
           f"{args.changes} changes per slider after one warm-up (targets: median <= 150 ms, worst <= 250 ms)")
     # JupyterLab's default settings, as a student has them (the tests render every cell instead).
     with browser.jupyter_lab(NOTEBOOKS, settings=browser.NO_NEWS) as lab, browser.chromium() as chromium:
+        floor = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(FLOOR_SOURCE)])
+        floor.metadata.kernelspec = {"name": "python3", "display_name": "Python 3 (ipykernel)", "language": "python"}
+        nbformat.write(floor, lab.root / "notebooks" / FLOOR_NOTEBOOK)  # the served copy, not the repository
         context = chromium.new_context(viewport={"width": 1280, "height": 900})
         page = context.new_page()
-        for name in with_sliders:
+        for name in [*with_sliders, FLOOR_NOTEBOOK]:
             browser.open_notebook(page, lab, f"notebooks/{name}")
             browser.restart_and_run_all(page)
             for i, sliders in enumerate(browser.explorer_sliders(page)):
                 for j, slider in enumerate(sliders):
+                    if name == FLOOR_NOTEBOOK and slider["name"] != "seed":
+                        continue
                     # Alternate right and left: the slider stays where the notebook put it.
                     keys = ["ArrowRight", "ArrowLeft"]
                     if slider["value"] >= slider["max"]:
                         keys.reverse()
                     times = [browser.move_slider(page, i, j, keys[k % 2])[0] for k in range(args.changes + 1)][1:]
-                    label = f"{name[:2]} {slider['name']}"
+                    label = "floor (swap only)" if name == FLOOR_NOTEBOOK else f"{name[:2]} {slider['name']}"
                     figures[f"{label} median [ms]"] = statistics.median(times)
                     figures[f"{label} worst [ms]"] = max(times)
                     print(f"  {label:24s} median {statistics.median(times):6.1f} ms, worst {max(times):6.1f} ms")

@@ -37,6 +37,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from threadpoolctl import ThreadpoolController
 
+from . import _checks
 from .design import Design
 from .loop import desaturate
 from .lqr import LQR
@@ -58,8 +59,9 @@ SLIDER_LAYOUT = {"width": "480px"}  # one slider a row: a decade spans more than
 
 class Explorer:
     """One figure, some sliders, a text panel. ``draw(fig)`` lays out the axes once and
-    returns ``redraw(**values) -> str``, which moves the lines and returns the numbers.
-    Artists that ``redraw`` changes are marked ``set_animated(True)`` by ``draw``."""
+    returns ``redraw(**values) -> str``, which moves the lines, sets the y limits of every axis
+    whose data move (``fit_ylim``) and returns the numbers. Artists that ``redraw`` changes are
+    marked ``set_animated(True)`` by ``draw``."""
 
     def __init__(self, draw, sliders: dict, figsize=(9.0, 4.5)):
         self.figure = Figure(figsize=figsize, dpi=CSS_DPI * PIXEL_RATIO, layout="constrained")
@@ -138,6 +140,7 @@ def png_bytes(rgba: np.ndarray) -> bytes:
 
 def nice_ceil(value: float) -> float:
     """The smallest 1, 2 or 5 x 10^k at or above ``value`` (> 0): round axis limits."""
+    value = _checks.positive_scalar(value, "value")
     power = 10.0 ** math.floor(math.log10(value))
     return next(power * m for m in (1.0, 2.0, 5.0, 10.0) if power * m >= value * (1 - 1e-12))
 
@@ -147,9 +150,16 @@ def fit_ylim(ax, home: tuple[float, float], *series) -> None:
     widen the side that overflows to a round number (``nice_ceil``) holding the data.
 
     Limits that stay put let ``Explorer.update`` blit (redraw the lines only) instead of
-    redrawing the whole figure. The data are finite (the loop refuses to diverge)."""
-    low, high = home
-    data_low, data_high = min(float(np.min(s)) for s in series), max(float(np.max(s)) for s in series)
+    redrawing the whole figure."""
+    if not isinstance(home, tuple) or len(home) != 2:
+        raise TypeError(f"home must be a (low, high) tuple, got {home!r}")
+    low, high = (_checks.finite_scalar(v, "home") for v in home)
+    if not low < high:
+        raise ValueError(f"home must have low < high, got {home}")
+    arrays = [_checks.moderate_array(s, "series") for s in series]
+    if not arrays or any(a.size == 0 for a in arrays):
+        raise ValueError("series must be one or more non-empty arrays")
+    data_low, data_high = min(float(a.min()) for a in arrays), max(float(a.max()) for a in arrays)
     if data_low < low:
         low = -nice_ceil(-data_low) if data_low < 0 else 0.0
     if data_high > high:
@@ -172,7 +182,6 @@ def _voltage_axes(ax, limit_label=True):
     if limit_label:
         limits[0].set_label(f"±{MAX_VOLTAGE:g} V limit")
     ax.set_ylim(-1.15 * MAX_VOLTAGE, 1.15 * MAX_VOLTAGE)
-    ax.set_autoscaley_on(False)
     ax.set_ylabel("voltage [V]")
     ax.set_xlabel("time [s]")
     return limits

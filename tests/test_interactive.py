@@ -199,3 +199,28 @@ def test_the_picture_is_sent_after_the_numbers():
     text.observe(lambda change: order.append("text"), names="value")
     sliders[-1].value = 4
     assert order == ["text", "image"]
+
+
+@pytest.mark.parametrize("value, error", [(0.0, ValueError), (-1.0, ValueError), (float("nan"), ValueError),
+                                          (float("inf"), ValueError), ("1", TypeError), (True, TypeError)])
+def test_nice_ceil_refuses_what_has_no_round_ceiling(value, error):
+    with pytest.raises(error, match="value must be"):
+        interactive.nice_ceil(value)
+
+
+@pytest.mark.parametrize("home, series, error, message", [
+    ((2.0, 1.0), ([0.0],), ValueError, "low < high"),
+    ([0.0, 1.0], ([0.0],), TypeError, "home must be a"),
+    ((0.0, float("nan")), ([0.0],), ValueError, "home must be finite"),
+    ((0.0, 1.0), (), ValueError, "series must be one or more"),
+    ((0.0, 1.0), ([],), ValueError, "series must be one or more"),
+    ((0.0, 1.0), ([0.0, float("inf")],), ValueError, "series"),
+    ((0.0, 1.0), (["a"],), TypeError, "series"),
+])
+def test_fit_ylim_refuses_bad_limits_and_data_and_leaves_the_axes_alone(home, series, error, message):
+    from matplotlib.figure import Figure
+    ax = Figure().subplots()
+    ax.set_ylim(-3.0, 3.0)
+    with pytest.raises(error, match=message):
+        interactive.fit_ylim(ax, home, *[np.array(s) if s and not isinstance(s[0], str) else s for s in series])
+    assert ax.get_ylim() == (-3.0, 3.0)
