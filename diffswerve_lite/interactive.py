@@ -16,10 +16,11 @@ each explorer does about it:
   the same wall time). On 3 x 3 matrices it never helps: ``update`` runs with one BLAS thread
   (threadpoolctl) and restores the count after;
 - a full garbage collection of a notebook's kernel (some 170 000 objects, mostly the libraries)
-  took 70-150 ms, and one came due every few dozen slider moves. Making an explorer collects
-  once and then freezes what is there (``gc.freeze``), so later collections skip those objects.
-  The cost: cyclic garbage among those objects is no longer collected (what is garbage at
-  that moment was collected just before);
+  took 70-150 ms, and one came due every few dozen slider moves. The first explorer made in a
+  process collects once and then freezes what is there (``freeze_the_heap``), so later
+  collections skip those objects. The price: an object that was alive then, sits in a reference
+  cycle (a matplotlib figure, say) and is dropped later is never freed. Explorers made after the
+  first are not frozen in;
 - the numbers are sent before the picture, so the picture is the last thing the page waits for.
 The benchmarks are ``python -m diffswerve_lite.bench widgets`` (this callback) and ``... bench browser``
 (end to end).
@@ -27,12 +28,14 @@ The benchmarks are ``python -m diffswerve_lite.bench widgets`` (this callback) a
 
 from __future__ import annotations
 
+import functools
 import gc
 import math
 import struct
 import zlib
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from threadpoolctl import ThreadpoolController
@@ -63,7 +66,7 @@ class Explorer:
     whose data move (``fit_ylim``) and returns the numbers. Artists that ``redraw`` changes are
     marked ``set_animated(True)`` by ``draw``."""
 
-    def __init__(self, draw, sliders: dict, figsize=(9.0, 4.5)):
+    def __init__(self, draw, sliders: dict, figsize=(9.0, 4.5), layout_at: dict | None = None):
         self.figure = Figure(figsize=figsize, dpi=CSS_DPI * PIXEL_RATIO, layout="constrained")
         self.canvas = FigureCanvasAgg(self.figure)
         self.blas = ThreadpoolController()
@@ -74,10 +77,13 @@ class Explorer:
         self.png, self.text = b"", ""
         self.full_draws = 0  # updates that redrew the whole figure, not only the lines
         self._background, self._limits = None, None
-        self.update(**self.defaults)
-        self.figure.set_layout_engine("none")  # laid out once: later redraws skip the solver
-        gc.collect()  # see the module docstring: no full collection of the libraries during a slider move
-        gc.freeze()
+        # Laid out once, at the slider values with the widest tick labels (``layout_at``, else the
+        # defaults), so that no later label grows past the figure's edge; later redraws skip the solver.
+        self.update(**{**self.defaults, **(layout_at or {})})
+        self.figure.set_layout_engine("none")
+        if layout_at:
+            self.update(**self.defaults)
+        freeze_the_heap()
 
     @property
     def shown_size(self) -> tuple[int, int]:
@@ -138,11 +144,24 @@ def png_bytes(rgba: np.ndarray) -> bytes:
             + chunk(b"IDAT", zlib.compress(rows, PNG_COMPRESSION)) + chunk(b"IEND", b""))
 
 
+@functools.cache  # once per process: see the module docstring
+def freeze_the_heap() -> None:
+    """Collect garbage once, then move every object alive into the collector's permanent
+    generation (``gc.freeze``): no later full collection scans the libraries during a slider move."""
+    gc.collect()
+    gc.freeze()
+
+
 def nice_ceil(value: float) -> float:
-    """The smallest 1, 2 or 5 x 10^k at or above ``value`` (> 0): round axis limits."""
+    """The smallest 1, 2 or 5 x 10^k at or above ``value`` (> 0, at most 1e308): round axis limits.
+
+    Read from the decimal string ("2e-5"), so the result is the float nearest that number."""
     value = _checks.positive_scalar(value, "value")
-    power = 10.0 ** math.floor(math.log10(value))
-    return next(power * m for m in (1.0, 2.0, 5.0, 10.0) if power * m >= value * (1 - 1e-12))
+    if value > 1e308:
+        raise ValueError(f"value must be at most 1e308 (its round ceiling must be a float), got {value}")
+    exponent = math.floor(math.log10(value))  # log10 may round across a power of ten: try its neighbours
+    return min(c for c in (float(f"{m}e{k}") for k in range(exponent - 1, exponent + 2) for m in (1, 2, 5))
+               if c >= value)
 
 
 def fit_ylim(ax, home: tuple[float, float], *series) -> None:
@@ -151,6 +170,8 @@ def fit_ylim(ax, home: tuple[float, float], *series) -> None:
 
     Limits that stay put let ``Explorer.update`` blit (redraw the lines only) instead of
     redrawing the whole figure."""
+    if not isinstance(ax, Axes):
+        raise TypeError(f"ax must be a matplotlib Axes, got {type(ax).__name__}")
     if not isinstance(home, tuple) or len(home) != 2:
         raise TypeError(f"home must be a (low, high) tuple, got {home!r}")
     low, high = (_checks.finite_scalar(v, "home") for v in home)
@@ -164,7 +185,12 @@ def fit_ylim(ax, home: tuple[float, float], *series) -> None:
         low = -nice_ceil(-data_low) if data_low < 0 else 0.0
     if data_high > high:
         high = nice_ceil(data_high) if data_high > 0 else 0.0
+    before, auto = ax.get_ylim(), ax.get_autoscaley_on()
     ax.set_ylim(low, high)
+    if ax.get_ylim() != (low, high):  # matplotlib widened limits it found too close together
+        ax.set_ylim(before)
+        ax.set_autoscaley_on(auto)
+        raise ValueError(f"the limits ({low}, {high}) are too close together for matplotlib: widen home")
 
 
 def _animated(*artists):
@@ -202,7 +228,7 @@ def _lqr_figure(fig):
 
     def redraw(velocity_tolerance, theta_tolerance, dt):
         lqr = LQR(plant, (velocity_tolerance, velocity_tolerance, theta_tolerance), (12.0, 12.0), dt)
-        steps = int(round(3.0 / dt))
+        steps = math.floor(3.0 / dt + 1e-9)  # the run ends at or before the axis' 3 s
         t = np.arange(steps + 1) * dt
         r = np.array([0.0, 0.0, TURN])
         # The loop's rule (WPILib's desaturateInputVector): an input above the battery's 12 V is
@@ -226,7 +252,7 @@ def _lqr_figure(fig):
         return ("K =\n" + fmt(lqr.K, 4) +
                 "\nclosed-loop |z|   : " + fmt(np.sort(np.abs(lqr.closed_loop_eigenvalues))[::-1], 4) +
                 "\ntime constants [s]: " + fmt(np.sort(lqr.time_constants)[::-1], 4) +
-                f"\n{peak}, theta at 3 s = {fmt(x[-1, 2], 3)} rad")
+                f"\n{peak}, theta at {t[-1]:.3g} s = {fmt(x[-1, 2], 3)} rad")
     return redraw
 
 
@@ -323,7 +349,8 @@ def kalman_explorer() -> Explorer:
     """Notebook 05: state and measurement std -> estimate against measurement, both RMSEs."""
     import ipywidgets as widgets
     return Explorer(_kalman_figure, {"state_std": _log(0.1, -3, 1), "meas_std": _log(0.01, -3, 0),
-                                     "seed": (widgets.IntSlider, 0, 0, 9, 1, "d")})
+                                     "seed": (widgets.IntSlider, 0, 0, 9, 1, "d")},
+                    layout_at={"meas_std": 0.001})  # the smallest errors have the widest tick labels
 
 
 def loop_explorer() -> Explorer:

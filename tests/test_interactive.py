@@ -3,6 +3,7 @@
 import gc
 import io
 import re
+import weakref
 
 import matplotlib
 import numpy as np
@@ -56,8 +57,7 @@ def test_explorer_update_draws_what_a_full_draw_draws(make, values):
     # Updates redraw only the animated artists over a cached background: nothing of the
     # earlier picture may stay. Compare with a full draw of the same state.
     explorer = make()
-    small_change = {name: value for name, value in explorer.defaults.items()}
-    for settings in (values, small_change):
+    for settings in (values, explorer.defaults):  # away, then back to the defaults
         explorer.update(**settings)
         blitted = decoded(explorer.png)
         animated = explorer.figure.findobj(lambda a: a.get_animated())
@@ -112,9 +112,20 @@ def test_explorer_legends_are_off_the_data():
 
 
 @pytest.mark.parametrize("value, expected", [(0.001, 0.001), (0.04, 0.05), (0.05, 0.05), (0.0501, 0.1),
-                                             (1.0, 1.0), (1.2, 2.0), (3.0, 5.0), (7.0, 10.0), (312.5, 500.0)])
+                                             (1.0, 1.0), (1.0000000000001, 2.0), (3.0, 5.0), (7.0, 10.0),
+                                             (312.5, 500.0), (5e-6, 5e-6), (6.7e-15, 1e-14), (5e-324, 5e-324),
+                                             (1e308, 1e308)])
 def test_nice_ceil_is_the_next_1_2_5(value, expected):
-    assert interactive.nice_ceil(value) == pytest.approx(expected, rel=1e-12)
+    assert interactive.nice_ceil(value) == expected  # exactly the float of "1e-14", "5e-6", ...
+
+
+def test_nice_ceil_is_a_tight_round_ceiling_over_every_decade():
+    for value in np.exp(np.random.default_rng(0).uniform(np.log(1e-300), np.log(1e300), 20_000)):
+        ceiling = interactive.nice_ceil(float(value))
+        mantissa, exponent = f"{ceiling:e}".split("e")
+        assert ceiling >= value and float(mantissa) in (1.0, 2.0, 5.0), (value, ceiling)
+        below = {1.0: 0.5, 2.0: 1.0, 5.0: 2.0}[float(mantissa)] * 10.0 ** int(exponent)
+        assert below < value * (1 + 1e-12), (value, ceiling)  # the next round number down is too small
 
 
 @pytest.mark.parametrize("data, limits", [
@@ -128,6 +139,42 @@ def test_fit_ylim_keeps_home_while_the_data_fit(data, limits):
     ax = Figure().subplots()
     interactive.fit_ylim(ax, (-1.0, 2.0), np.array(data[:1]), np.array(data[1:]))
     assert ax.get_ylim() == pytest.approx(limits)
+
+
+def test_limits_that_move_always_redraw_the_figure():
+    # A blit over a cached background would keep the old tick labels: whenever an axis limit moves,
+    # update must redraw the whole figure, and only then.
+    for make, _ in EXPLORER_CASES:
+        explorer = make()
+        settings = [{**explorer.defaults, name: value}
+                    for name, (_, default, low, high, step, _) in explorer.sliders.items()
+                    for value in ((10.0 ** low, 10.0 ** high, default) if isinstance(default, float) and low < 0
+                                  else (low, high, default))]
+        for values in settings:
+            limits = [ax.get_ylim() for ax in explorer.figure.axes]
+            before = explorer.full_draws
+            explorer.update(**values)
+            moved = limits != [ax.get_ylim() for ax in explorer.figure.axes]
+            assert explorer.full_draws - before == int(moved), (make.__name__, values)
+    assert explorer.full_draws >= 1
+
+
+def test_kalman_labels_stay_inside_the_figure_at_every_meas_std():
+    explorer = interactive.kalman_explorer()
+    renderer = explorer.canvas.get_renderer()
+    for meas_std in 10.0 ** np.arange(-3.0, 0.01, 0.25):
+        explorer.update(state_std=0.1, meas_std=float(meas_std), seed=0)
+        explorer.canvas.draw()
+        assert min(ax.get_tightbbox(renderer).x0 for ax in explorer.figure.axes) >= 0, meas_std
+
+
+def test_lqr_explorer_runs_to_its_time_axis_and_says_when_it_ends():
+    explorer = interactive.lqr_explorer()
+    for dt in (0.005, 0.035, 0.045, 0.05):
+        explorer.update(velocity_tolerance=0.1, theta_tolerance=0.01, dt=dt)
+        end = explorer.figure.axes[0].get_lines()[0].get_xdata()[-1]
+        assert 3.0 - dt < end <= 3.0 + 1e-12
+        assert f"theta at {end:.3g} s" in explorer.text
 
 
 def test_fit_ylim_widens_a_positive_home_down_to_zero():
@@ -170,25 +217,41 @@ def test_kalman_axes_follow_meas_std_not_the_noise():
     assert all(ax.get_ylim() == pytest.approx((-1.0, 1.0)) for ax in explorer.figure.axes)
 
 
+def blas_threads():
+    return [lib.num_threads for lib in ThreadpoolController().select(user_api="blas").lib_controllers]
+
+
 def test_an_update_runs_on_one_blas_thread_and_restores_the_count():
     explorer = interactive.loop_explorer()
-    before = [lib.num_threads for lib in ThreadpoolController().select(user_api="blas").lib_controllers]
+    if not blas_threads():
+        pytest.skip("threadpoolctl finds no BLAS library it can control in this numpy/scipy")
     seen = []
     redraw = explorer.redraw
 
     def spying(**values):
-        seen.extend(lib.num_threads for lib in ThreadpoolController().select(user_api="blas").lib_controllers)
+        seen.extend(blas_threads())
         return redraw(**values)
     explorer.redraw = spying
-    explorer.update(meas_std=0.05, max_voltage=8.0, seed=2)
+    with ThreadpoolController().limit(limits=2, user_api="blas"):  # two threads, even on a 1-core machine
+        assert set(blas_threads()) == {2}
+        explorer.update(meas_std=0.05, max_voltage=8.0, seed=2)
+        assert set(blas_threads()) == {2}
     assert seen and set(seen) == {1}
-    assert [lib.num_threads for lib in ThreadpoolController().select(user_api="blas").lib_controllers] == before
 
 
-def test_making_an_explorer_freezes_the_heap_it_finds():
+def test_the_first_explorer_freezes_the_heap_and_later_ones_are_not_frozen_in():
     gc.unfreeze()
-    interactive.lqr_explorer()
-    assert gc.get_freeze_count() > 10_000  # the libraries, at least
+    interactive.freeze_the_heap.cache_clear()
+    try:
+        interactive.lqr_explorer()
+        frozen = gc.get_freeze_count()
+        assert frozen > 10_000  # the libraries, at least
+        second = weakref.ref(interactive.lqr_explorer().figure)  # a figure is a reference cycle
+        assert gc.get_freeze_count() <= frozen  # nothing new frozen (frozen objects may still be freed)
+        gc.collect()
+        assert second() is None  # the second explorer, dropped, is collected
+    finally:
+        gc.unfreeze()  # the rest of the test session collects as usual
 
 
 def test_the_picture_is_sent_after_the_numbers():
@@ -216,6 +279,7 @@ def test_nice_ceil_refuses_what_has_no_round_ceiling(value, error):
     ((0.0, 1.0), ([],), ValueError, "series must be one or more"),
     ((0.0, 1.0), ([0.0, float("inf")],), ValueError, "series"),
     ((0.0, 1.0), (["a"],), TypeError, "series"),
+    ((0.0, 1e-300), ([0.0],), ValueError, "too close together"),
 ])
 def test_fit_ylim_refuses_bad_limits_and_data_and_leaves_the_axes_alone(home, series, error, message):
     from matplotlib.figure import Figure
@@ -223,4 +287,15 @@ def test_fit_ylim_refuses_bad_limits_and_data_and_leaves_the_axes_alone(home, se
     ax.set_ylim(-3.0, 3.0)
     with pytest.raises(error, match=message):
         interactive.fit_ylim(ax, home, *[np.array(s) if s and not isinstance(s[0], str) else s for s in series])
-    assert ax.get_ylim() == (-3.0, 3.0)
+    assert ax.get_ylim() == (-3.0, 3.0) and not ax.get_autoscaley_on()
+
+
+def test_fit_ylim_refuses_what_is_not_an_axes():
+    with pytest.raises(TypeError, match="ax must be a matplotlib Axes"):
+        interactive.fit_ylim(None, (0.0, 1.0), np.array([0.5]))
+
+
+@pytest.mark.parametrize("value", [1.5e308, 1.7e308])
+def test_nice_ceil_refuses_what_has_no_finite_round_ceiling(value):
+    with pytest.raises(ValueError, match="value must be at most 1e308"):
+        interactive.nice_ceil(value)
