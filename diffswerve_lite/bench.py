@@ -179,6 +179,7 @@ def bench_widgets(args) -> dict:
           f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     for name, (make, settings) in cases.items():
         explorer = make()
+        made_with = explorer.full_draws  # the first layout
         times = []
         for setting in settings:
             for _ in range(args.repeats):
@@ -188,7 +189,7 @@ def bench_widgets(args) -> dict:
         figures[f"{name} median [ms]"] = float(np.median(times)) * 1000
         figures[f"{name} slowest [ms]"] = max(times) * 1000
         print(f"  {name:22s} median {np.median(times) * 1000:6.1f} ms, slowest {max(times) * 1000:6.1f} ms, "
-              f"{explorer.full_draws - 1} of {len(times)} redrew the whole figure (the rest: the lines only)")
+              f"{explorer.full_draws - made_with} of {len(times)} redrew the whole figure (the rest: the lines only)")
     return figures
 
 
