@@ -286,7 +286,7 @@ def test_fit_ylim_refuses_bad_limits_and_data_and_leaves_the_axes_alone(home, se
     ax = Figure().subplots()
     ax.set_ylim(-3.0, 3.0)
     with pytest.raises(error, match=message):
-        interactive.fit_ylim(ax, home, *[np.array(s) if s and not isinstance(s[0], str) else s for s in series])
+        interactive.fit_ylim(ax, home, *series)
     assert ax.get_ylim() == (-3.0, 3.0) and not ax.get_autoscaley_on()
 
 
