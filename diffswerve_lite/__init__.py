@@ -21,7 +21,7 @@ from .analysis import (
     stability,
 )
 from .coupled import CoupledConstants, FrictionPlant, coupled_plant_model
-from .design import IMPROVED_DESIGN, PAPER_DESIGN, Design
+from .design import FIRST_IMPROVED_DESIGN, IMPROVED_DESIGN, PAPER_DESIGN, Design
 from .envelope import TurnEnvelope, settling_band, turn_envelope
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r

@@ -171,6 +171,13 @@ class SampledFrictionPlant:
         sampled = discretize(plant.linear, self.dt)
         self.A_d, self.B_d = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
         self.ks = plant.constants.ks
+        # Per case, the held motors, the moving ones and the inverse of the held block of B_d
+        # (computed once: a friction step is in the inner loop of every simulation).
+        self._solves = []
+        for case in self._CASES:
+            held = [i for i in range(2) if case[i] == 0.0]
+            moving = [i for i in range(2) if case[i] != 0.0]
+            self._solves.append((held, moving, np.linalg.inv(self.B_d[np.ix_(held, held)])) if held else None)
         self.ks_feedforward, self.max_voltage = plant.ks_feedforward, plant.max_voltage
 
     def compensated(self, x, u) -> np.ndarray:
@@ -190,13 +197,12 @@ class SampledFrictionPlant:
         Bv, ks = self.B_d[:2], self.ks
         tol = 1e-12 * (1.0 + np.abs(w).max())
         chosen = np.full(w.shape, np.nan)
-        for case in self._CASES:
+        for case, solve in zip(self._CASES, self._solves):
             f = np.array(case, float).reshape((2,) + (1,) * (w.ndim - 1)) * ks * np.ones_like(w)
-            held = [i for i in range(2) if case[i] == 0.0]
-            if held:  # solve v_next = 0 for the held motors' friction
-                moving = [i for i in range(2) if case[i] != 0.0]
+            if solve is not None:  # solve v_next = 0 for the held motors' friction
+                held, moving, inverse = solve
                 rhs = w[held] - (Bv[np.ix_(held, moving)] @ f[moving] if moving else 0.0)
-                f[held] = np.linalg.solve(Bv[np.ix_(held, held)], rhs.reshape(len(held), -1)).reshape(rhs.shape)
+                f[held] = (inverse @ rhs.reshape(len(held), -1)).reshape(rhs.shape)
             v_next = w - Bv @ f
             ok = np.ones(w.shape[1:], bool)
             for i in range(2):
@@ -206,6 +212,8 @@ class SampledFrictionPlant:
                     ok &= case[i] * v_next[i] >= -tol  # still moving the way friction opposes
             new = ok & np.isnan(chosen[0])
             chosen = np.where(new, f, chosen)
+            if not np.isnan(chosen[0]).any():  # every column has its friction: the later cases cannot apply
+                break
         if np.isnan(chosen).any():  # cannot happen for a positive definite B_d block
             raise RuntimeError("friction step: no consistent friction voltage (please report)")
         return np.clip(chosen, -ks, ks)

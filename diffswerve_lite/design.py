@@ -127,6 +127,16 @@ class Design:
 
 PAPER_DESIGN = Design()  # sections 4.2-4.3 as the paper gives them, in WPILib's loop
 
-# Notebook 07: tolerances that weigh theta much more (velocities 10x looser, theta 5x
-# tighter than the paper's), feedback on the current reference, input-error estimation.
-IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", input_error_std=(5.0, 5.0))
+# Notebooks 07-08: tolerances that weigh theta much more (velocities 10x looser, theta 5x
+# tighter than the paper's), feedback on the current reference, and a slow input-error
+# estimate: the filter is told that the velocity measurements are noisy (1 rad/s, about what
+# a CAN velocity's quantization and age give) and that the input error drifts slowly (0.1 V
+# per sqrt(s)), so it leans on the model and its gains stay low (velocity gain about 0.08).
+# Checked over diffswerve_lite.robust.UNCERTAINTY: stable on every plant of the grid (eigenvalues),
+# and the 90 degree turn settles at every corner with friction, saturation and noise
+# (tests/test_robust.py). The first version (input_error_std=(5, 5), the paper's meas_std) had a
+# velocity gain of 0.99994 and became unstable with one mode's K_a 22 % low or a measurement
+# 8.5 ms old (notebook 08).
+IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", meas_std=(1.0, 1.0, 0.01),
+                         input_error_std=(0.1, 0.1))
+FIRST_IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", input_error_std=(5.0, 5.0))

@@ -12,12 +12,80 @@ unstable loop shows here as a growing mode and in a simulation as a saturated li
 from __future__ import annotations
 
 import numpy as np
+import scipy.linalg
 
 from . import _checks
 from .design import Design, delay_in_steps
-from .model import discretize
 
 MAX_DELAY_STEPS = 200  # the longest delay line searched by max_stable_delay
+
+
+def loop_matrices(loop, A, B, measurement_age) -> np.ndarray:
+    """The matrices that advance ``loop`` one period on a batch of true plants (reference held,
+    no saturation, no noise, no friction).
+
+    loop: a ``StateSpaceLoop`` (``design.loop(plant, assumed_delay)``). A (P, 3, 3), B (P, 3, 2):
+    the true plants, continuous. measurement_age (P,): how old each measurement is, in seconds,
+    any real number from 0 (fractions of dt included: the sensors report the state at
+    t_k - age, reached by the zero-order hold from the sample before). Returns (P, size, size).
+
+    State order: x_k (3), x_{k-1} .. x_{k-D} (3 D), u_{k-1} .. u_{k-D} (2 D), the filter's
+    estimate (3, or 5 with the input error); D is the largest whole number of periods any
+    plant's measurement (or the loop's delay-aware replay) reaches back.
+    """
+    A, B = np.asarray(A, float), np.asarray(B, float)
+    ages = np.asarray(measurement_age, float)
+    plants, n, m = B.shape
+    dt = loop.dt
+    reach = np.ceil(ages / dt - 1e-9).astype(int)  # whole periods back to the sample before
+    since = reach * dt - ages  # s, from that sample to the measurement instant
+    aware = loop.measurement_delay_steps
+    D = max(int(reach.max()), aware)
+    K, L = loop.lqr.K, loop.kalman.K  # LQR gain, Kalman gain (filter form)
+    A_f, B_f, C_f = loop.kalman.A_d, loop.kalman.B_d, loop.kalman.C
+    A_m, B_m = loop.feedforward.A_d, loop.feedforward.B_d  # the controller's model
+    nf = A_f.shape[0]
+    size = n + n * D + m * D + nf
+    A_d, B_d = _zero_order_hold(A, B, np.full(plants, dt))
+    A_s, B_s = _zero_order_hold(A, B, since)  # from the sample before to the measurement
+
+    # Every block below is a linear map of the state z, held as its matrix: rows (P, k, size).
+    z = np.broadcast_to(np.eye(size), (plants, size, size))
+    states = z[:, :n + n * D].reshape(plants, D + 1, n, size)  # x_k, x_{k-1} .. x_{k-D}
+    inputs = z[:, n + n * D:n + n * D + m * D].reshape(plants, D, m, size)  # u_{k-1} .. u_{k-D}
+    xf = z[:, n + n * D + m * D:]
+    pick = np.arange(plants)
+    if D:  # u_{k-reach}, held over the measured part of that period (none where reach = 0)
+        held_input = np.where((reach > 0)[:, None, None], inputs[pick, np.maximum(reach - 1, 0)], 0.0)
+    else:
+        held_input = np.zeros((plants, m, size))
+    y = A_s @ states[pick, reach] + B_s @ held_input  # what the sensors report
+    xf = xf + L @ (y - C_f @ xf)  # correct (D = 0)
+    error = xf[:, n:]  # the input-error estimate (none without it)
+    xhat = xf[:, :n]
+    if aware:  # bring the old estimate up to now through the inputs applied since
+        for j in range(aware - 1, -1, -1):  # u_{k-d} first
+            applied = inputs[:, j] + error if nf > n else inputs[:, j]
+            xhat = A_m @ xhat + B_m @ applied
+    u = -K @ xhat - error if nf > n else -K @ xhat  # feedback on r - x_hat with r = 0
+    xf_next = A_f @ xf + B_f @ (inputs[:, aware - 1] if aware else u)  # the lagging filter: u_{k-d}
+    x_next = A_d @ states[:, 0] + B_d @ u
+    return np.concatenate([x_next, states[:, :D].reshape(plants, n * D, size),
+                           np.concatenate([u[:, None], inputs[:, :D - 1]], axis=1).reshape(plants, m * D, size)
+                           if D else np.zeros((plants, 0, size)), xf_next], axis=1)
+
+
+def _zero_order_hold(A, B, times):
+    """Batched zero-order hold: e^(A t) and the integral of e^(A s) ds B over t, per plant.
+
+    python-control discretizes one system at a time; a robustness sweep needs hundreds, so
+    this is one batched scipy expm of the augmented matrix [[A, B], [0, 0]] t.
+    """
+    plants, n, m = B.shape
+    M = np.zeros((plants, n + m, n + m))
+    M[:, :n, :n], M[:, :n, n:] = A, B
+    E = scipy.linalg.expm(M * np.asarray(times, float)[:, None, None])
+    return E[:, :n, :n], E[:, :n, n:]
 
 
 def delayed_loop_matrix(plant, design: Design, measurement_delay: float = 0.0, *,
@@ -26,48 +94,22 @@ def delayed_loop_matrix(plant, design: Design, measurement_delay: float = 0.0, *
     saturation, no noise), built from the same LQR, Kalman filter and feedforward that
     ``design.loop(plant, measurement_delay)`` runs, against ``true_plant`` (default: plant).
 
-    State order: x_k (3), x_{k-1} .. x_{k-d} (3 d), the filter's estimate (3 or 5), and, for a
-    delay-aware estimate, u_{k-d} .. u_{k-1} (2 d).
+    State order: x_k (3), x_{k-1} .. x_{k-d} (3 d), u_{k-1} .. u_{k-d} (2 d), the filter's
+    estimate (3 or 5); see ``loop_matrices``.
     """
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
     true_plant = plant if true_plant is None else _checks.continuous_plant(true_plant, "true_plant")
+    if (true_plant.nstates, true_plant.ninputs) != (plant.nstates, plant.ninputs):
+        raise ValueError(f"true_plant must have {plant.nstates} states and {plant.ninputs} inputs, like plant; "
+                         f"got {true_plant.nstates} and {true_plant.ninputs}")
     d = delay_in_steps(measurement_delay, design.dt)
     if d > MAX_DELAY_STEPS:
         raise ValueError(f"measurement_delay must be at most {MAX_DELAY_STEPS} loop periods, got {d}")
     loop = design.loop(plant, measurement_delay)
-    sampled = discretize(true_plant, design.dt)
-    A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
-    n, m = B.shape
-    K, L = loop.lqr.K, loop.kalman.K  # LQR gain, Kalman gain (filter form)
-    A_f, B_f, C_f = loop.kalman.A_d, loop.kalman.B_d, loop.kalman.C
-    A_m, B_m = loop.feedforward.A_d, loop.feedforward.B_d  # the controller's model
-    nf = A_f.shape[0]
-    aware = loop.measurement_delay_steps > 0
-    ru = d if aware else 0
-    size = n + n * d + nf + m * ru
-
-    def step(z):
-        x = z[:n]
-        line = z[n:n + n * d].reshape(d, n)  # x_{k-1} .. x_{k-d}
-        xf = z[n + n * d:n + n * d + nf]
-        recent = z[n + n * d + nf:].reshape(ru, m)  # u_{k-d} .. u_{k-1}
-        y = line[-1] if d else x  # the sensors report the state d samples ago
-        xf = xf + L @ (y - C_f @ xf)  # correct (D = 0)
-        error = xf[n:]  # the input-error estimate (empty without it)
-        xhat = xf[:n]
-        if aware:  # bring the old estimate up to now through the inputs applied since
-            for u_old in recent:
-                xhat = A_m @ xhat + B_m @ (u_old + error if error.size else u_old)
-        u = -K @ xhat - (error if error.size else 0.0)  # feedback on r - x_hat with r = 0
-        xf = A_f @ xf + B_f @ (recent[0] if aware else u)  # predict (the lagging filter: u_{k-d})
-        recent = np.vstack([recent[1:], u]) if aware else recent
-        line = np.vstack([x, line[:-1]]) if d else line
-        x = A @ x + B @ u
-        return np.concatenate([x, line.ravel(), xf, recent.ravel()])
-
-    return np.column_stack([step(column) for column in np.eye(size)])
+    A, B = np.asarray(true_plant.A, float)[None], np.asarray(true_plant.B, float)[None]
+    return loop_matrices(loop, A, B, [d * design.dt])[0]
 
 
 def delayed_loop_radius(plant, design: Design, measurement_delay: float = 0.0, *, true_plant=None) -> float:

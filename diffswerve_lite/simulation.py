@@ -44,15 +44,18 @@ class SimulationResult:
 
 
 def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=None, x0=None, trials=1,
-             seed=0, measurement_delay=0.0) -> SimulationResult:
+             seed=0, measurement_delay=0.0, sensor_std=None) -> SimulationResult:
     """Run ``design``'s loop on ``plant`` (the controller's model) for len(references) steps.
 
     The scenario: the true state evolves with ``true_plant`` (default: the model itself),
     sampled with a zero-order hold (a ``FrictionPlant``, notebook 09: the same with static
     friction, stepped by ``SampledFrictionPlant.step``), from ``x0`` (default: rest); each measurement adds seeded
-    Gaussian noise of the design's ``meas_std`` and is ``measurement_delay`` seconds old (a
-    multiple of dt). With ``trials=N`` the N noisy runs are stepped together, as columns of
-    one (3, N) estimate.
+    Gaussian noise of ``sensor_std`` (default: the design's ``meas_std``, what its filter
+    assumes) and is ``measurement_delay`` seconds old: any age from 0, a fraction of dt
+    included (the sensors then report the state between two samples, reached by the true
+    plant's zero-order hold), but a whole number of periods for a design whose latency
+    compensation or delay-aware estimate is built for that delay. With ``trials=N`` the N noisy
+    runs are stepped together, as columns of one (3, N) estimate.
     """
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
@@ -82,22 +85,32 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
                          f"more than diffswerve_lite.simulation.MAX_RUN_BYTES = {MAX_RUN_BYTES / 1024**3:.1f} GiB: "
                          f"use fewer steps or trials, or raise that limit")
     dt = design.dt
-    delay_steps = delay_in_steps(measurement_delay, dt)
+    age = _checks.finite_scalar(measurement_delay, "measurement_delay")
+    if age < 0.0:
+        raise ValueError(f"measurement_delay must be zero or positive, got {age}")
+    if not age / dt <= 1e9:
+        raise ValueError(f"measurement_delay must be at most 1e9 loop periods of dt = {dt} s, got {age} s")
+    whole = design.latency_compensation or design.delay_aware_estimate
+    if whole:  # the design is built for this delay: it must be whole periods
+        delay_steps, since = delay_in_steps(age, dt), 0.0
+    else:  # whole periods back to the sample before the measurement, then ``since`` s on from it
+        delay_steps = math.ceil(age / dt - 1e-9)
+        since = max(0.0, delay_steps * dt - age)
     if delay_steps >= len(references):
         raise ValueError(f"measurement_delay must be shorter than the run ({len(references)} steps of dt = "
                          f"{dt} s): with {delay_steps} steps of delay no measurement would arrive")
-    loop = design.loop(plant, measurement_delay)
-    meas_std = np.asarray(design.meas_std)
+    loop = design.loop(plant, age if whole else 0.0)
+    meas_std = np.asarray(design.meas_std if sensor_std is None else
+                          _checks.vector(sensor_std, "sensor_std", plant.noutputs))
+    if (meas_std < 0).any():
+        raise ValueError(f"sensor_std must hold standard deviations of zero or more, got {meas_std}")
     if isinstance(true_plant, FrictionPlant):
         step_true = true_plant.sampled(dt).step  # ZOH with static friction, see SampledFrictionPlant
+        step_part = true_plant.sampled(since).step if since > 0 else None
         C, D = true_plant.C, true_plant.D
     else:
-        true_sampled = discretize(true_plant, dt)
-        A, B = np.asarray(true_sampled.A, float), np.asarray(true_sampled.B, float)
-        C, D = np.asarray(true_sampled.C, float), np.asarray(true_sampled.D, float)
-
-        def step_true(x, u):
-            return A @ x + B @ u
+        step_true, C, D = _linear_step(true_plant, dt)
+        step_part = _linear_step(true_plant, since)[0] if since > 0 else None
 
     noise = np.random.default_rng(seed).normal(size=(steps, p, trials)) * meas_std[:, None]
     # Recorded per step with trials as columns, as the loop holds them.
@@ -107,7 +120,12 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
     x_start = x.copy()
     for k in range(steps):
         # What the sensors see: the state delay_steps samples ago (before the start: x0).
-        seen = x if delay_steps == 0 else xs[k - delay_steps] if k >= delay_steps else x_start
+        if delay_steps == 0:
+            seen = x
+        elif k < delay_steps:  # before the start the plant sat at x0
+            seen = x_start
+        else:  # the state since s after sample k - delay_steps (since = 0: at that sample)
+            seen = xs[k - delay_steps] if step_part is None else step_part(xs[k - delay_steps], us[k - delay_steps])
         y = C @ seen + D @ loop.u + noise[k]  # measured with the last input still applied
         loop.set_next_r(references[k])
         try:
@@ -126,6 +144,17 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
 
     return SimulationResult(t=np.arange(steps) * dt, x=arrange(xs), y=arrange(ys),
                             xhat=arrange(xhats), u=arrange(us), r=references.copy(), loop=loop)
+
+
+def _linear_step(plant, dt):
+    """x -> A_d x + B_d u for a linear true plant, with its C and D."""
+    sampled = discretize(plant, dt)
+    A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
+
+    def step(x, u):
+        return A @ x + B @ u
+
+    return step, np.asarray(sampled.C, float), np.asarray(sampled.D, float)
 
 
 def rmse(a, b, axis: int = -2) -> np.ndarray:
@@ -162,41 +191,100 @@ def settling_time(t, signal, target: float, band: float = 0.02) -> float:
     return float(t[last + 1]) if last + 1 < len(t) else math.inf
 
 
+# A turn has settled when every part of the loop has, not only theta at the sample instants: a
+# period-2 limit cycle can put theta back inside its band at every sample while the motors swing
+# by 100 rad/s and more at +-12 V (issue 17). So from the settling time to the end of the run:
+SPEED_BAND = 10.0  # motor rad/s (2 % of the paper motor's free speed): both mode speeds this close to their goal
+INPUT_BAND = 1.0  # V: no input changes by more than this from one sample to the next
+FINAL_WINDOW = 1.0  # s: the "end of the run" the final figures look at
+
+
+def turn_settled_mask(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
+                      band: float = 0.02) -> np.ndarray:
+    """True at each sample (trials, steps) where the turn is inside every band: theta within
+    ``band`` * |angle| of the angle, the common mode (v_top + v_bottom)/2 within SPEED_BAND of 0,
+    the differential mode (v_top - v_bottom)/2 within SPEED_BAND of ``wheel_speed``, the input's
+    change since the sample before within INPUT_BAND, and no input at the loop's voltage limit."""
+    x = result.x if result.x.ndim == 3 else result.x[None]
+    u = result.u if result.u.ndim == 3 else result.u[None]
+    common = (x[..., 0] + x[..., 1]) / 2
+    differential = (x[..., 0] - x[..., 1]) / 2
+    change = np.abs(np.diff(u, axis=1, prepend=u[:, :1])).max(axis=-1)
+    limit = result.loop.max_voltage * (1 - 1e-9)
+    return ((np.abs(x[..., 2] - angle) <= band * abs(angle)) & (np.abs(common) <= SPEED_BAND)
+            & (np.abs(differential - wheel_speed) <= SPEED_BAND) & (change <= INPUT_BAND)
+            & (np.abs(u).max(axis=-1) < limit))
+
+
+def turn_settling_time(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
+                       band: float = 0.02) -> float:
+    """The worst trial's first time from which ``turn_settled_mask`` holds to the end of the
+    run; inf where a trial is outside at the last sample (a limit cycle, a saturated end, a
+    wheel off its speed). Never a number for a run that has not settled."""
+    inside = turn_settled_mask(result, angle, wheel_speed, band=band)
+    worst = 0.0
+    for trial in inside:
+        if not trial[-1]:
+            return math.inf
+        outside = np.nonzero(~trial)[0]
+        worst = max(worst, float(result.t[outside[-1] + 1]) if outside.size else float(result.t[0]))
+    return worst
+
+
 @dataclass(frozen=True)
 class TurnSummary:
-    """How a simulated turn went; with several trials, the worst trial for each figure."""
+    """How a simulated turn went; with several trials, the worst trial for each figure.
 
-    settling_time: float  # s, 2 % band around the angle (inf: not within the run)
+    ``settled`` is False, and ``settling_time`` inf, unless theta, both mode speeds and the
+    input have all settled by the end of the run (``turn_settled_mask``). The final figures are
+    the largest over the last FINAL_WINDOW second of the run.
+    """
+
+    settling_time: float  # s, every band (inf: not settled within the run)
     overshoot: float  # % of the angle
-    peak_voltage: float  # V
+    peak_voltage: float  # V, whole run
     wheel_speed_error: float  # motor rad/s, largest |(v_top - v_bottom)/2 - w| during the run
-    final_wheel_speed_error: float  # motor rad/s, at the end of the run
+    final_wheel_speed_error: float  # motor rad/s, largest |(v_top - v_bottom)/2 - w| in the last second
+    final_peak_voltage: float  # V, largest |u| in the last second
+    final_common_speed: float  # motor rad/s, largest |(v_top + v_bottom)/2| in the last second
+    final_angle_error: float  # rad, largest |theta - angle| in the last second
+
+    @property
+    def settled(self) -> bool:
+        return math.isfinite(self.settling_time)
 
     def row(self) -> str:
-        settle = "not settled" if math.isinf(self.settling_time) else f"{self.settling_time:.3f} s"
+        settle = "not settled" if not self.settled else f"{self.settling_time:.3f} s"
         return (f"{settle:>12s} {self.overshoot:8.2f} % {self.peak_voltage:7.2f} V "
-                f"{self.wheel_speed_error:9.2f} {self.final_wheel_speed_error:9.3f}")
+                f"{self.final_peak_voltage:7.2f} V {self.final_common_speed:8.2f} {self.final_wheel_speed_error:8.2f}"
+                f" {self.final_angle_error:7.4f}")
 
 
-TURN_SUMMARY_HEADER = "  settle 2 %   overshoot    peak |u|   max |dw|  final |dw|"
+TURN_SUMMARY_HEADER = "  settled at  overshoot    peak |u|  end |u|  end |s|  end |dw|  end |dth|"
 
 
-def turn_summary(result: SimulationResult, angle: float, wheel_speed: float = 0.0) -> TurnSummary:
-    """Settling time, overshoot, peak voltage and wheel-speed errors of a turn by ``angle``
-    (from theta = 0) while the wheel should spin at ``wheel_speed``."""
+def turn_summary(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
+                 band: float = 0.02) -> TurnSummary:
+    """Settling time (every band, ``turn_settling_time``), overshoot, voltages and the errors at
+    the end of a turn by ``angle`` (from theta = 0) while the wheel should spin at ``wheel_speed``."""
     if not isinstance(result, SimulationResult):
         raise TypeError(f"result must be a SimulationResult, got {type(result).__name__}")
     angle = _checks.finite_scalar(angle, "angle")
     if angle == 0.0:
         raise ValueError("angle must be nonzero: the settling band is 2 % of |angle|")
     wheel_speed = _checks.finite_scalar(wheel_speed, "wheel_speed")
+    band = _checks.positive_scalar(band, "band")
     x = result.x if result.x.ndim == 3 else result.x[None]
     u = result.u if result.u.ndim == 3 else result.u[None]
     sign = 1.0 if angle >= 0 else -1.0
     wheel_error = np.abs((x[..., 0] - x[..., 1]) / 2 - wheel_speed)
+    end = result.t >= result.t[-1] - FINAL_WINDOW + 1e-9  # the last second (all of a shorter run)
     return TurnSummary(
-        settling_time=max(settling_time(result.t, trial[:, 2], angle) for trial in x),
+        settling_time=turn_settling_time(result, angle, wheel_speed, band=band),
         overshoot=float(max(0.0, (sign * x[..., 2]).max() / abs(angle) - 1.0) * 100),
         peak_voltage=float(np.abs(u).max()),
         wheel_speed_error=float(wheel_error.max()),
-        final_wheel_speed_error=float(wheel_error[:, -1].max()))
+        final_wheel_speed_error=float(wheel_error[:, end].max()),
+        final_peak_voltage=float(np.abs(u[:, end]).max()),
+        final_common_speed=float(np.abs((x[:, end, 0] + x[:, end, 1]) / 2).max()),
+        final_angle_error=float(np.abs(x[:, end, 2] - angle).max()))

@@ -9,9 +9,10 @@ import diffswerve_lite as ds
 from diffswerve_lite.latency import delayed_loop_matrix, delayed_loop_radius, max_stable_delay
 
 PLANT = ds.plant_model()
-VARIANTS = {"plain": ds.IMPROVED_DESIGN,
-            "lqr_compensated": ds.IMPROVED_DESIGN.replace(latency_compensation=True),
-            "delay_aware": ds.IMPROVED_DESIGN.replace(delay_aware_estimate=True),
+VARIANTS = {"plain": ds.FIRST_IMPROVED_DESIGN,
+            "lqr_compensated": ds.FIRST_IMPROVED_DESIGN.replace(latency_compensation=True),
+            "delay_aware": ds.FIRST_IMPROVED_DESIGN.replace(delay_aware_estimate=True),
+            "improved": ds.IMPROVED_DESIGN,
             "paper": ds.PAPER_DESIGN,
             "paper_delay_aware": ds.PAPER_DESIGN.replace(delay_aware_estimate=True, dt=0.005)}
 
@@ -40,8 +41,7 @@ def test_matrix_is_the_loop(name, d):
     x0 = np.array([0.3, -0.2, 0.001]) * 1e-6  # small: no saturation even where it grows
     M = delayed_loop_matrix(PLANT, design, d * design.dt, true_plant=true_plant)
     nf = 5 if design.input_error_std else 3
-    ru = 2 * d if design.delay_aware_estimate else 0
-    z = np.concatenate([x0, np.tile(x0, d), np.zeros(nf), np.zeros(ru)])
+    z = np.concatenate([x0, np.tile(x0, d), np.zeros(2 * d), np.zeros(nf)])  # x, x line, u line, filter
     assert M.shape == (len(z), len(z))
     ours = []
     for _ in range(25):
@@ -53,18 +53,20 @@ def test_matrix_is_the_loop(name, d):
 
 
 def test_stability_boundaries():
-    # The improved loop is unstable with any delay, compensated by WPILib or not; the
-    # delay-aware estimate keeps it stable over every delay searched; the gentle paper loop
-    # tolerates long delays.
+    # The first improved loop (velocity gain 0.99994) is unstable with any delay, compensated by
+    # WPILib or not; the delay-aware estimate keeps it stable over every delay searched; the
+    # shipped design (a slow input-error estimate) and the gentle paper loop tolerate delays.
     assert max_stable_delay(PLANT, VARIANTS["plain"]) == 0
     assert max_stable_delay(PLANT, VARIANTS["lqr_compensated"]) == 0
     assert max_stable_delay(PLANT, VARIANTS["delay_aware"], max_steps=20) == 20
-    assert max_stable_delay(PLANT, ds.IMPROVED_DESIGN.replace(dt=0.005)) == 0
+    assert max_stable_delay(PLANT, ds.FIRST_IMPROVED_DESIGN.replace(dt=0.005)) == 0
+    assert max_stable_delay(PLANT, ds.IMPROVED_DESIGN) == 5
     assert max_stable_delay(PLANT, ds.PAPER_DESIGN, max_steps=10) == 10
 
 
 @pytest.mark.parametrize("name, delay, unstable", [("plain", 0.02, True), ("lqr_compensated", 0.02, True),
-                                                   ("delay_aware", 0.02, False), ("plain", 0.0, False)])
+                                                   ("delay_aware", 0.02, False), ("plain", 0.0, False),
+                                                   ("improved", 0.02, False)])
 def test_eigenvalues_predict_the_long_run(name, delay, unstable):
     """An eigenvalue outside the unit circle is a run that ends far off in a saturated cycle."""
     design = VARIANTS[name]

@@ -135,7 +135,7 @@ def test_measurement_delay_and_its_compensations():
     assert aware.settling_time == pytest.approx(on_time.settling_time)  # the delay-aware estimate does
     assert aware.overshoot < on_time.overshoot + 0.5
     with pytest.raises(ValueError, match="measurement_delay must be a whole number of loop periods"):
-        ds.simulate(ds.plant_model(c), r, design, measurement_delay=0.0123)
+        ds.simulate(ds.plant_model(c), r, design.replace(delay_aware_estimate=True), measurement_delay=0.0123)
 
 
 def test_delay_aware_loop_equals_the_undelayed_loop_without_noise():

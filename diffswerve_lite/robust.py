@@ -1,0 +1,203 @@
+"""Robust stability: a design's loop on a whole family of true modules (notebook 08).
+
+A design is tuned on a model; the module it runs on differs. ``UNCERTAINTY`` is the family we
+check every shipped design over, and ``loop_radii`` gives the spectral radius of the linear
+closed loop (reference held, no saturation, no noise, no friction) on each true plant of it:
+below 1 the loop is stable there, at or above 1 a disturbance grows until the motors saturate,
+which in a simulation is a limit cycle at full voltage.
+
+Why this set (``UncertaintySet`` defaults):
+
+- **each mode's K_a, 0.3 to 3 times the model's.** The paper's single K_a (eqs. 10-11) can be
+  either mode's (notebook 09): a module's steering (common) and driving (differential) modes
+  load the motors with different inertias. For a 60 kg robot on four modules, 2-inch wheels, a
+  7:1 drive and a rotor inertia of 0.5 to 2e-4 kg m^2 the ratio of the two is about 3 to 8
+  (notebook 10 computes it). A model identified on one mode is off by up to that ratio on
+  the other, so we ask for stability from 0.3 to 3 on each mode independently, a span of 10
+  between them.
+- **K_v within 20 %.** SysId fits K_v to a few per cent on a clean quasistatic ramp; battery
+  sag, temperature and a model identified on the other mode's friction add more.
+- **K_s from 0 to 0.3 V.** Typical static friction of an FRC motor and gearbox (notebook 09);
+  it is not linear, so it is checked in simulation (``check_turns``), not by eigenvalues.
+- **A measurement 0 to one loop period old.** A velocity from a CAN status frame is up to one
+  frame old when the loop reads it; at a 20 ms loop with 20 ms frames, anything from 0 to 20 ms.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _checks
+from .coupled import CoupledConstants, coupled_plant_model
+from .design import Design, delay_in_steps
+from .latency import loop_matrices
+from .model import ModuleConstants, plant_model
+
+
+def _interval(value, name: str, *, minimum: float, positive: bool = False) -> tuple[float, float]:
+    array = _checks.vector(value, name, 2)
+    low, high = float(array[0]), float(array[1])
+    if low > high or low < minimum or (positive and low <= 0.0):
+        bound = "positive" if positive else f"at least {minimum}"
+        raise ValueError(f"{name} must be (low, high) with low <= high, both {bound}, got ({low}, {high})")
+    return low, high
+
+
+@dataclass(frozen=True)
+class UncertaintySet:
+    """How far the true module may be from the model a design was built on.
+
+    ka_common, ka_differential, kv: (low, high) factors, true / model, for each mode's
+    acceleration constant and for the back-EMF constant. ks: (low, high) static friction of the
+    true motors, V (simulation only). measurement_age: (low, high), in loop periods: how old
+    a measurement is when the loop reads it (fractions included).
+    """
+
+    ka_common: tuple = (0.3, 3.0)
+    ka_differential: tuple = (0.3, 3.0)
+    kv: tuple = (0.8, 1.2)
+    ks: tuple = (0.0, 0.3)
+    measurement_age: tuple = (0.0, 1.0)
+
+    def __post_init__(self):
+        for name in ("ka_common", "ka_differential", "kv"):
+            object.__setattr__(self, name, _interval(getattr(self, name), name, minimum=0.0, positive=True))
+        object.__setattr__(self, "ks", _interval(self.ks, "ks", minimum=0.0))
+        object.__setattr__(self, "measurement_age", _interval(self.measurement_age, "measurement_age", minimum=0.0))
+
+    def describe(self) -> str:
+        """One line, for a notebook or a generated file's header."""
+        def span(pair, unit=""):
+            return f"{pair[0]:g} to {pair[1]:g}{unit}"
+        return (f"each mode's K_a {span(self.ka_common)} (common) and {span(self.ka_differential)} (differential) "
+                f"times the model's, K_v {span(self.kv)} times, K_s {span(self.ks, ' V')}, "
+                f"measurements {span(self.measurement_age)} loop periods old")
+
+    def grid(self, points: int = 5) -> dict:
+        """The linear parameters on a grid: ``points`` per K_a axis (log-spaced), 3 for K_v and
+        for the measurement age (low, middle, high), as flat arrays of equal length."""
+        points = _checks.count(points, "points", 2, "an integer from 2 to 50", 50)
+        axes = {
+            "ka_common": np.geomspace(*self.ka_common, points),
+            "ka_differential": np.geomspace(*self.ka_differential, points),
+            "kv": np.linspace(*self.kv, 3),
+            "measurement_age": np.linspace(*self.measurement_age, 3),
+        }
+        mesh = np.meshgrid(*axes.values(), indexing="ij")
+        return {name: values.ravel() for name, values in zip(axes, mesh)}
+
+    def corners(self) -> list[dict]:
+        """Every corner of the set, K_s included: the extremes a nonlinear check runs."""
+        names = ("ka_common", "ka_differential", "kv", "ks", "measurement_age")
+        return [dict(zip(names, values)) for values in itertools.product(*(getattr(self, n) for n in names))]
+
+
+UNCERTAINTY = UncertaintySet()
+
+
+def as_coupled(model) -> CoupledConstants:
+    """The model's constants as a CoupledConstants (the paper's ModuleConstants: both modes ka)."""
+    if isinstance(model, CoupledConstants):
+        return model
+    if isinstance(model, ModuleConstants):
+        return CoupledConstants(kv=model.kv, ka_common=model.ka, ka_differential=model.ka,
+                                turn_ratio=model.turn_ratio)
+    raise TypeError(f"model must be a ModuleConstants or a CoupledConstants, got {type(model).__name__}")
+
+
+def model_plant(model):
+    """The linear plant a design on ``model`` is built on."""
+    if isinstance(model, ModuleConstants):
+        return plant_model(model)
+    return coupled_plant_model(as_coupled(model))
+
+
+def true_constants(model, *, ka_common: float = 1.0, ka_differential: float = 1.0, kv: float = 1.0,
+                   ks: float = 0.0) -> CoupledConstants:
+    """One true module of the family: the model's constants scaled by the factors, with K_s."""
+    base = as_coupled(model)
+    return CoupledConstants(kv=base.kv * kv, ka_common=base.ka_common * ka_common,
+                            ka_differential=base.ka_differential * ka_differential,
+                            turn_ratio=base.turn_ratio, ks=ks)
+
+
+def loop_radii(model, design: Design, *, ka_common=1.0, ka_differential=1.0, kv=1.0, measurement_age=0.0,
+               assumed_delay: float = 0.0) -> np.ndarray:
+    """Spectral radius of ``design``'s loop, built on ``model``, on each true plant.
+
+    ka_common, ka_differential, kv: factors (true / model), arrays that broadcast together with
+    measurement_age (in loop periods, any real from 0). assumed_delay (s, whole periods): the
+    delay the design's loop is built for (its latency compensation or delay-aware estimate).
+    Returns the radii in the broadcast shape: below 1 stable.
+    """
+    if not isinstance(design, Design):
+        raise TypeError(f"design must be a Design, got {type(design).__name__}")
+    base = as_coupled(model)
+    arrays = {}
+    for name, value in (("ka_common", ka_common), ("ka_differential", ka_differential), ("kv", kv)):
+        array = _checks.moderate_array(value, name)
+        if not (np.isfinite(array).all() and (array > 0).all()):
+            raise ValueError(f"{name} must hold positive finite factors, got {value!r}")
+        arrays[name] = array
+    age = _checks.moderate_array(measurement_age, "measurement_age")
+    if not (np.isfinite(age).all() and (age >= 0).all() and (age <= 100).all()):
+        raise ValueError(f"measurement_age must hold loop periods from 0 to 100, got {measurement_age!r}")
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays.values()), age.shape)
+    except ValueError:
+        raise ValueError("ka_common, ka_differential, kv and measurement_age must broadcast together, got shapes "
+                         + ", ".join(str(a.shape) for a in (*arrays.values(), age))) from None
+    delay_in_steps(assumed_delay, design.dt, "assumed_delay")
+    flat = {name: np.broadcast_to(a, shape).ravel() for name, a in arrays.items()}
+    ages = np.broadcast_to(age, shape).ravel() * design.dt
+    a = base.ka_common * flat["ka_common"]  # true common-mode K_a, V/(rad/s^2)
+    b = base.ka_differential * flat["ka_differential"]
+    kv_true = base.kv * flat["kv"]
+    # M^-1 in motor coordinates (coupled.py): [[1/a + 1/b, 1/a - 1/b], [1/a - 1/b, 1/a + 1/b]] / 2
+    plants = a.size
+    M_inv = np.empty((plants, 2, 2))
+    M_inv[:, 0, 0] = M_inv[:, 1, 1] = (1 / a + 1 / b) / 2
+    M_inv[:, 0, 1] = M_inv[:, 1, 0] = (1 / a - 1 / b) / 2
+    A = np.zeros((plants, 3, 3))
+    A[:, :2, :2] = -kv_true[:, None, None] * M_inv
+    A[:, 2, :2] = base.turn_ratio / 2  # eq. 15
+    B = np.zeros((plants, 3, 2))
+    B[:, :2] = M_inv
+    loop = design.loop(model_plant(model), assumed_delay)
+    radii = np.empty(plants)
+    for start in range(0, plants, 512):  # bounded memory for a fine grid
+        part = slice(start, start + 512)
+        radii[part] = np.abs(np.linalg.eigvals(loop_matrices(loop, A[part], B[part], ages[part]))).max(axis=-1)
+    return radii.reshape(shape)
+
+
+@dataclass(frozen=True)
+class RobustStability:
+    """The worst case of a design over an uncertainty set's grid (``robust_stability``)."""
+
+    worst_radius: float  # the largest spectral radius on the grid: below 1 stable everywhere
+    worst_case: dict  # the factors (and age in periods) where it occurs
+    stable_share: float  # share of the grid's plants with radius < 1
+    nominal_radius: float  # on the model itself, measured on time
+
+    @property
+    def stable(self) -> bool:
+        return self.worst_radius < 1.0
+
+
+def robust_stability(model, design: Design, uncertainty: UncertaintySet = UNCERTAINTY, *,
+                     points: int = 5) -> RobustStability:
+    """``loop_radii`` over ``uncertainty.grid(points)``: the worst radius and where."""
+    if not isinstance(uncertainty, UncertaintySet):
+        raise TypeError(f"uncertainty must be an UncertaintySet, got {type(uncertainty).__name__}")
+    grid = uncertainty.grid(points)
+    radii = loop_radii(model, design, **grid)
+    worst = int(np.argmax(radii))
+    nominal = float(loop_radii(model, design))
+    return RobustStability(worst_radius=float(radii[worst]),
+                           worst_case={name: float(values[worst]) for name, values in grid.items()},
+                           stable_share=float(np.mean(radii < 1.0)), nominal_radius=nominal)
+
