@@ -9,6 +9,7 @@ import importlib
 
 __version__ = "0.1.0"
 
+from . import robust
 from .analysis import (
     Stability,
     controllability_matrix,
@@ -39,6 +40,7 @@ from .model import (
 )
 from .printing import fmt, print_versions
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
+from .robust import UNCERTAINTY, RobustStability, UncertaintySet, loop_radii, robust_stability
 from .simulation import TURN_SUMMARY_HEADER, SimulationResult, TurnSummary, rmse, settling_time, simulate, turn_summary
 from .turning import (
     ExponentialProfile,
@@ -74,5 +76,6 @@ __all__ = [
     "PHASE_ENDS", "plant_model", "PlantInversionFeedforward", "print_versions", "profiled_turn", "rmse",
     "settling_band", "settling_time", "simulate", "SimulationResult", "Stability", "stability", "STATE_NAMES",
     "STATE_UNITS", "StateSpaceLoop", "step_response", "time_optimal_turn", "turn_envelope", "turn_summary",
-    "TURN_SUMMARY_HEADER", "TurnEnvelope", "TurnPlan", "TurnSummary"
+    "TURN_SUMMARY_HEADER", "TurnEnvelope", "TurnPlan", "TurnSummary", "FIRST_IMPROVED_DESIGN", "UNCERTAINTY",
+    "RobustStability", "UncertaintySet", "loop_radii", "robust", "robust_stability"
 ]

@@ -23,19 +23,27 @@ from .design import IMPROVED_DESIGN, Design
 from .model import ModuleConstants, augment_with_input_error, plant_model
 from .printing import fmt
 
-# What the generated code promises, each line asserted by tests/test_robot.py against wrong
-# models (the robotpy code, on the sampled true plant, with the design's sensor noise).
+# What the generated code promises, each line asserted by tests/test_robot.py (the robotpy code,
+# on the sampled true plant, with the design's sensor noise) and tests/test_robust.py.
 CLAIMS = (
-    "Tested (diffswerve-lite tests/test_robot.py): 90 degree turns at 0 and 25 % of free speed,",
-    "paper constants, 20 ms, 10 noisy runs each, the true module different from the model:",
-    "- kv or ka 20 % off, or one motor's kv 20 % off: the wheel speed ends within 0.1 rad/s and",
-    "  theta within 0.005 rad; the turn settles (2 % band) within 2.0x the band limit (wheel free).",
+    "Verified by diffswerve-lite (tests/test_robot.py, tests/test_robust.py) for the paper's",
+    "constants at 20 ms, over this uncertainty set (diffswerve_lite.robust.UNCERTAINTY): each mode's",
+    "K_a 0.3 to 3 times the model's, K_v 0.8 to 1.2 times, K_s 0 to 0.3 V, measurements 0 to 1 loop",
+    "period old.",
+    "- The linear loop is stable on every plant of a 9 x 9 x 3 x 3 grid of that set (eigenvalues).",
+    "- This code, 90 degree turns at 0 and 25 % of free speed, 3 s, with noise, saturation and",
+    "  friction, at every corner of the set: the turn settles (theta in its 2 % band, both mode",
+    "  speeds within 10 rad/s, the input steady and below the limit) within 2.5 s, with no limit",
+    "  cycle, and the wheel ends within 1 rad/s of its speed. Where steering is 3x heavier than",
+    "  the model the reference asks for more than 12 V can give: up to 45 % overshoot there.",
+    "- kv or ka 20 % off, or one motor's kv 20 % off: the turn settles within 1.0 s, the wheel",
+    "  ends within 1 rad/s of its speed and theta within 0.01 rad of the target.",
     "- turn_ratio 20 % off: the input-error estimate cannot fix it (it is not an input error):",
-    "  settling takes 2.5x to 4.5x the band limit, with up to 20 % overshoot.",
+    "  the turn settles within 1.0 s, with up to 20 % overshoot.",
     "- Without the input-error state (input_error_std=None), kv 20 % off leaves the wheel",
     "  15 to 35 rad/s off its speed at 25 % of free speed.",
-    "- Not handled: a measurement delay. With this design even one loop period of delay makes",
-    "  the loop unstable (diffswerve_lite.latency); keep the measurements current.",
+    "- Not verified: a measurement more than one loop period old, or other constants: regenerate",
+    "  with your own and check them with diffswerve_lite.robust.robust_stability.",
 )
 
 

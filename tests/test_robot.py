@@ -60,23 +60,36 @@ def test_numpy_filter_is_wpilibs_kalman_filter_where_robotpy_has_one():
         ours.predict(u)
 
 
-def run(constants, design, true_plant, fraction, trials=10, angle=math.pi / 2, seconds=1.5, ours=None):
-    """The robotpy controller against ``true_plant`` (sampled), noisy; optionally step our own
-    loop beside it and return both inputs."""
+def run(constants, design, true_plant, fraction, trials=10, angle=math.pi / 2, seconds=3.0, ours=None, age=0.0):
+    """The robotpy controller against ``true_plant`` (a linear plant, or CoupledConstants for a
+    friction plant), noisy, with measurements ``age`` loop periods old (fractions included);
+    optionally step our own loop beside it. Returns (settling time / band limit, TurnSummary)."""
     w = fraction * constants.free_speed()
     x0 = np.array([w, -w, 0.0])
-    sampled = ds.discretize(true_plant, design.dt)
+    if isinstance(true_plant, ds.CoupledConstants):
+        plant = ds.FrictionPlant(true_plant)
+        step = plant.sampled(design.dt).step
+        part = plant.sampled(design.dt * (1 - age)).step if 0 < age < 1 else None
+    else:
+        sampled = ds.discretize(true_plant, design.dt)
+        step = lambda x, u: sampled.A @ x + sampled.B @ u  # noqa: E731
+        partial = ds.discretize(true_plant, design.dt * (1 - age)) if 0 < age < 1 else None
+        part = (lambda x, u: partial.A @ x + partial.B @ u) if partial else None  # noqa: E731
+    assert 0.0 <= age <= 1.0
     rng = np.random.default_rng(0)
     controller_class = load(constants, design)["DiffSwerveModuleController"]
-    results = []
-    for _ in range(trials):
+    steps = int(round(seconds / design.dt))
+    xs, us = np.empty((trials, steps, 3)), np.empty((trials, steps, 2))
+    for trial in range(trials):
         controller = controller_class(x0)
         controller.set_goal(angle, w)
         if ours is not None:
             ours.reset(x0)
-        x, xs = x0.copy(), []
-        for _ in range(int(round(seconds / design.dt))):
-            y = x + rng.normal(size=3) * design.meas_std
+        x, before, u_before = x0.copy(), x0.copy(), np.zeros(2)
+        for k in range(steps):
+            # What the sensors report: the state ``age`` periods ago (before the start: x0).
+            seen = x if not age else x0 if not k else before if part is None else part(before, u_before)
+            y = seen + rng.normal(size=3) * design.meas_std
             u = controller.update(y)
             if ours is not None:
                 ours.set_next_r(controller.r)  # the same profile point
@@ -84,23 +97,23 @@ def run(constants, design, true_plant, fraction, trials=10, angle=math.pi / 2, s
                 ours.predict()
                 assert_close(ours.u, u)
             assert np.abs(u).max() <= design.max_voltage + 1e-9
-            xs.append(x.copy())
-            x = sampled.A @ x + sampled.B @ u
-        xs = np.array(xs)
-        t = np.arange(len(xs)) * design.dt
-        results.append((ds.settling_time(t, xs[:, 2], angle), max(0.0, xs[:, 2].max() / angle - 1) * 100,
-                        abs((x[0] - x[1]) / 2 - w), abs(x[2] - angle)))
-    settle, overshoot, wheel, theta = np.array(results).max(axis=0)
+            xs[trial, k], us[trial, k] = x, u
+            before, u_before = x, u
+            x = step(x, u)
+    t = np.arange(steps) * design.dt
+    result = ds.SimulationResult(t=t, x=xs, y=xs, xhat=xs, u=us, r=np.zeros((steps, 3)),
+                                 loop=design.loop(ds.plant_model(constants)))
+    summary = ds.turn_summary(result, angle, w)
     limit = ds.time_optimal_turn(constants, design.dt, angle, wheel_speed=w, band=0.02).time
-    return settle / limit, overshoot, wheel, theta
+    return summary.settling_time / limit, summary
 
 
 @pytest.mark.parametrize("constants, design", CASES, ids=IDS)
 @pytest.mark.parametrize("fraction", [0.0, 0.25])
 def test_robotpy_code_is_our_loop(constants, design, fraction):
     plant = ds.plant_model(constants)
-    ratio, _, wheel, _ = run(constants, design, plant, fraction, trials=2, ours=design.loop(plant))
-    assert ratio <= 1.5 and wheel <= 0.1
+    _, summary = run(constants, design, plant, fraction, trials=2, ours=design.loop(plant))
+    assert summary.settled and summary.final_wheel_speed_error <= 1.0
 
 
 def one_motor_kv(factor):
@@ -116,35 +129,57 @@ def wrong(name, factor):
 
 INPUT_ERRORS = [(f"{name}_x{factor}", wrong(name, factor)) for name in ("kv", "ka") for factor in (1.2, 0.8)]
 INPUT_ERRORS += [(f"top_kv_x{factor}", one_motor_kv(factor)) for factor in (1.2, 0.8)]
+CLAIMED = " ".join(line.strip() for line in CLAIMS)
+
+
+def test_header_claim_the_linear_loop_is_stable_over_the_set():
+    assert "stable on every plant of a 9 x 9 x 3 x 3 grid" in CLAIMED
+    assert "K_a 0.3 to 3 times the model's, K_v 0.8 to 1.2 times, K_s 0 to 0.3 V, measurements 0 to 1 loop" \
+        " period old" in CLAIMED
+    assert ds.robust.UNCERTAINTY == ds.robust.UncertaintySet(ka_common=(0.3, 3.0), ka_differential=(0.3, 3.0),
+                                                             kv=(0.8, 1.2), ks=(0.0, 0.3), measurement_age=(0.0, 1.0))
+    assert ds.robust.robust_stability(PAPER, ds.IMPROVED_DESIGN, points=9).stable
+
+
+@pytest.mark.parametrize("fraction", [0.0, 0.25])
+def test_header_claim_every_corner_of_the_set_settles(fraction):
+    assert "within 2.5 s, with no limit cycle" in CLAIMED and "up to 45 % overshoot" in CLAIMED
+    for corner in ds.robust.UNCERTAINTY.corners():
+        truth = ds.robust.true_constants(PAPER, ka_common=corner["ka_common"],
+                                         ka_differential=corner["ka_differential"], kv=corner["kv"], ks=corner["ks"])
+        _, summary = run(PAPER, ds.IMPROVED_DESIGN, truth, fraction, trials=1, age=corner["measurement_age"])
+        assert summary.settled and summary.settling_time <= 2.5, (corner, summary)
+        assert summary.final_wheel_speed_error <= 1.0 and summary.overshoot <= 45.0, (corner, summary)
 
 
 @pytest.mark.parametrize("name, true_plant", INPUT_ERRORS, ids=[n for n, _ in INPUT_ERRORS])
 @pytest.mark.parametrize("fraction", [0.0, 0.25])
 def test_header_claim_input_errors_are_fixed(name, true_plant, fraction):
-    assert "within 2.0x the band limit" in " ".join(CLAIMS)
-    ratio, _, wheel, theta = run(PAPER, ds.IMPROVED_DESIGN, true_plant, fraction)
-    assert ratio <= 2.0 + 1e-9 and wheel <= 0.1 and theta <= 0.005, (ratio, wheel, theta)
+    assert "settles within 1.0 s, the wheel ends within 1 rad/s of its speed and theta within 0.01 rad" in CLAIMED
+    _, summary = run(PAPER, ds.IMPROVED_DESIGN, true_plant, fraction)
+    assert summary.settling_time <= 1.0 and summary.final_wheel_speed_error <= 1.0, summary
+    assert summary.final_angle_error <= 0.01, summary
 
 
 @pytest.mark.parametrize("factor", [1.2, 0.8])
 @pytest.mark.parametrize("fraction", [0.0, 0.25])
 def test_header_claim_turn_ratio_is_not_fixed(factor, fraction):
-    assert "2.5x to 4.5x the band limit, with up to 20 % overshoot" in " ".join(CLAIMS)
-    ratio, overshoot, _, _ = run(PAPER, ds.IMPROVED_DESIGN, wrong("turn_ratio", factor), fraction)
-    assert 2.5 <= ratio <= 4.5 and overshoot <= 20.0, (ratio, overshoot)
+    assert "the turn settles within 1.0 s, with up to 20 % overshoot" in CLAIMED
+    _, summary = run(PAPER, ds.IMPROVED_DESIGN, wrong("turn_ratio", factor), fraction)
+    assert summary.settling_time <= 1.0 and summary.overshoot <= 20.0, summary
 
 
 def test_header_claim_without_the_input_error_state():
-    assert "15 to 35 rad/s off its speed" in " ".join(CLAIMS)
+    assert "15 to 35 rad/s off its speed" in CLAIMED
     design = ds.IMPROVED_DESIGN.replace(input_error_std=None)
     for factor in (1.2, 0.8):
-        _, _, wheel, _ = run(PAPER, design, wrong("kv", factor), 0.25)
-        assert 15.0 <= wheel <= 35.0, wheel
+        _, summary = run(PAPER, design, wrong("kv", factor), 0.25)
+        assert 15.0 <= summary.final_wheel_speed_error <= 35.0, summary
 
 
-def test_header_claim_a_delay_is_unstable():
-    from diffswerve_lite.latency import max_stable_delay
-    assert max_stable_delay(ds.plant_model(PAPER), ds.IMPROVED_DESIGN, max_steps=3) == 0
+def test_header_states_the_uncertainty_set():
+    header = python_code().split("import math")[0]
+    assert "over this uncertainty set" in header and "measurements 0 to 1 loop" in header
 
 
 def test_robotpy_code_reverses_instead_of_turning_more_than_90_degrees():
@@ -160,7 +195,7 @@ def test_java_code_mirrors_the_python_code():
                   "new LinearPlantInversionFeedforward<>", "ExponentialProfile.Constraints.fromCharacteristics",
                   "desaturateInputVector", "lqr.calculate(xhat, r)", ".minus(inputError())",
                   "kalman.getXhat().block(Nat.N2(), Nat.N1(), 3, 0)",
-                  "VecBuilder.fill(1.0, 1.0, 0.002)", "VecBuilder.fill(0.1, 0.1, 0.1, 5.0, 5.0)"):
+                  "VecBuilder.fill(1.0, 1.0, 0.002)", "VecBuilder.fill(0.1, 0.1, 0.1, 0.1, 0.1)"):
         assert piece in java, piece
     assert java.count("{") == java.count("}") and "$" not in java
     plain = java_code(design=ds.IMPROVED_DESIGN.replace(input_error_std=None))

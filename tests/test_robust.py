@@ -105,7 +105,8 @@ def test_no_steady_theta_error_from_one_motor_or_from_friction():
     for name, (truth, w) in scenarios.items():
         turn = ds.profiled_turn(PAPER, 0.02, ANGLE, wheel_speed=w, hold=6.0)
         errors = {}
-        for label, design in (("with", ds.IMPROVED_DESIGN), ("without", ds.IMPROVED_DESIGN.replace(input_error_std=None))):
+        without = ds.IMPROVED_DESIGN.replace(input_error_std=None)
+        for label, design in (("with", ds.IMPROVED_DESIGN), ("without", without)):
             run = ds.simulate(PLANT, turn, design, true_plant=truth, x0=[w, -w, 0.0], sensor_std=(1e-9,) * 3)
             errors[label] = abs(run.x[-1, 2] - ANGLE)
         assert errors["with"] < 1e-4 and errors["without"] > 0.01, (name, errors)
