@@ -74,15 +74,40 @@ def _reach(A, B, x0, target, steps, lower, upper):
 
     x_N = A^N x0 + sum_k A^(N-1-k) B u_k is linear in u, so this is an LP with no cost.
     """
-    n, m = B.shape
+    M, b = _reach_equations(A, B, x0, target, steps)
+    m = B.shape[1]
+    u = _feasible(np.zeros((0, steps * m)), np.zeros(0), M, b, steps * m, lower, upper)
+    return None if u is None else u.reshape(steps, m)
+
+
+def _reach_equations(A, B, x0, target, steps):
+    """M u = b says that u_0..u_{steps-1} (stacked) take x0 to target in ``steps`` samples."""
+    n = B.shape[0]
     columns, power = [], np.eye(n)
     for _ in range(steps):  # A^0 B, A^1 B, ... then reversed: u_k multiplies A^(N-1-k) B
         columns.append(power @ B)
         power = A @ power
-    M = np.hstack(columns[::-1])
-    b = target - power @ x0
-    u = _feasible(np.zeros((0, steps * m)), np.zeros(0), M, b, steps * m, lower, upper)
-    return None if u is None else u.reshape(steps, m)
+    return np.hstack(columns[::-1]), target - power @ x0
+
+
+def _front_loaded(A, B, x0, target, steps, lower, upper, method="highs"):
+    """The one plan among the ``steps``-sample ones that pushes earliest: it maximizes
+    sum_k (steps - k) u_k sign(turn), a moment that rewards voltage in the first samples.
+
+    The minimum-horizon LP has many optimal solutions (any vertex HiGHS happens to return);
+    this second stage, with strictly decreasing weights, has one, and it is bang-bang: full
+    voltage from the first sample, one switch, at most two samples off the limit (the two
+    equations x_N = target fix two unknowns; tests/test_turning.py checks the shape and that
+    the plan does not depend on the solver's method).
+    """
+    M, b = _reach_equations(A, B, x0, target, steps)
+    sign = 1.0 if (target - x0)[-1] >= 0 else -1.0
+    scale = 1.0 / np.maximum(np.abs(M).max(axis=1), 1e-300)
+    result = linprog(-sign * np.arange(steps, 0, -1, dtype=float), A_eq=M * scale[:, None], b_eq=b * scale,
+                     bounds=[(lower, upper)] * steps, method=method)
+    if result.status != 0:  # cannot happen: the horizon was found feasible
+        raise RuntimeError(f"profiled_turn: the second stage failed ({result.message}); please report")
+    return np.clip(result.x, lower, upper).reshape(steps, 1)
 
 
 def _feasible(A_ub, b_ub, A_eq, b_eq, size, lower, upper):
@@ -318,7 +343,9 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     final state follow, to watch it settle.
 
     This is the discrete-time cousin of WPILib's ExponentialProfile: full voltage one way,
-    then the other, for a first-order velocity system.
+    then the other, for a first-order velocity system. Of the many minimum-time plans the LP
+    admits, it is the one that pushes earliest (``_front_loaded``): full common-mode voltage
+    from the first sample, one switch, at most two samples off the limit.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     margin, hold = _check_profile(margin, hold, dt)
@@ -332,7 +359,11 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     if constants.turn_ratio != 0.0:
         infeasible = max(0, math.ceil(continuous_turn_limit(constants, angle, max_voltage=headroom) / dt
                                       * (1.0 - 1e-9)) - 1)
-    plan = _shortest(A_c, B_c, np.zeros(2), np.array([0.0, angle]), -headroom, headroom, dt, infeasible)
+    target = np.array([0.0, angle])
+    plan = _shortest(A_c, B_c, np.zeros(2), target, -headroom, headroom, dt, infeasible)
+    if plan.steps:
+        u = _front_loaded(A_c, B_c, np.zeros(2), target, plan.steps, -headroom, headroom)
+        plan = TurnPlan(plan.time, plan.steps, u, _run(A_c, B_c, np.zeros(2), u))
     s, theta = plan.x[1:, 0], plan.x[1:, 1]
     turn = np.column_stack([wheel_speed + s, -wheel_speed + s, theta])
     tail = np.tile([wheel_speed, -wheel_speed, angle], (int(round(hold / dt)), 1))

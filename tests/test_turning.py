@@ -446,3 +446,26 @@ def test_hold_is_bounded_before_anything_is_allocated():
         ds.profiled_turn(PAPER, 0.02, 1.0, hold=1e9)
     with pytest.raises(ValueError, match="hold must be at most MAX_STEPS"):
         ds.exponential_turn(PAPER, 0.02, 1.0, hold=1e9)
+
+
+@pytest.mark.parametrize("dt", [0.005, 0.01, 0.02])
+@pytest.mark.parametrize("w", [0.0, 130.0])
+def test_profiled_turn_is_one_bang_bang_plan(dt, w):
+    """Full common-mode voltage from the first sample, one switch, at most two samples off the
+    limit; and the same plan whichever LP method solves its second stage."""
+    from diffswerve_lite import turning
+    r = ds.profiled_turn(PAPER, dt, math.pi / 2, wheel_speed=w, hold=0.0)
+    ff = ds.PlantInversionFeedforward(ds.plant_model(PAPER), dt)
+    ff.reset([w, -w, 0.0])
+    common = np.array([ff.calculate(row) for row in r]).mean(axis=1)  # (V_top + V_bottom) / 2
+    headroom = 0.95 * (12.0 - PAPER.kv * w)
+    at_limit = np.isclose(np.abs(common), headroom, rtol=1e-6)
+    assert common[0] == pytest.approx(headroom, rel=1e-6)
+    assert np.count_nonzero(np.diff(np.sign(common))) == 1
+    assert np.count_nonzero(~at_limit) <= 2
+    sampled = ds.discretize(ds.plant_model(PAPER), dt)
+    A_c, B_c = turning._common_mode(np.asarray(sampled.A), np.asarray(sampled.B))
+    plans = [turning._front_loaded(A_c, B_c, np.zeros(2), np.array([0.0, math.pi / 2]), len(r), -headroom, headroom,
+                                   method=method) for method in ("highs-ds", "highs-ipm")]
+    np.testing.assert_allclose(plans[0], plans[1], atol=1e-6 * headroom)
+    np.testing.assert_allclose(plans[0][:, 0], common, atol=1e-6 * headroom)
