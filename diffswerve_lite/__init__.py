@@ -1,7 +1,8 @@
 """diffswerve_lite: the math of "Differential Swerve State Space Controller Design".
 
 ``import diffswerve_lite`` loads only the math (numpy, scipy, python-control). The notebook
-tools, ``exercises``, ``interactive``, ``plots``, ``robot``, ``classroom`` and ``bench``, load
+tools, ``exercises``, ``interactive``, ``plots``, ``robot``, ``classroom`` and ``bench``, and
+``sysid`` (a command-line module: imported here, ``python -m diffswerve_lite.sysid`` would warn), load
 on first use (``ds.plots.use_style()`` imports matplotlib's pyplot then, not before).
 """
 
@@ -50,7 +51,7 @@ from .turning import (
     time_optimal_turn,
 )
 
-NOTEBOOK_TOOLS = ("bench", "classroom", "exercises", "interactive", "plots", "robot")
+NOTEBOOK_TOOLS = ("bench", "classroom", "exercises", "interactive", "plots", "robot", "sysid")
 
 
 def __getattr__(name):
