@@ -1,4 +1,4 @@
-"""Benchmarks: python -m diffswerve_lite.bench [loop|notebooks] [options]
+"""Benchmarks: python -m diffswerve_lite.bench [loop|notebooks|widgets|browser|sysid] [options]
 
 loop (default): the paper's loop at dt = 20 ms, in one run on this machine:
 - our StateSpaceLoop stepped from Python (one trajectory), and simulate(trials=1);
@@ -16,6 +16,9 @@ browser: the same sliders end to end in JupyterLab in headless Chromium: from a 
 focused slider until the new figure has loaded and been painted, measured in the page with
 performance.now() (targets: median <= 150 ms, worst <= 250 ms per slider). Then the floor: the
 same round trip with a callback that only swaps two stored pictures (comm, transfer, decoding, paint).
+
+sysid: the SysId fit (diffswerve_lite.sysid, per motor and per mode) of a 10-minute, 200 Hz, two-motor
+log of the synthetic tests (target: under 1 s).
 """
 
 from __future__ import annotations
@@ -274,9 +277,26 @@ class OneLineParser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
+def bench_sysid(args) -> dict:
+    from . import sysid
+    from .coupled import CoupledConstants
+    seconds_per_repeat = 2 * (10.5 + 2.5)  # the four tests of synthetic_recording's defaults, with rests
+    repeats = int(round(600 / seconds_per_repeat))
+    log = sysid.synthetic_recording(CoupledConstants.from_mode_ratio(4.0, ks=0.2), "differential",
+                                    repeats=repeats, velocity_period=0.01)
+    rows = sum(run.t.size for run in log.runs)
+    logged = sum(run.t[-1] - run.t[0] for run in log.runs)
+    best = best_of(args.repeats, lambda: sysid.fit_recording(log))
+    fits = sysid.fit_recording(log)
+    print(f"sysid: {rows} rows ({logged / 60:.1f} min of tests at 200 Hz, 2 motors), {len(fits)} fits "
+          f"({', '.join(f.name for f in fits)}): {best:.3f} s (best of {args.repeats}; target < 1 s)")
+    return {"rows": rows, "minutes": logged / 60, "fit_seconds": best}
+
+
 def main(argv=None) -> dict:
     parser = OneLineParser(prog="python -m diffswerve_lite.bench", description=__doc__.splitlines()[0])
-    parser.add_argument("what", nargs="?", choices=("loop", "notebooks", "widgets", "browser"), default="loop")
+    parser.add_argument("what", nargs="?", choices=("loop", "notebooks", "widgets", "browser", "sysid"),
+                        default="loop")
     parser.add_argument("--steps", type=bounded_int(1, 1_000_000), default=2000, help="loop: closed-loop steps")
     parser.add_argument("--trials", type=bounded_int(1, 100_000), default=1000, help="loop: Monte Carlo trials")
     parser.add_argument("--repeats", type=bounded_int(1, 100), default=5, help="runs; the best one counts")
@@ -285,7 +305,7 @@ def main(argv=None) -> dict:
     args = parser.parse_args(argv)
     try:
         return {"loop": bench_loop, "notebooks": bench_notebooks, "widgets": bench_widgets,
-                "browser": bench_browser}[args.what](args)
+                "browser": bench_browser, "sysid": bench_sysid}[args.what](args)
     except ValueError as error:  # e.g. simulate's memory guard for --steps x --trials
         parser.exit(2, f"{parser.prog}: error: {error}\n")
 
