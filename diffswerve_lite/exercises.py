@@ -307,3 +307,36 @@ def check_friction_speed(answer, voltage: float = 3.0, ks: float = 0.3, kv: floa
     """Steady speed in rad/s of a motor with static friction ks under a constant voltage."""
     return _number(answer, (voltage - ks) / kv, "At steady speed V = ks + kv v: friction takes ks, "
                    "the back-EMF the rest.", unit=" rad/s")
+
+
+# 10_where_the_constants_come_from -------------------------------------------------------
+
+@_never_raises
+def check_quasistatic_kv(answer, kv: float = 0.023, rel: float = 0.02):
+    """K_v in V/(rot/s) fitted from the notebook's quasistatic ramp (truth: kv V/(rad/s), within rel)."""
+    expected = kv * 2 * math.pi
+    if (not _unanswered(answer) and isinstance(answer, numbers.Real) and not isinstance(answer, (bool, np.bool_))
+            and math.isclose(float(answer), kv, rel_tol=rel)):
+        return Feedback(False, f"You gave {fmt(float(answer), 4)}: that is K_v per rad/s. The log is in "
+                        "rotations (as SysIdRoutine logs), so K_v is in V/(rot/s): 2 pi times larger.")
+    return _number(answer, expected, "On a slow ramp the acceleration is almost 0, so V = K_s + K_v v: K_v is the "
+                   "slope of V against v, for example np.polyfit(v, V, 1)[0] (the intercept is K_s).",
+                   unit=" V/(rot/s)", rel=rel)
+
+
+@_never_raises
+def check_sysid_mode(answer, v_top: float = 4.0, v_bottom: float = -4.0):
+    """Which mode ('common' or 'differential') a test with these two motor voltages identifies."""
+    if _unanswered(answer):
+        return Feedback(None, "Not answered yet: replace None with 'common' or 'differential'.")
+    if not isinstance(answer, str) or answer.strip().lower() not in ("common", "differential"):
+        return Feedback(False, f"Expected 'common' or 'differential', got {answer!r}.")
+    if v_top * v_bottom == 0:
+        return Feedback(False, "With one motor at 0 V both modes move: such a test identifies neither.")
+    expected = "common" if v_top * v_bottom > 0 else "differential"
+    why = (f"V_top = {v_top:g} V and V_bottom = {v_bottom:g} V: the common-mode voltage (V_t + V_b)/2 is "
+           f"{(v_top + v_bottom) / 2:g} V and the differential one (V_t - V_b)/2 is {(v_top - v_bottom) / 2:g} V, "
+           f"so only the {expected} mode moves and the fit gives its K_a.")
+    if answer.strip().lower() == expected:
+        return Feedback(True, f"Correct: {expected}. {why}")
+    return Feedback(False, f"Not quite. {why}")

@@ -32,6 +32,8 @@ CASES = [
     (ex.check_delay_radius, float(np.abs(np.linalg.eigvals(
         ds.delayed_loop_matrix(ds.plant_model(), ds.IMPROVED_DESIGN, 0.02))).max()), 0.9),
     (ex.check_optimized_state, (-10.0, -2.0), (170.0, 2.0)),
+    (ex.check_quasistatic_kv, 0.023 * 2 * math.pi, 0.023),  # V/(rot/s); 0.023 is per rad/s
+    (ex.check_sysid_mode, "differential", "common"),
 ]
 
 
