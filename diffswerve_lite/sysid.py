@@ -461,14 +461,16 @@ def _nearest(times, data, at):
 
 # Data where the truth is known -------------------------------------------------------------------
 
-def synthetic_recording(constants, mode: str = "common", *, seed: int = 0, repeats: int = 1,
+def synthetic_recordings(constants, modes=("common", "differential"), *, seed: int = 0, repeats: int = 1,
                         ramp_rate: float = 0.25, quasistatic_seconds: float = 10.0, step_voltage: float = 6.0,
                         dynamic_seconds: float = 2.0, rest_seconds: float = 0.5, log_period: float = 0.005,
                         clock_jitter: float = 0.001, velocity_period: float = 0.02, encoder_counts: int = 2048,
                         velocity_noise: float = 0.02, max_voltage: float = DEFAULT_MAX_VOLTAGE,
-                        name: str = "diffswerve") -> Recording:
-    """The four SysId tests of one mode, run ``repeats`` times on ``ds.FrictionPlant(constants)``,
-    logged as SysIdRoutine logs them (motors 'top' and 'bottom', rotations and rotations/s).
+                        name: str = "diffswerve") -> list:
+    """One Recording per mode in ``modes``: the four SysId tests, run ``repeats`` times on
+    ``ds.FrictionPlant(constants)`` (all runs stepped together, one column each), logged as
+    SysIdRoutine logs them (routine '<name>-<mode>', motors 'top' and 'bottom', rotations and
+    rotations/s).
 
     - common mode: both motors get the same voltage; differential: opposite voltages;
     - quasistatic: ``ramp_rate`` V/s for ``quasistatic_seconds``; dynamic: a ``step_voltage`` step
@@ -486,8 +488,9 @@ def synthetic_recording(constants, mode: str = "common", *, seed: int = 0, repea
     from .coupled import CoupledConstants, FrictionPlant
     if not isinstance(constants, CoupledConstants):
         raise TypeError(f"constants must be a CoupledConstants, got {type(constants).__name__}")
-    if mode not in ("common", "differential"):
-        raise ValueError(f"mode must be 'common' or 'differential', got {mode!r}")
+    modes = (modes,) if isinstance(modes, str) else tuple(modes)
+    if not modes or any(mode not in ("common", "differential") for mode in modes):
+        raise ValueError(f"mode must be 'common' or 'differential', got {modes!r}")
     repeats = _checks.count(repeats, "repeats", 1, "a positive integer", 1000)
     encoder_counts = _checks.count(encoder_counts, "encoder_counts", 1, "a positive integer")
     log_period = _checks.positive_scalar(log_period, "log_period")
@@ -501,7 +504,7 @@ def synthetic_recording(constants, mode: str = "common", *, seed: int = 0, repea
     _checks.finite_scalar(rest_seconds, "rest_seconds")
     _checks.finite_scalar(velocity_noise, "velocity_noise")
     rng = np.random.default_rng(seed)
-    columns = [(test, r) for r in range(repeats) for test in TESTS]
+    columns = [(test, r) for _ in modes for r in range(repeats) for test in TESTS]
     durations = np.array([rest_seconds + (quasistatic_seconds if test.startswith("quasistatic") else dynamic_seconds)
                           for test, _ in columns])
     jitter_steps = np.arange(-clock_jitter, clock_jitter + 1e-12, 0.0005) if clock_jitter else np.zeros(1)
@@ -515,7 +518,7 @@ def synthetic_recording(constants, mode: str = "common", *, seed: int = 0, repea
     moving = np.maximum(t[:, None] - rest_seconds, 0.0)
     commanded = direction * np.where(quasistatic, ramp_rate * moving, np.where(moving > 0, step_voltage, 0.0))
     commanded = np.where(t[:, None] >= rest_seconds, commanded, 0.0)  # (steps, columns), top motor
-    other = 1.0 if mode == "common" else -1.0
+    other = np.repeat([1.0 if mode == "common" else -1.0 for mode in modes], repeats * len(TESTS))  # V_bottom/V_top
     x = np.zeros((3, len(columns)))
     speeds = np.zeros((steps, 2, len(columns)))  # motor rad/s
     for k in range(steps - 1):
@@ -538,13 +541,23 @@ def synthetic_recording(constants, mode: str = "common", *, seed: int = 0, repea
         seen = frame_of_row >= 0
         velocity[seen, :, j] = frame_velocity[frame_of_row[seen]]
         position[seen, :, j] = frame_position[frame_of_row[seen]]
-    runs, offset = [], 0.0
-    for j, (test, _) in enumerate(columns):
-        n = int(np.searchsorted(t, durations[j], side="right"))
-        volts = np.column_stack([commanded[:n, j], other * commanded[:n, j]])
-        runs.append(Run(test, t[:n] + offset, volts, position[:n, :, j], velocity[:n, :, j]))
-        offset += t[n - 1] + 1.0  # the next test starts a second later, as a team would run them
-    return Recording(f"{name}-{mode}", ("top", "bottom"), "rotations", runs)
+    recordings = []
+    per_mode = repeats * len(TESTS)
+    for m, mode in enumerate(modes):
+        runs, offset = [], 0.0
+        for j in range(m * per_mode, (m + 1) * per_mode):
+            n = int(np.searchsorted(t, durations[j], side="right"))
+            volts = np.column_stack([commanded[:n, j], other[j] * commanded[:n, j]])
+            runs.append(Run(columns[j][0], t[:n] + offset, volts, position[:n, :, j], velocity[:n, :, j]))
+            offset += t[n - 1] + 1.0  # the next test starts a second later, as a team would run them
+        recordings.append(Recording(f"{name}-{mode}", ("top", "bottom"), "rotations", runs))
+    return recordings
+
+
+def synthetic_recording(constants, mode: str = "common", **options) -> Recording:
+    """``synthetic_recordings`` for one mode."""
+    (recording,) = synthetic_recordings(constants, (mode,), **options)
+    return recording
 
 
 # Command line --------------------------------------------------------------------------------------
