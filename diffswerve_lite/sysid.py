@@ -193,6 +193,8 @@ def fit_feedforward(runs, *, name: str = "motor", units: str = "units", motion_t
                              f"{t.size}, {voltage.size}, {velocity.size}")
         if not (_checks.all_finite(t) and _checks.all_finite(voltage) and _checks.all_finite(velocity)):
             raise SysIdError(f"{name}: a {test} run holds NaN or infinite values")
+        if np.any(np.diff(t) <= 0):
+            raise SysIdError(f"{name}: the timestamps of a {test} run must increase")
     if motion_threshold is None:
         floors = [noise_floor(v) for test, _, _, v in runs if test.startswith("quasistatic")]
         motion_threshold = min(floors) if floors else 0.0
@@ -215,8 +217,10 @@ def fit_feedforward(runs, *, name: str = "motor", units: str = "units", motion_t
         _rank_or_raise(X, name, "K_s and K_v (the ramp needs motion both ways or at several speeds)")
         (ks, kv), *_ = np.linalg.lstsq(X, V, rcond=None)
         residual = V - X @ np.array([ks, kv])
-        why = ("K_a is not determined: the log has no dynamic test with motion, and a quasistatic ramp barely "
-               "accelerates; record dynamic-forward and dynamic-reverse")
+        left = "has no dynamic test" if not kept["dynamic"] else (
+            f"keeps no row of its dynamic tests (at rest, or the step clipped at {max_voltage:g} V)")
+        why = (f"K_a is not determined: the log {left}, and a quasistatic ramp barely accelerates; record "
+               "dynamic-forward and dynamic-reverse")
         return Fit(name, float(ks), float(kv), None, _r2(V, residual), _rms(residual), units, int(v.size), why)
     X = np.column_stack([v, V, np.sign(v)])
     _rank_or_raise(X, name, "K_s, K_v and K_a")
@@ -317,6 +321,8 @@ def read_json(path) -> Recording:
         raise SysIdError(f"{path.name} is not SysId data: a SysId JSON has the keys 'test' and "
                          f"{', '.join(repr(k) for k in JSON_TESTS)}")
     mechanism = data["test"]
+    if not isinstance(mechanism, str):
+        raise SysIdError(f"{path.name} is not SysId data: 'test' must name the mechanism, got {mechanism!r}")
     if mechanism in UNSUPPORTED:
         raise SysIdError(f"{path.name}: mechanism type {mechanism!r} is not supported ({UNSUPPORTED[mechanism]}); "
                          "use WPILib's SysId for it")

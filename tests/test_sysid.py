@@ -419,3 +419,66 @@ def test_command_line_runs_as_a_module(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "diffswerve_lite.sysid", str(tmp_path / "none.json")],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode == 1 and bad.stderr.count("\n") == 1 and "Traceback" not in bad.stderr
+
+
+def test_robot_sink_calls_wpilibs_sysidroutinelog(monkeypatch):
+    """WpilibSysIdLog against a stand-in for robotpy's wpilib.sysid (wpilib itself runs on the robot only):
+    one SysIdRoutineLog per routine, recordState with WPILib's State, voltage() and the units Java logs."""
+    import enum
+    import types
+    calls = []
+
+    class State(enum.Enum):
+        kQuasistaticForward, kQuasistaticReverse, kDynamicForward, kDynamicReverse, kNone = range(5)
+
+    class MotorLog:
+        def __init__(self, name):
+            self.name = name
+
+        def voltage(self, volts):
+            calls.append((self.name, "voltage", volts))
+            return self
+
+        def value(self, quantity, value, unit):
+            calls.append((self.name, quantity, value, unit))
+            return self
+
+    class SysIdRoutineLog:
+        def __init__(self, name):
+            calls.append(("log", name))
+
+        def recordState(self, state):
+            calls.append(("state", state))
+
+        def motor(self, name):
+            return MotorLog(name)
+
+    module = types.ModuleType("wpilib.sysid")
+    module.State, module.SysIdRoutineLog = State, SysIdRoutineLog
+    monkeypatch.setitem(sys.modules, "wpilib", types.ModuleType("wpilib"))
+    monkeypatch.setitem(sys.modules, "wpilib.sysid", module)
+    namespace = {}
+    exec(compile(python_code(), "<robot code>", "exec"), namespace)
+    routine = namespace["DiffSwerveSysId"](namespace["WpilibSysIdLog"]())
+    routine.start("common", "quasistatic-reverse", 10.0)
+    routine.update(12.0, [2 * math.pi, 0.0], [math.pi, -math.pi])
+    routine.stop()
+    assert calls == [("log", "diffswerve-common"),
+                     ("top", "voltage", -0.5), ("top", "position", 1.0, "Rotation"),
+                     ("top", "velocity", 0.5, "Rotation per Second"),
+                     ("bottom", "voltage", -0.5), ("bottom", "position", 0.0, "Rotation"),
+                     ("bottom", "velocity", -0.5, "Rotation per Second"),
+                     ("state", State.kQuasistaticReverse), ("state", State.kNone)]
+
+
+def test_java_code_mirrors_the_sysid_routine():
+    from diffswerve_lite.robot import java_code
+    java = java_code()
+    for piece in ("public static class SysId", 'new SysIdRoutineLog("diffswerve-" + m)', "RAMP_RATE = 0.25",
+                  "STEP_VOLTAGE = 7.0", "TIMEOUT = 10.0", "recordState(SysIdRoutineLog.State.kNone)",
+                  "angularPosition(Rotations.of(positions[i] / (2 * Math.PI)))",
+                  "angularVelocity(RotationsPerSecond.of(velocities[i] / (2 * Math.PI)))",
+                  'mode.equals("common") ? top : -top'):
+        assert piece in java, piece
+    python = python_code()
+    assert "SYSID_RAMP_RATE = 0.25" in python and "SYSID_STEP_VOLTAGE = 7.0" in python
