@@ -9,6 +9,12 @@ optimization. robotpy-wpimath has no 5-state KalmanFilter, so the robotpy code c
 steady-state filter written with numpy (the gain WPILib's filter starts with and keeps); the
 Java code uses KalmanFilter<N5, N2, N3>. The robotpy version is executed by the tests, against
 our loop and against wrong models; the Java version mirrors it line for line.
+
+Both also carry the SysId routine for the two modes (robotpy ``DiffSwerveSysId`` with a pluggable
+log sink, ``WpilibSysIdLog`` on the robot; Java ``DiffSwerveModuleController.SysId``): quasistatic
+ramps and dynamic steps, the same voltage on both motors for the common mode and opposite
+voltages for the differential mode, logged as WPILib's SysIdRoutineLog logs them, for
+``python -m diffswerve_lite.sysid``.
 """
 
 from __future__ import annotations
