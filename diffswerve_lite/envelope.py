@@ -21,7 +21,7 @@ import numpy as np
 from . import _checks
 from .design import IMPROVED_DESIGN, Design
 from .model import ModuleConstants, plant_model
-from .simulation import settling_time, simulate
+from .simulation import simulate, turn_settling_time
 from .turning import profiled_turn, time_optimal_turn
 
 MAX_POINTS = 2000  # a bigger sweep is refused: each point is a simulation and two LPs
@@ -44,7 +44,8 @@ def settling_band(angle: float, band: float = 0.02, floor: float = 0.01) -> floa
 class TurnEnvelope:
     """A sweep; every array is indexed [constants, dt, angle, wheel speed fraction].
 
-    settle: worst settling time over the trials, s (inf: not settled in the run).
+    settle: worst settling time over the trials, s, every band (theta, both mode speeds, the
+    input: ``turn_settling_time``; inf: not settled in the run).
     band_limit: least time to enter the band and stay (wheel free), s.
     held_limit: the same with (v_top - v_bottom)/2 held at the wheel speed, s.
     """
@@ -103,7 +104,5 @@ def turn_envelope(constants=(ModuleConstants(),), dts=(0.02,), angles=(math.pi /
                     reference = profiled_turn(c, dt, angle, wheel_speed=w, max_voltage=design.max_voltage,
                                               hold=hold)
                     run = simulate(plant, reference, sampled_design, x0=[w, -w, 0.0], trials=trials, seed=seed)
-                    x = run.x if run.x.ndim == 3 else run.x[None]
-                    settle[i, j, k, m] = max(settling_time(run.t, trial[:, 2], angle, band=fraction_band)
-                                             for trial in x)
+                    settle[i, j, k, m] = turn_settling_time(run, angle, w, band=fraction_band)
     return TurnEnvelope(constants, dts, angles, fractions, settle, band_limit, held_limit)

@@ -26,12 +26,16 @@ def test_no_ratio_below_one_and_every_turn_settles(envelope):
     assert (envelope.held_limit >= envelope.band_limit).all()
 
 
-def test_within_125_at_rest_for_turns_of_45_degrees_and_more(envelope):
-    assert envelope.ratio[:, :, DEGREES >= 45, 0].max() <= 1.25
+# The shipped design since issue 17 (a slow input-error estimate, robust over the uncertainty set)
+# and a settling time that needs theta, both mode speeds and the input settled: the envelope as it
+# now is. The first improved design was within 1.25x here, on theta alone.
+def test_within_150_at_rest_for_turns_of_45_degrees_and_more(envelope):
+    assert envelope.ratio[:, :, DEGREES >= 45, 0].max() <= 1.5
 
 
-def test_within_125_of_the_held_limit_at_every_wheel_speed_for_turns_of_90_degrees_and_more(envelope):
-    assert envelope.ratio_held[:, :, DEGREES >= 90, :].max() <= 1.25
+def test_within_150_of_the_held_limit_at_every_wheel_speed_for_turns_of_90_degrees_and_more(envelope):
+    assert envelope.ratio_held[:, :, DEGREES >= 90, :].max() <= 1.5
+    assert envelope.ratio_held[:, :, DEGREES >= 90, 2:].max() <= 1.3  # at 50 and 75 % of free speed
 
 
 def test_far_from_the_free_limit_when_the_wheel_spins_fast(envelope):
@@ -44,9 +48,9 @@ def test_far_from_the_free_limit_when_the_wheel_spins_fast(envelope):
 
 def test_small_turns_lose_whole_samples(envelope):
     dts = np.array(DTS)[None, :, None, None]
-    samples_late = (envelope.settle - 1.25 * envelope.held_limit) / dts
-    assert samples_late.max() <= 0.5 + 1e-9
-    assert envelope.ratio[:, :, DEGREES <= 20, :2].max() <= 1.5
+    samples_late = (envelope.settle - 1.5 * envelope.held_limit) / dts
+    assert samples_late.max() <= 1.0 + 1e-9
+    assert envelope.ratio[:, :, DEGREES <= 20, :2].max() <= 2.0
 
 
 def test_a_relative_band_alone_is_inside_the_noise_for_small_turns():
