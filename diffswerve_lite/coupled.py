@@ -119,10 +119,15 @@ class FrictionPlant:
 
     ``simulate(..., true_plant=FrictionPlant(constants))`` steps it with ``sampled(dt).step``.
 
-    ks_feedforward (V per motor, default 0): friction compensation in the motor controller, as
-    a TalonFX's kS: it adds ks_feedforward volts in the direction the motor turns (the direction
-    it is commanded, while it is at rest), clipped to +-max_voltage. The loop on the roboRIO
-    neither sees nor models it, so its Kalman filter still predicts with the loop's own input.
+    ks_feedforward (V per motor, default 0): friction compensation below the loop: it adds
+    ks_feedforward volts in the direction the motor turns (the direction it is commanded, while
+    it is at rest), clipped to +-max_voltage. The loop neither sees nor models it, so its Kalman
+    filter still predicts with the loop's own input. (A TalonFX's kS is not this: Phoenix 6
+    applies it only in its own closed-loop modes, not to a plain voltage request.)
+
+    Limitation: K_s acts per motor. While the wheel spins the two motors turn opposite ways, so
+    their friction is purely differential and steering (the common mode) sees none; a real
+    wheel's scrub on the floor, which resists steering, is not modelled (notebook 09).
     """
 
     def __init__(self, constants: CoupledConstants, ks_feedforward: float = 0.0, max_voltage: float = 12.0):

@@ -196,7 +196,7 @@ def settling_time(t, signal, target: float, band: float = 0.02) -> float:
 # by 100 rad/s and more at +-12 V (issue 17). So from the settling time to the end of the run:
 SPEED_BAND = 10.0  # motor rad/s (2 % of the paper motor's free speed): both mode speeds this close to their goal
 INPUT_BAND = 1.0  # V: no input changes by more than this from one sample to the next
-FINAL_WINDOW = 1.0  # s: the "end of the run" the final figures look at
+FINAL_WINDOW = 1.0  # s: the "end of the run" the final figures look at (see TurnSummary)
 
 
 def turn_settled_mask(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
@@ -237,17 +237,18 @@ class TurnSummary:
 
     ``settled`` is False, and ``settling_time`` inf, unless theta, both mode speeds and the
     input have all settled by the end of the run (``turn_settled_mask``). The final figures are
-    the largest over the last FINAL_WINDOW second of the run.
+    the largest over the end of the run: its last FINAL_WINDOW second, or its last quarter if
+    that is shorter (a short run's last second would hold the turn itself).
     """
 
     settling_time: float  # s, every band (inf: not settled within the run)
     overshoot: float  # % of the angle
     peak_voltage: float  # V, whole run
     wheel_speed_error: float  # motor rad/s, largest |(v_top - v_bottom)/2 - w| during the run
-    final_wheel_speed_error: float  # motor rad/s, largest |(v_top - v_bottom)/2 - w| in the last second
-    final_peak_voltage: float  # V, largest |u| in the last second
-    final_common_speed: float  # motor rad/s, largest |(v_top + v_bottom)/2| in the last second
-    final_angle_error: float  # rad, largest |theta - angle| in the last second
+    final_wheel_speed_error: float  # motor rad/s, largest |(v_top - v_bottom)/2 - w| at the end
+    final_peak_voltage: float  # V, largest |u| at the end
+    final_common_speed: float  # motor rad/s, largest |(v_top + v_bottom)/2| at the end
+    final_angle_error: float  # rad, largest |theta - angle| at the end
 
     @property
     def settled(self) -> bool:
@@ -278,7 +279,9 @@ def turn_summary(result: SimulationResult, angle: float, wheel_speed: float = 0.
     u = result.u if result.u.ndim == 3 else result.u[None]
     sign = 1.0 if angle >= 0 else -1.0
     wheel_error = np.abs((x[..., 0] - x[..., 1]) / 2 - wheel_speed)
-    end = result.t >= result.t[-1] - FINAL_WINDOW + 1e-9  # the last second (all of a shorter run)
+    duration = result.t[-1] - result.t[0] + (result.t[1] - result.t[0] if len(result.t) > 1 else 0.0)
+    window = min(FINAL_WINDOW, 0.25 * duration)
+    end = result.t >= result.t[-1] - window + 1e-9  # the end of the run (at least its last sample)
     return TurnSummary(
         settling_time=turn_settling_time(result, angle, wheel_speed, band=band),
         overshoot=float(max(0.0, (sign * x[..., 2]).max() / abs(angle) - 1.0) * 100),
