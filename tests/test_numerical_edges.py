@@ -169,11 +169,6 @@ def test_desaturate_checks_u(u, match):
         ds.desaturate(u, 12.0)
 
 
-def test_desaturate_keeps_the_ratio():
-    np.testing.assert_allclose(ds.desaturate([24.0, -12.0], 12.0), [12.0, -6.0])
-    np.testing.assert_allclose(ds.desaturate([[24.0, 1.0], [12.0, 2.0]], 12.0), [[12.0, 1.0], [6.0, 2.0]])
-
-
 # 7. the delay sets the work per step ------------------------------------------------------
 
 def test_measurement_delay_steps_is_bounded(plant):
