@@ -54,6 +54,13 @@ class KalmanFilter:
 
     The estimate is one state, shape (3,), or several trials side by side as columns,
     shape (3, trials), just as WPILib holds a state as a column vector. P is shared.
+
+    ``xhat`` and ``P`` are WPILib's getters and setters (``xhat()``/``setXhat``, ``P()``/``setP``;
+    also ``set_xhat`` and ``set_p``): reading gives a copy, setting checks and copies the value, so
+    no array is ever shared with the caller. A P that is set is used by the next ``correct``, which
+    then computes its gain from P, as WPILib's does every time; only while P is the steady-state
+    one does ``correct`` use the precomputed ``K`` (the same numbers). The matrices the filter is
+    built from (``A_d``, ``K``, ``P_prior``, ...) are read-only.
     """
 
     def __init__(self, plant, state_std, meas_std, dt: float):
@@ -92,6 +99,9 @@ class KalmanFilter:
             raise ValueError(f"the Kalman filter has no solution: {cause} ({error})") from None
         for name in ("predictor_gain", "P_prior", "K", "P_posterior"):
             _checks.finite_result(getattr(self, name), f"the Kalman filter's {name}", cause)
+        for name in ("A_d", "B_d", "C", "D", "Q_c", "R_c", "Q_d", "R_d", "predictor_gain", "P_prior", "K",
+                     "P_posterior"):  # the model and its steady state: read-only, never changed in place
+            getattr(self, name).setflags(write=False)
         self.reset()
 
     def _gain(self, P) -> np.ndarray:
@@ -105,14 +115,52 @@ class KalmanFilter:
     def reset(self, x0=None) -> None:
         """Estimate x0 (zeros if None; (3, trials) for trials) and P back to steady state."""
         n = self.A_d.shape[0]
-        self.xhat = np.zeros(n) if x0 is None else _checks.batch(x0, "x0", n)
-        self.P = self.P_prior
+        self._xhat = np.zeros(n) if x0 is None else _checks.batch(x0, "x0", n)  # a new array
+        self._P = self.P_prior
         self._steady = "prior"  # P is P_prior, P_posterior or neither (None)
+
+    @property
+    def xhat(self) -> np.ndarray:
+        """A copy of the estimate, (3,) or (3, trials) (WPILib's xhat())."""
+        return self._xhat.copy()
+
+    @xhat.setter
+    def xhat(self, value) -> None:
+        self._xhat = _checks.batch(value, "xhat", self.A_d.shape[0])  # checked and copied
+
+    def set_xhat(self, xhat) -> None:
+        """WPILib's setXhat: the estimate from now on, (3,) or (3, trials), copied."""
+        self.xhat = xhat
+
+    @property
+    def P(self) -> np.ndarray:
+        """A copy of the error covariance (WPILib's P())."""
+        return self._P.copy()
+
+    @P.setter
+    def P(self, value) -> None:
+        n = self.A_d.shape[0]
+        P = _checks.moderate_array(value, "P")  # a new array
+        if P.shape != (n, n):
+            raise ValueError(f"P must have shape ({n}, {n}), got shape {P.shape}")
+        scale = float(np.abs(P).max())
+        if np.abs(P - P.T).max() > 1e-9 * scale:
+            raise ValueError("P must be symmetric (a covariance)")
+        if scale > 0.0 and np.linalg.eigvalsh(P).min() < -1e-9 * scale:
+            raise ValueError("P must be positive semidefinite (a covariance): it has a negative eigenvalue")
+        self._P = P
+        # The precomputed gain only while P is the steady state itself.
+        self._steady = ("prior" if np.array_equal(P, self.P_prior) else
+                        "posterior" if np.array_equal(P, self.P_posterior) else None)
+
+    def set_p(self, P) -> None:
+        """WPILib's setP: the error covariance from now on, copied; the next correct uses it."""
+        self.P = P
 
     @property
     def trials(self) -> int:
         """How many estimates are held side by side (columns of ``xhat``); 1 for a (3,) estimate."""
-        return self.xhat.shape[1] if self.xhat.ndim == 2 else 1
+        return self._xhat.shape[1] if self._xhat.ndim == 2 else 1
 
     def predict(self, u, *, trusted: bool = False) -> None:
         """Project the estimate and P one dt forward under input u (volts).
@@ -120,19 +168,19 @@ class KalmanFilter:
         ``trusted=True`` skips the input checks: for a caller, such as the loop, whose u is
         already a checked float array of the right shape.
         """
-        xhat = self.xhat
+        xhat = self._xhat
         if not trusted:
             u = _checks.batch(u, "u", self.B_d.shape[1], _checks.columns_of(xhat))
         # ndarray.dot is the same product as @, about twice as fast on 3-element arrays.
         xhat = self.A_d.dot(xhat) + _checks.column_like(self.B_d.dot(u), xhat)
         if not trusted and not _checks.all_finite(xhat):
             raise ValueError("the predicted estimate is not finite: u or the estimate is too large")
-        self.xhat = xhat
+        self._xhat = xhat
         if self._steady == "posterior":
             # At steady state A P+ A' + Q = P_prior (the DARE): skip the arithmetic.
-            self.P, self._steady = self.P_prior, "prior"
+            self._P, self._steady = self.P_prior, "prior"
         else:
-            self.P, self._steady = self.A_d @ self.P @ self.A_d.T + self.Q_d, None
+            self._P, self._steady = self.A_d @ self._P @ self.A_d.T + self.Q_d, None
 
     def correct(self, u, y, *, trusted: bool = False) -> None:
         """Fuse measurement y (volts of input u were applied meanwhile).
@@ -140,20 +188,20 @@ class KalmanFilter:
         ``trusted=True`` skips the input checks (see ``predict``).
         """
         if not trusted:
-            columns = _checks.columns_of(self.xhat)
+            columns = _checks.columns_of(self._xhat)
             u = _checks.batch(u, "u", self.B_d.shape[1], columns)
             y = _checks.batch(y, "y", self.C.shape[0], columns)
         if self._steady == "prior":
             K, P = self.K, self.P_posterior  # the same numbers, already computed
-        else:
-            K = self._gain(self.P)
-            P = self._corrected(self.P, K)
-        innovation = _checks.column_like(y, self.xhat) - self.C.dot(self.xhat)
+        else:  # WPILib's correct: the gain from the current P
+            K = self._gain(self._P)
+            P = self._corrected(self._P, K)
+        innovation = _checks.column_like(y, self._xhat) - self.C.dot(self._xhat)
         if self.has_feedthrough:
-            innovation = innovation - _checks.column_like(self.D.dot(u), self.xhat)
-        xhat = self.xhat + K.dot(innovation)
+            innovation = innovation - _checks.column_like(self.D.dot(u), self._xhat)
+        xhat = self._xhat + K.dot(innovation)
         if not trusted and not _checks.all_finite(xhat):
             raise ValueError("the corrected estimate is not finite: y or the estimate is too large")
-        self.xhat = xhat
-        self.P, self._steady = P, ("posterior" if self._steady == "prior" else None)
+        self._xhat = xhat
+        self._P, self._steady = P, ("posterior" if self._steady == "prior" else None)
 

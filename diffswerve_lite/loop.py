@@ -87,10 +87,10 @@ class StateSpaceLoop:
 
     @property
     def xhat(self) -> np.ndarray:
-        """The state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
+        """A copy of the state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
         if self.measurement_delay_steps:
-            return self._xhat_now
-        return self.kalman.xhat[:self.plant.nstates]
+            return self._xhat_now.copy()
+        return self.kalman.xhat[:self.plant.nstates]  # kalman.xhat is a copy already
 
     def reset(self, x0, trials: int | None = None) -> None:
         """Start from state x0: estimate x0, feedforward reference x0, next reference 0.

@@ -169,6 +169,54 @@ def test_kalman_reset_rejects_and_keeps_state(kalman):
     np.testing.assert_array_equal(kalman.xhat, xhat)
 
 
+@pytest.mark.parametrize("P, error, match", [
+    (np.eye(2), ValueError, r"P must have shape \(3, 3\)"),
+    (np.diag([1.0, NAN, 1.0]), ValueError, "P must hold only finite"),
+    (np.triu(np.ones((3, 3))), ValueError, "P must be symmetric"),
+    (-np.eye(3), ValueError, "P must be positive semidefinite"),
+    ("eye", TypeError, "P must be an array of numbers"),
+])
+def test_kalman_set_p_rejects_and_keeps_state(kalman, P, error, match):
+    kalman.reset()
+    kalman.correct(np.zeros(2), [1.0, 1.0, 1.0])
+    before = kalman.P
+    with pytest.raises(error, match=match):
+        kalman.set_p(P)
+    with pytest.raises(error, match=match):
+        kalman.P = P
+    np.testing.assert_array_equal(kalman.P, before)
+    kalman.predict(np.zeros(2))  # still the steady-state filter: P comes back to P_prior exactly
+    np.testing.assert_array_equal(kalman.P, kalman.P_prior)
+
+
+def test_kalman_shares_no_array_with_the_caller(kalman):
+    kalman.reset()
+    P_prior = kalman.P_prior.copy()
+    kalman.P *= 10  # a copy out, then set: P is 10x, the stored prior is not
+    np.testing.assert_allclose(kalman.P, 10 * P_prior, rtol=1e-15)
+    kalman.reset()
+    np.testing.assert_array_equal(kalman.P, P_prior)
+    x0 = np.array([1.0, 2.0, 3.0])
+    kalman.reset(x0)
+    x0[:] = 0.0  # copied in
+    kalman.xhat[:] = 0.0  # copied out
+    np.testing.assert_array_equal(kalman.xhat, [1.0, 2.0, 3.0])
+    for name in ("K", "P_prior", "P_posterior", "A_d", "R_d"):  # the model is read-only
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(kalman, name)[0, 0] = 1.0
+    np.testing.assert_array_equal(kalman.P_prior, P_prior)
+
+
+@pytest.mark.parametrize("aware", [False, True])
+def test_loop_xhat_is_a_copy(plant, aware):
+    design = ds.PAPER_DESIGN.replace(delay_aware_estimate=aware)
+    lp = design.loop(plant, DT if aware else 0.0)
+    lp.reset([1.0, 2.0, 3.0])
+    with pytest.raises(AttributeError):
+        lp.xhat += 1  # changes a copy, then cannot set it: the estimate is untouched
+    np.testing.assert_array_equal(lp.xhat, [1.0, 2.0, 3.0])
+
+
 def test_lqr_calculate_rejects_and_keeps_u(plant):
     lqr = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT)
     lqr.calculate([0.0, 0.0, 0.0], [1.0, 1.0, 1.0])

@@ -79,6 +79,40 @@ def test_kalman_covariance_and_steps_match(case):
         assert_close(kf.P, wp_kf.P())
 
 
+def test_kalman_set_p_correct_predict_reset_in_any_order_match(case):
+    """A P that is set (and an estimate) takes effect on the next correct, as WPILib's setP does."""
+    plant, dt, x_max, u_max, state_std, meas_std = case
+    _, _, wp_kf, _ = wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std)
+    kf = ds.KalmanFilter(plant, state_std, meas_std, dt)
+    rng = np.random.default_rng(7)
+    for _ in range(60):
+        action = rng.choice(["set_p", "P", "set_xhat", "correct", "predict", "reset"],
+                            p=[0.1, 0.1, 0.05, 0.35, 0.3, 0.1])
+        u, y = rng.normal(size=2) * 6, rng.normal(size=3) * 10
+        if action in ("set_p", "P"):
+            root = rng.normal(size=(3, 3)) * 10.0 ** rng.uniform(-3, 2)
+            P = root @ root.T
+            kf.set_p(P) if action == "set_p" else setattr(kf, "P", P)
+            P[0, 0] += 1e3  # the caller's array is not the filter's
+            wp_kf.setP(root @ root.T)
+        elif action == "set_xhat":
+            x = rng.normal(size=3) * 5
+            kf.set_xhat(x)
+            wp_kf.setXhat(x.copy())
+            x[:] = 0.0
+        elif action == "correct":
+            kf.correct(u, y)
+            wp_kf.correct(u, y)
+        elif action == "predict":
+            kf.predict(u)
+            wp_kf.predict(u, dt)
+        else:
+            kf.reset()
+            wp_kf.reset()
+        assert_close(kf.xhat, wp_kf.xhat())
+        assert_close(kf.P, wp_kf.P())
+
+
 def test_kalman_steady_gain_is_wpilib_filter_form(case):
     """K moves the estimate by K (y - C x_hat): compare one correction from x_hat = 0."""
     plant, dt, x_max, u_max, state_std, meas_std = case
