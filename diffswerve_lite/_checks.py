@@ -206,6 +206,26 @@ def squarable(array: np.ndarray, name: str, what: str) -> np.ndarray:
     return array
 
 
+# The bound on one call's cost. Calls that solve big problems (linear programs, eigenvalues of the
+# delayed loop, long hand-written loops) estimate their time and memory from the problem's size, before
+# anything is allocated, and refuse to start beyond these; each estimate's constant was measured on a
+# 2-core laptop-class machine (README, Conventions: "Limits").
+MAX_SECONDS = 10.0
+MAX_BYTES = 1024**3
+
+
+def affordable(seconds: float, nbytes: float, cause: str, advice: str) -> None:
+    """Refuse a call estimated to take more than MAX_SECONDS or MAX_BYTES; ``cause`` names the
+    parameters that make it big, ``advice`` says what to change."""
+    if seconds <= MAX_SECONDS and nbytes <= MAX_BYTES:
+        return
+    def about(value, unit):
+        return f"about {value:.3g} {unit}" if value < 1e300 else f"more than 1e300 {unit}"
+    raise ValueError(f"{cause} would take {about(seconds, 's')} and {about(nbytes / 1024**2, 'MiB')} (estimated from "
+                     f"its size), more than the bound of {MAX_SECONDS:g} s and {MAX_BYTES / 1024**3:g} GiB "
+                     f"(diffswerve_lite._checks.MAX_SECONDS, MAX_BYTES): {advice}")
+
+
 def finite_result(array, what: str, cause: str) -> np.ndarray:
     """Refuse a computed result that is not finite, naming the inputs that caused it."""
     if not np.isfinite(array).all():

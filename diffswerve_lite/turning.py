@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 from scipy.optimize import brentq, linprog
@@ -210,6 +211,41 @@ def _common_mode(A, B):
     return A_c, B_c
 
 
+# Measured costs of one LP (HiGHS through scipy, dense): the exact turn's LP (n rows, N m columns)
+# takes about EXACT_LP_SECONDS_PER_COLUMN * c + EXACT_LP_ILL_CONDITIONED * c * min(c, tau/dt) s for
+# c = N m columns (its columns A^k B barely differ within one motor time constant tau = ka/kv, and the
+# solver slows down); the band LP takes about BAND_LP_SECONDS_PER_ENTRY * rows * columns.
+EXACT_LP_SECONDS_PER_COLUMN = 1.5e-5
+EXACT_LP_ILL_CONDITIONED = 8e-8
+BAND_LP_SECONDS_PER_ENTRY = 1.0e-6
+
+
+def _floor_steps(constants, dt, angle, wheel_speed, max_voltage, hold_wheel_speed, band, states, inputs,
+                 name) -> int:
+    """Samples known to be too few for the turn: the continuous limit (a sampled input is a
+    continuous one too), rounded down. A turn whose LPs, sized from it, would pass the time or
+    memory bound (_checks.affordable) is refused here, before any is built."""
+    if angle == 0.0:
+        return 0
+    if constants.turn_ratio == 0.0:
+        raise ValueError("the turn cannot be reached: turn_ratio is 0, so no input moves theta")
+    floor = continuous_turn_limit(constants, angle, wheel_speed=wheel_speed, max_voltage=max_voltage,
+                                  hold_wheel_speed=hold_wheel_speed)
+    steps = floor / dt + 1.0  # the sampled turn needs at least this many samples (a float: maybe huge)
+    columns = steps * inputs
+    per_exact = (EXACT_LP_SECONDS_PER_COLUMN * columns
+                 + EXACT_LP_ILL_CONDITIONED * columns * min(columns, constants.time_constant / dt))
+    seconds, nbytes = 2 * per_exact, 8.0 * 4 * states * columns  # about two LPs of the exact search
+    if band > 0.0:  # then a bisection over horizons up to 2 N, each with 2 (N + 1) band rows
+        rows, band_columns = 2 * (steps + 1) + states - 1, 2 * columns
+        seconds += math.ceil(math.log2(max(2.0, min(steps, 1e300)))) * BAND_LP_SECONDS_PER_ENTRY * rows * band_columns
+        nbytes += 8.0 * (2 * steps + 1) * states * band_columns + 3 * 8.0 * rows * band_columns
+    _checks.affordable(seconds, nbytes, f"{name} with dt = {dt} s, angle = {angle} rad"
+                       f"{f' and band = {band}' if band > 0.0 else ''} ({steps:.6g} samples or more)",
+                       "use a larger dt or a smaller angle" + (", or band=0" if band > 0.0 else ""))
+    return max(0, math.ceil(floor / dt * (1.0 - 1e-9)) - 1)
+
+
 def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_speed: float = 0.0,
                       max_voltage: float = 12.0, band: float = 0.0,
                       hold_wheel_speed: bool = False) -> TurnPlan:
@@ -238,11 +274,8 @@ def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wh
     sampled = discretize(plant_model(constants), dt)
     A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
     # A sampled input is a continuous one too, so the exact turn needs at least the continuous limit.
-    infeasible = 0
-    if constants.turn_ratio != 0.0:
-        floor = continuous_turn_limit(constants, angle, wheel_speed=wheel_speed, max_voltage=max_voltage,
-                                      hold_wheel_speed=hold_wheel_speed)
-        infeasible = max(0, math.ceil(floor / dt * (1.0 - 1e-9)) - 1)
+    infeasible = _floor_steps(constants, dt, angle, wheel_speed, max_voltage, hold_wheel_speed, band,
+                              2 if hold_wheel_speed else 3, 1 if hold_wheel_speed else 2, "time_optimal_turn")
     if hold_wheel_speed:
         A_c, B_c = _common_mode(A, B)
         headroom = max_voltage - constants.kv * abs(wheel_speed)
@@ -290,20 +323,66 @@ def continuous_turn_limit(constants: ModuleConstants, angle: float, *, wheel_spe
     if angle == 0.0:
         return 0.0
     a = constants.kv / constants.ka  # 1/s, the motor pole
+    # max_voltage - kv |w| exactly (as fractions), rounded once: near the free speed it is all there is.
+    spare = float(Fraction(max_voltage) - Fraction(constants.kv) * Fraction(abs(wheel_speed)))
     if hold_wheel_speed:
-        s, p = (max_voltage - constants.kv * abs(wheel_speed)) / constants.kv, 0.25
+        s, p = spare / constants.kv, 0.25
     else:
         s = max_voltage / constants.kv  # motor rad/s, free speed at max_voltage
-        p = (1.0 - (wheel_speed / s) ** 2) / 4.0
-    exponent = a * abs(angle) / (abs(constants.turn_ratio) * s)
-    # log g, computed without overflow for long turns: 1/K - 1 = expm1(exponent).
-    log_g = (math.log(math.expm1(exponent)) if exponent < 700.0 else exponent) - math.log(p)
-    if log_g < 700.0:
-        g = math.exp(log_g)
-        minus_log_e = math.log1p((g + math.sqrt(g * (g + 4.0))) / 2.0)
-    else:  # -log E = log((2 + g + sqrt(g (g + 4))) / 2) -> log g + log(1 + 1/g + ...) for huge g
-        minus_log_e = log_g + math.log1p(math.exp(-log_g))
-    return minus_log_e / a
+        below = spare / max_voltage  # 1 - |w|/s
+        p = below * (2.0 - below) / 4.0  # (1 - (w/s)^2)/4 = (1 - |w|/s)(1 + |w|/s)/4, no cancellation
+    if not (s > 0.0 and p > 0.0 and math.isfinite(s)):
+        raise ValueError(f"the turn limit cannot be computed: the voltage left after holding wheel_speed = "
+                         f"{wheel_speed} is within rounding of 0 (kv * |wheel_speed| = "
+                         f"{constants.kv * abs(wheel_speed)!r} V, max_voltage = {max_voltage!r} V)")
+    return _bang_bang_time(a, angle, constants.turn_ratio, s, p)
+
+
+def _bang_bang_time(a: float, angle: float, turn_ratio: float, s: float, p: float) -> float:
+    """T = -log(E) / a from continuous_turn_limit's closed form, in log space: x = a |angle| /
+    (|turn_ratio| s), log g = log(e^x - 1) - log p, -log E = log(1 + h) with
+    h = (g + sqrt(g (g + 4)))/2. No intermediate overflows (e^x, g and g^2 reach 1e300 and far
+    beyond on turns a module can make: 300 rad, or 0.05 V)."""
+    log_p = math.log(p)
+    log_full_speed = math.log(abs(angle)) - math.log(abs(turn_ratio)) - math.log(s)  # log(|angle| / (|r| s))
+    log_x = math.log(a) + log_full_speed  # every factor is a positive finite float
+    if log_x <= 0.0:  # x <= 1: e^x - 1 and g are moderate (g is large only for a tiny p)
+        x = math.exp(log_x)
+        log_g = (math.log(math.expm1(x)) if x > 0.0 else log_x) - log_p  # x = 0: underflow, e^x - 1 = x
+        if log_g <= 0.0:
+            g = math.exp(log_g)
+            if g > 0.0:
+                time = math.log1p((g + math.sqrt(g * (g + 4.0))) / 2.0) / a
+            else:  # g underflows: -log E = sqrt(g) (1 + O(sqrt g))
+                time = math.exp(log_g / 2.0 - math.log(a))
+        else:
+            time = _log_one_plus_h(log_g) / a
+    else:  # x > 1 (maybe beyond the float range): T = x/a + (-log E - x)/a, the bracket is moderate
+        x = math.exp(log_x) if log_x < 709.0 else math.inf
+        log_em1_minus_x = math.log1p(-math.exp(-x))  # log(e^x - 1) - x
+        log_g_minus_x = log_em1_minus_x - log_p
+        log_g = x + log_g_minus_x
+        log_h_minus_log_g = _log_h_minus_log_g(log_g)
+        log_h = log_g + log_h_minus_log_g
+        full_speed = abs(angle) / abs(turn_ratio) / s  # s at the common mode's free speed: x / a
+        if not (0.0 < full_speed < math.inf):  # an intermediate left the float range, not the quotient
+            full_speed = math.exp(log_full_speed) if log_full_speed < 709.0 else math.inf
+        time = full_speed + (log_g_minus_x + log_h_minus_log_g + math.log1p(math.exp(-log_h))) / a
+    if not (math.isfinite(time) and time > 0.0):
+        raise ValueError(f"the turn limit for angle = {angle} cannot be computed: it is "
+                         f"{'beyond the float range' if time > 0 else 'below the smallest float'} (s)")
+    return time
+
+
+def _log_h_minus_log_g(log_g: float) -> float:
+    """log(h / g) = log((1 + sqrt(1 + 4/g)) / 2) for g = e^log_g >= 1."""
+    return math.log((1.0 + math.sqrt(1.0 + 4.0 * math.exp(-log_g))) / 2.0)
+
+
+def _log_one_plus_h(log_g: float) -> float:
+    """log(1 + h), h = (g + sqrt(g (g + 4)))/2, for g = e^log_g >= 1, without forming g^2."""
+    log_h = log_g + _log_h_minus_log_g(log_g)
+    return log_h + math.log1p(math.exp(-log_h))
 
 
 def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_speed: float = 0.0,
@@ -328,10 +407,8 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     # The difference stays at wheel_speed, held by +-kv*w, which does not touch s or theta.
     A_c, B_c = _common_mode(A, B)
     headroom = margin * (max_voltage - constants.kv * abs(wheel_speed))
-    infeasible = 0  # the continuous limit with the same common-mode voltage is a floor, as in time_optimal_turn
-    if constants.turn_ratio != 0.0:
-        infeasible = max(0, math.ceil(continuous_turn_limit(constants, angle, max_voltage=headroom) / dt
-                                      * (1.0 - 1e-9)) - 1)
+    # The continuous limit with the same common-mode voltage is a floor, as in time_optimal_turn.
+    infeasible = _floor_steps(constants, dt, angle, 0.0, headroom, False, 0.0, 2, 1, "profiled_turn")
     plan = _shortest(A_c, B_c, np.zeros(2), np.array([0.0, angle]), -headroom, headroom, dt, infeasible)
     s, theta = plan.x[1:, 0], plan.x[1:, 1]
     turn = np.column_stack([wheel_speed + s, -wheel_speed + s, theta])
@@ -485,13 +562,19 @@ def exponential_turn(constants: ModuleConstants, dt: float, angle: float, *, whe
                                  constants.kv / ratio, constants.ka / ratio)
     state, goal = (0.0, 0.0), (sign * angle, 0.0)
     _, total = profile.timing(state, goal)
+    if not total / dt <= MAX_STEPS - 1:  # refused, not cut short: a cut would jump to the target
+        raise ValueError(f"the profiled turn by angle = {angle} rad takes {total:.6g} s, more than MAX_STEPS = "
+                         f"{MAX_STEPS} samples of dt = {dt} s: use a larger dt or a smaller angle")
     rows = []
-    for _ in range(min(MAX_STEPS, math.ceil(total / dt * (1 + 1e-12)) + 1)):
+    for _ in range(math.ceil(total / dt * (1 + 1e-12)) + 1):
         if state == goal:
             break
         state = profile.calculate(dt, state, goal)
         common = state[1] / ratio  # motor rad/s of common mode
         rows.append([wheel_speed + common, -wheel_speed + common, sign * state[0]])
+    if state != goal:  # the profile ends at t = total: stepping dt past it lands on the goal
+        raise RuntimeError(f"the profiled turn by angle = {angle} rad did not reach its goal in {len(rows)} "
+                         f"samples of dt = {dt} s (please report)")
     rows += [[wheel_speed, -wheel_speed, angle]] * int(round(hold / dt))
     return np.array(rows, float).reshape(-1, 3)
 

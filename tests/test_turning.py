@@ -446,3 +446,86 @@ def test_hold_is_bounded_before_anything_is_allocated():
         ds.profiled_turn(PAPER, 0.02, 1.0, hold=1e9)
     with pytest.raises(ValueError, match="hold must be at most MAX_STEPS"):
         ds.exponential_turn(PAPER, 0.02, 1.0, hold=1e9)
+
+
+def _closed_form_in_decimal(c, angle, wheel_speed=0.0, max_voltage=12.0, hold=False):
+    """continuous_turn_limit's closed form in 60-digit decimal arithmetic (no overflow up to 1e999999)."""
+    from decimal import MAX_EMAX, MIN_EMIN, Decimal, localcontext
+    with localcontext() as ctx:
+        ctx.prec, ctx.Emax, ctx.Emin = 60, MAX_EMAX, MIN_EMIN
+        kv, ka, r, w, V = (Decimal(v) for v in (c.kv, c.ka, c.turn_ratio, wheel_speed, max_voltage))
+        a = kv / ka
+        if hold:
+            s, p = (V - kv * abs(w)) / kv, Decimal("0.25")
+        else:
+            s = V / kv
+            p = (1 - (w / s) ** 2) / 4
+        x = a * abs(Decimal(angle)) / (abs(r) * s)
+        g = (x.exp() - 1) / p
+        return float(((2 + g + (g * (g + 4)).sqrt()) / 2).ln() / a)
+
+
+@pytest.mark.parametrize("angle, kwargs", [
+    (1e-300, {}), (1e-12, {}), (0.01, {}), (math.pi / 2, {}), (10.0, {}), (250.0, {}), (300.0, {}),
+    (600.0, {}), (1e5, {}), (1e15, {}),
+    (math.pi / 2, {"max_voltage": 0.05}), (math.pi / 2, {"max_voltage": 1e-6}),
+    (math.pi / 2, {"wheel_speed": 0.995 * 12 / 0.023}),
+    (math.pi / 2, {"wheel_speed": 0.995 * 12 / 0.023, "hold": True}),
+    (math.pi / 2, {"wheel_speed": (1 - 1e-12) * 12 / 0.023}),
+    (300.0, {"wheel_speed": 0.5 * 12 / 0.023, "hold": True}),
+])
+def test_continuous_limit_has_no_overflow(angle, kwargs):
+    """Where e^x, g or g^2 of the closed form leave the float range (300 rad, 0.05 V, a wheel at
+    99.5 % of free speed) the limit is still the closed form's value, computed in log space."""
+    hold = kwargs.pop("hold", False)
+    ours = ds.continuous_turn_limit(PAPER, angle, hold_wheel_speed=hold, **kwargs)
+    assert ours == pytest.approx(_closed_form_in_decimal(PAPER, angle, hold=hold, **kwargs), rel=1e-11)
+
+
+def test_the_longest_turns_take_their_full_speed_time():
+    full_speed = 1e300 / (PAPER.turn_ratio * 12.0 / PAPER.kv)  # s at the free speed of the common mode
+    assert ds.continuous_turn_limit(PAPER, 1e300) == pytest.approx(full_speed, rel=1e-14)
+
+
+def test_continuous_limit_grows_with_the_angle():
+    angles = np.geomspace(1e-6, 1e4, 400)
+    limits = [ds.continuous_turn_limit(PAPER, float(a)) for a in angles]
+    assert np.all(np.diff(limits) > 0)
+
+
+def test_turns_near_the_continuous_overflow_are_planned():
+    """The inf that the closed form gave crashed these with OverflowError."""
+    plan = ds.time_optimal_turn(PAPER, 0.02, math.pi / 2, max_voltage=0.05)
+    assert plan.time >= ds.continuous_turn_limit(PAPER, math.pi / 2, max_voltage=0.05)
+    reference = ds.profiled_turn(PAPER, 0.02, 300.0, hold=0.0)
+    assert reference[-1, 2] == pytest.approx(300.0)
+    with pytest.raises(ValueError, match=r"turn_envelope .*|would take about"):
+        ds.turn_envelope(angles=(300.0,))  # its band LPs are too big: refused, not crashed
+
+
+def test_a_limit_beyond_the_float_range_says_so():
+    tiny = ds.ModuleConstants(kv=1e-150, ka=1e-150, turn_ratio=1e-300)
+    with pytest.raises(ValueError, match="cannot be computed: it is beyond the float range"):
+        ds.continuous_turn_limit(tiny, 1e300, max_voltage=1e-300)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: ds.time_optimal_turn(PAPER, 1e-4, math.pi / 2, band=0.02),
+     r"time_optimal_turn with dt = 0.0001 s, angle = 1.57\d* rad and band = 0.02 .* would take about 1\d\d s"),
+    (lambda: ds.time_optimal_turn(PAPER, 0.02, 1e6), r"time_optimal_turn with dt = 0.02 s, angle = 1000000.0 rad"),
+    (lambda: ds.time_optimal_turn(PAPER, 1e-300, 1.0), "more than 1e300 s"),
+    (lambda: ds.profiled_turn(PAPER, 1e-6, math.pi / 2, hold=0.0), r"profiled_turn with dt = 1e-06 s"),
+    (lambda: ds.time_optimal_turn(ds.ModuleConstants(turn_ratio=0.0), 0.02, 1.0), "turn_ratio is 0"),
+])
+def test_big_turn_problems_are_refused_before_they_start(call, match):
+    import time
+    start = time.process_time()
+    with pytest.raises(ValueError, match=match) as error:
+        call()
+    assert time.process_time() - start < 0.5
+    assert "more than the bound of 10 s" in str(error.value) or "turn_ratio" in str(error.value)
+
+
+def test_exponential_turn_refuses_what_it_would_cut_short():
+    with pytest.raises(ValueError, match=r"angle = 100000.0 rad takes .* more than MAX_STEPS"):
+        ds.exponential_turn(PAPER, 0.02, 1e5, hold=0.0)
