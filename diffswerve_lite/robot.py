@@ -13,6 +13,7 @@ our loop and against wrong models; the Java version mirrors it line for line.
 
 from __future__ import annotations
 
+import math
 from importlib import resources
 from string import Template
 
@@ -43,8 +44,15 @@ def _template(name: str) -> Template:
     return Template(resources.files("diffswerve_lite").joinpath("templates", name).read_text(encoding="utf-8"))
 
 
-def _numbers(values) -> str:
-    return ", ".join(repr(float(v)) for v in np.ravel(values))
+def _literal(value, infinity: str) -> str:
+    """A float as a literal of the target language: repr (which both Python and Java read back
+    exactly), and ``infinity`` (math.inf, Double.POSITIVE_INFINITY) for a "don't care" tolerance."""
+    number = float(value)
+    if math.isinf(number):
+        return infinity if number > 0 else f"-{infinity}"
+    if math.isnan(number):  # a Design cannot hold one; refused rather than written as code that breaks
+        raise ValueError("a NaN cannot be written into the robot code")
+    return repr(number)
 
 
 def _check(constants, design, margin):
@@ -64,7 +72,7 @@ def _check(constants, design, margin):
     return plant_model(constants), margin
 
 
-def _fields(constants: ModuleConstants, design: Design, margin: float, comment: str) -> dict:
+def _fields(constants: ModuleConstants, design: Design, margin: float, comment: str, infinity: str) -> dict:
     plant, margin = _check(constants, design, margin)
     kalman = design.kalman(plant)
     filter_plant = plant if design.input_error_std is None else augment_with_input_error(plant)
@@ -81,18 +89,22 @@ def _fields(constants: ModuleConstants, design: Design, margin: float, comment: 
     lines += CLAIMS
     description = ("the module's 3 states" if n == 3 else
                    "the module's 3 states plus 2 input errors, x' = A x + B (u + e), e' = 0")
+
+    def numbers(values) -> str:  # literals of the target language (infinity: "don't care" tolerances)
+        return ", ".join(_literal(v, infinity) for v in np.ravel(values))
+
     return {
         "HEADER": "\n".join(f"{comment}{line}".rstrip() for line in lines),
-        "DT": repr(design.dt), "KV": repr(constants.kv), "KA": repr(constants.ka),
-        "TURN_RATIO": repr(constants.turn_ratio), "MAX_VOLTAGE": repr(float(design.max_voltage)),
-        "MARGIN": repr(margin), "X_MAX": _numbers(design.x_max), "U_MAX": _numbers(design.u_max),
-        "STATE_STD": _numbers(design.state_std), "MEAS_STD": _numbers(design.meas_std),
-        "FILTER_STD": _numbers(design.state_std + (design.input_error_std or ())),
-        "A": _numbers(plant.A), "B": _numbers(plant.B),
+        "DT": numbers(design.dt), "KV": numbers(constants.kv), "KA": numbers(constants.ka),
+        "TURN_RATIO": numbers(constants.turn_ratio), "MAX_VOLTAGE": numbers(design.max_voltage),
+        "MARGIN": numbers(margin), "X_MAX": numbers(design.x_max), "U_MAX": numbers(design.u_max),
+        "STATE_STD": numbers(design.state_std), "MEAS_STD": numbers(design.meas_std),
+        "FILTER_STD": numbers(design.state_std + (design.input_error_std or ())),
+        "A": numbers(plant.A), "B": numbers(plant.B),
         "FILTER_STATES": str(n), "FILTER_N": f"N{n}", "FILTER_PLANT": description,
-        "FILTER_A": _numbers(kalman.A_d), "FILTER_B": _numbers(kalman.B_d), "FILTER_K": _numbers(kalman.K),
-        "FILTER_A_CONTINUOUS": _numbers(filter_plant.A), "FILTER_B_CONTINUOUS": _numbers(filter_plant.B),
-        "FILTER_C": _numbers(filter_plant.C),
+        "FILTER_A": numbers(kalman.A_d), "FILTER_B": numbers(kalman.B_d), "FILTER_K": numbers(kalman.K),
+        "FILTER_A_CONTINUOUS": numbers(filter_plant.A), "FILTER_B_CONTINUOUS": numbers(filter_plant.B),
+        "FILTER_C": numbers(filter_plant.C),
         "INPUT_ERROR": ("kalman.getXhat().block(Nat.N2(), Nat.N1(), 3, 0)" if n == 5
                         else "new Matrix<>(Nat.N2(), Nat.N1())"),
     }
@@ -102,10 +114,11 @@ def python_code(constants: ModuleConstants = ModuleConstants(), design: Design =
                 margin: float = 0.95) -> str:
     """robotpy (wpimath + numpy) source for ``design`` on a module with ``constants``; ``margin``
     is the share of the spare voltage the turn profile may use."""
-    return _template("diff_swerve_controller.py.txt").substitute(_fields(constants, design, margin, "# "))
+    return _template("diff_swerve_controller.py.txt").substitute(_fields(constants, design, margin, "# ", "math.inf"))
 
 
 def java_code(constants: ModuleConstants = ModuleConstants(), design: Design = IMPROVED_DESIGN,
               margin: float = 0.95) -> str:
     """WPILib Java source for ``design``, the same loop as ``python_code``."""
-    return _template("DiffSwerveModuleController.java.txt").substitute(_fields(constants, design, margin, "// "))
+    fields = _fields(constants, design, margin, "// ", "Double.POSITIVE_INFINITY")
+    return _template("DiffSwerveModuleController.java.txt").substitute(fields)

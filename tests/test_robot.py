@@ -167,6 +167,51 @@ def test_java_code_mirrors_the_python_code():
     assert "KalmanFilter<N3, N2, N3>" in plain and "N5" not in plain
 
 
+INF_TOLERANCES = ds.IMPROVED_DESIGN.replace(x_max=(math.inf, math.inf, 0.002))  # "don't care" velocities
+
+
+def test_robotpy_code_with_infinite_tolerances_imports_and_runs():
+    """An infinite tolerance is a valid design: the printed code says math.inf, and runs."""
+    assert "X_MAX = (math.inf, math.inf, 0.002)" in python_code(PAPER, INF_TOLERANCES)
+    namespace = load(PAPER, INF_TOLERANCES)
+    assert namespace["X_MAX"] == (math.inf, math.inf, 0.002)
+    controller = namespace["DiffSwerveModuleController"]()
+    assert_close(controller.lqr.K(), INF_TOLERANCES.lqr(ds.plant_model(PAPER)).K)
+    controller.set_goal(1.0, 0.0)
+    for _ in range(5):
+        assert np.isfinite(controller.update(np.zeros(3))).all()
+
+
+JAVA_CASES = CASES + [(PAPER, INF_TOLERANCES), (PAPER, INF_TOLERANCES.replace(input_error_std=None, dt=0.005))]
+
+
+@pytest.fixture(scope="module")
+def wpilib_stubs(tmp_path_factory):
+    """tests/java_stubs compiled once: WPILib's declarations without WPILib (see its README)."""
+    import pathlib
+    import shutil
+    import subprocess
+    if shutil.which("javac") is None:
+        pytest.skip("no javac: install a JDK (Debian: default-jdk-headless) to compile the generated Java")
+    stubs = pathlib.Path(__file__).parent / "java_stubs"
+    out = tmp_path_factory.mktemp("wpilib_stubs")
+    subprocess.run(["javac", "-Xlint:all", "-Werror", "-d", str(out), *map(str, stubs.rglob("*.java"))],
+                   check=True, capture_output=True, text=True)
+    return out
+
+
+@pytest.mark.parametrize("constants, design", JAVA_CASES, ids=IDS + ["inf_tolerances", "inf_no_input_error"])
+def test_java_code_compiles_against_wpilibs_declarations(wpilib_stubs, tmp_path, constants, design):
+    import subprocess
+    source = tmp_path / "frc" / "robot" / "DiffSwerveModuleController.java"
+    source.parent.mkdir(parents=True)
+    source.write_text(java_code(constants, design), encoding="utf-8")
+    result = subprocess.run(["javac", "-Xlint:all", "-Werror", "-cp", str(wpilib_stubs), "-d", str(tmp_path / "out"),
+                             str(source)], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "out" / "frc" / "robot" / "DiffSwerveModuleController.class").exists()
+
+
 def test_templates_are_package_files():
     from importlib import resources
     names = {p.name for p in resources.files("diffswerve_lite").joinpath("templates").iterdir()}
