@@ -215,14 +215,16 @@ MAX_BYTES = 1024**3
 
 
 def affordable(seconds: float, nbytes: float, cause: str, advice: str) -> None:
-    """Refuse a call estimated to take more than MAX_SECONDS or MAX_BYTES; ``cause`` names the
-    parameters that make it big, ``advice`` says what to change."""
+    """Refuse a call estimated to take more than MAX_SECONDS or MAX_BYTES (0: not estimated);
+    ``cause`` names the parameters that make it big, ``advice`` says what to change."""
     if seconds <= MAX_SECONDS and nbytes <= MAX_BYTES:
         return
+
     def about(value, unit):
         return f"about {value:.3g} {unit}" if value < 1e300 else f"more than 1e300 {unit}"
-    raise ValueError(f"{cause} would take {about(seconds, 's')} and {about(nbytes / 1024**2, 'MiB')} (estimated from "
-                     f"its size), more than the bound of {MAX_SECONDS:g} s and {MAX_BYTES / 1024**3:g} GiB "
+    cost = about(seconds, "s") + (f" and {about(nbytes / 1024**2, 'MiB')}" if nbytes else "")
+    bound = f"{MAX_SECONDS:g} s" + (f" and {MAX_BYTES / 1024**3:g} GiB" if nbytes else "")
+    raise ValueError(f"{cause} would take {cost} (estimated from its size), more than the bound of {bound} "
                      f"(diffswerve_lite._checks.MAX_SECONDS, MAX_BYTES): {advice}")
 
 

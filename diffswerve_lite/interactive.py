@@ -58,6 +58,7 @@ CSS_DPI = 80  # px per inch the figure is shown at (the notebooks' figure.dpi)
 PIXEL_RATIO = 2  # device pixels per shown pixel in the PNG
 PNG_COMPRESSION = 1  # zlib level: fastest, and a plot is mostly flat colour anyway
 SLIDER_LAYOUT = {"width": "480px"}  # one slider a row: a decade spans more than 100 px
+LQR_STEP_SECONDS = 4e-5  # measured: one sample of the 04 explorer's run (LQR, desaturate, model step)
 
 
 class Explorer:
@@ -227,8 +228,12 @@ def _lqr_figure(fig):
     title, = _animated(ax_theta.set_title(" "))
 
     def redraw(velocity_tolerance, theta_tolerance, dt):
+        dt = _checks.positive_scalar(dt, "dt")
+        samples = 3.0 / dt  # the run ends at or before the axis' 3 s; refused before anything runs if too long
+        _checks.affordable(samples * LQR_STEP_SECONDS, 8.0 * 5 * samples, f"the LQR explorer with dt = {dt} s "
+                           f"({samples:.3g} samples over 3 s)", "use a larger dt (the slider's is at least 0.005 s)")
         lqr = LQR(plant, (velocity_tolerance, velocity_tolerance, theta_tolerance), (12.0, 12.0), dt)
-        steps = math.floor(3.0 / dt + 1e-9)  # the run ends at or before the axis' 3 s
+        steps = math.floor(samples + 1e-9)
         t = np.arange(steps + 1) * dt
         r = np.array([0.0, 0.0, TURN])
         # The loop's rule (WPILib's desaturateInputVector): an input above the battery's 12 V is

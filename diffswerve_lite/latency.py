@@ -19,6 +19,20 @@ from .model import discretize
 
 MAX_DELAY_STEPS = 200  # the longest delay line searched by max_stable_delay
 
+# Measured costs (s) of one delayed_loop_radius: building the design's loop, one step of the delayed
+# loop per column of the matrix (its work grows with the delay d), the eigenvalues of the matrix
+# (single-thread LAPACK: 3e-9 s per size^3, taken 3x for a slower laptop). max_stable_delay adds them up.
+LOOP_SECONDS = 0.05
+COLUMN_STEP_SECONDS = 1.2e-5  # per column and per sample of delay
+EIGENVALUE_SECONDS = 1e-8  # per size^3
+
+
+def _radius_cost(plant, design, d: int) -> float:
+    """Estimated seconds of delayed_loop_radius at a delay of d samples (from the matrix size)."""
+    n, m = plant.nstates, plant.ninputs
+    size = n + n * d + n + (0 if design.input_error_std is None else m) + (m * d if design.delay_aware_estimate else 0)
+    return LOOP_SECONDS + COLUMN_STEP_SECONDS * size * (d + 1) + EIGENVALUE_SECONDS * size**3
+
 
 def delayed_loop_matrix(plant, design: Design, measurement_delay: float = 0.0, *,
                         true_plant=None) -> np.ndarray:
@@ -33,6 +47,10 @@ def delayed_loop_matrix(plant, design: Design, measurement_delay: float = 0.0, *
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
     true_plant = plant if true_plant is None else _checks.continuous_plant(true_plant, "true_plant")
+    if (true_plant.nstates, true_plant.ninputs, true_plant.noutputs) != (plant.nstates, plant.ninputs, plant.noutputs):
+        raise ValueError(f"true_plant must have the same numbers of states, inputs and outputs as plant "
+                         f"({plant.nstates}, {plant.ninputs}, {plant.noutputs}), got ({true_plant.nstates}, "
+                         f"{true_plant.ninputs}, {true_plant.noutputs})")
     d = delay_in_steps(measurement_delay, design.dt)
     if d > MAX_DELAY_STEPS:
         raise ValueError(f"measurement_delay must be at most {MAX_DELAY_STEPS} loop periods, got {d}")
@@ -72,6 +90,13 @@ def delayed_loop_matrix(plant, design: Design, measurement_delay: float = 0.0, *
 
 def delayed_loop_radius(plant, design: Design, measurement_delay: float = 0.0, *, true_plant=None) -> float:
     """The largest |eigenvalue| of ``delayed_loop_matrix``: below 1 is stable, above 1 grows."""
+    plant = _checks.continuous_plant(plant)
+    if not isinstance(design, Design):
+        raise TypeError(f"design must be a Design, got {type(design).__name__}")
+    d = delay_in_steps(measurement_delay, design.dt)
+    if d <= MAX_DELAY_STEPS:  # beyond it delayed_loop_matrix refuses, naming the bound
+        _checks.affordable(_radius_cost(plant, design, d), 0.0, f"measurement_delay = {measurement_delay} s "
+                           f"({d} samples)", "use a shorter delay")
     matrix = delayed_loop_matrix(plant, design, measurement_delay, true_plant=true_plant)
     return float(np.abs(np.linalg.eigvals(matrix)).max())
 
@@ -84,6 +109,13 @@ def max_stable_delay(plant, design: Design, *, true_plant=None, max_steps: int =
     max_steps = _checks.count(max_steps, "max_steps", 0, "a non-negative integer")
     if max_steps > MAX_DELAY_STEPS:
         raise ValueError(f"max_steps must be at most {MAX_DELAY_STEPS}, got {max_steps}")
+    plant = _checks.continuous_plant(plant)
+    if not isinstance(design, Design):
+        raise TypeError(f"design must be a Design, got {type(design).__name__}")
+    aware = " and a delay-aware estimate" if design.delay_aware_estimate else ""
+    _checks.affordable(sum(_radius_cost(plant, design, d) for d in range(max_steps + 1)), 0.0,
+                       f"max_steps = {max_steps}{aware} (up to {max_steps + 1} delayed loops)",
+                       "use a smaller max_steps")
     for d in range(max_steps + 1):
         if delayed_loop_radius(plant, design, d * design.dt, true_plant=true_plant) >= 1.0:
             return d - 1

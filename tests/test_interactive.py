@@ -177,6 +177,18 @@ def test_lqr_explorer_runs_to_its_time_axis_and_says_when_it_ends():
         assert f"theta at {end:.3g} s" in explorer.text
 
 
+@pytest.mark.parametrize("dt", [1e-6, 5e-324])
+def test_lqr_explorer_refuses_a_run_too_long_before_it_starts(dt):
+    import time
+    explorer = interactive.lqr_explorer()
+    text, png = explorer.text, explorer.png
+    start = time.process_time()
+    with pytest.raises(ValueError, match=r"LQR explorer with dt = .* would take (about|more than) .* than the bound"):
+        explorer.update(velocity_tolerance=0.1, theta_tolerance=0.01, dt=dt)
+    assert time.process_time() - start < 0.5
+    assert (explorer.text, explorer.png) == (text, png)
+
+
 def test_fit_ylim_widens_a_positive_home_down_to_zero():
     from matplotlib.figure import Figure
     ax = Figure().subplots()

@@ -2,6 +2,7 @@
 
 import math
 
+import control
 import numpy as np
 import pytest
 
@@ -87,3 +88,21 @@ def test_bad_input():
         delayed_loop_matrix(PLANT, ds.PAPER_DESIGN, 0.013)
     with pytest.raises(ValueError, match="max_steps must be at most"):
         max_stable_delay(PLANT, ds.PAPER_DESIGN, max_steps=10**6)
+    one_state = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0]], [[0.0, 0.0]])
+    with pytest.raises(ValueError, match=r"true_plant must have the same numbers .* got \(1, 2, 1\)"):
+        delayed_loop_matrix(PLANT, ds.PAPER_DESIGN, true_plant=one_state)
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: max_stable_delay(PLANT, VARIANTS["delay_aware"], max_steps=200),
+     r"max_steps = 200 and a delay-aware estimate \(up to 201 delayed loops\) would take about \d+ s"),
+    (lambda: max_stable_delay(PLANT, ds.PAPER_DESIGN, max_steps=200), r"max_steps = 200 \(up to 201"),
+    (lambda: delayed_loop_radius(PLANT, VARIANTS["delay_aware"], 200 * 0.02), r"measurement_delay = 4.0 s \(200"),
+])
+def test_delay_searches_too_big_are_refused_before_they_start(call, match):
+    import time
+    start = time.process_time()
+    with pytest.raises(ValueError, match=match) as error:
+        call()
+    assert time.process_time() - start < 0.5
+    assert "more than the bound of 10 s" in str(error.value)
