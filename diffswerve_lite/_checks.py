@@ -62,6 +62,20 @@ def _holds_bool(value) -> bool:
     return False
 
 
+def _holds_masked(value) -> bool:
+    """True for a masked array, or a (nested) list or tuple holding one: np.array would drop the
+    mask and use the hidden entries."""
+    if isinstance(value, np.ma.MaskedArray):
+        return True
+    return isinstance(value, (list, tuple)) and any(_holds_masked(item) for item in value)
+
+
+def refuse_masked(value, name: str) -> None:
+    if _holds_masked(value):
+        raise TypeError(f"{name} must be a plain array, got a masked array: its hidden entries would be used "
+                        f"(pass the entries you mean, e.g. array.compressed(), or fill them, array.filled(...))")
+
+
 def float_array(value, name: str) -> np.ndarray:
     """``value`` as a new float array (never the caller's own).
 
@@ -72,6 +86,7 @@ def float_array(value, name: str) -> np.ndarray:
         return np.array(value, dtype=float)
     if isinstance(value, (str, bytes)) or value is None:
         raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__}")
+    refuse_masked(value, name)
     if isinstance(value, (list, tuple)) and _holds_bool(value):
         raise TypeError(f"{name} must be an array of real numbers, got bools in {value!r}")
     try:
@@ -182,6 +197,20 @@ def moderate_array(value, name: str) -> np.ndarray:
 def columns_of(estimate: np.ndarray) -> int:
     """The ``columns`` argument of ``batch`` for values acting on ``estimate``."""
     return estimate.shape[1] if estimate.ndim == 2 else 0
+
+
+def sequence(value, name: str) -> tuple:
+    """A list, tuple or 1-D array as a tuple of its items; TypeError naming ``name`` for a single
+    value (a number, a string, None) where several are expected."""
+    refuse_masked(value, name)
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__") or (
+            isinstance(value, np.ndarray) and value.ndim != 1):
+        if isinstance(value, np.ndarray):
+            raise TypeError(f"{name} must be a sequence (a tuple, a list or a 1-D array), got an array of "
+                            f"shape {value.shape}")
+        raise TypeError(f"{name} must be a sequence (a tuple or a list), got a {type(value).__name__}: "
+                        f"write ({value!r},) for one value")
+    return tuple(value)
 
 
 def positive_vector(value, name: str, length: int) -> np.ndarray:

@@ -37,6 +37,8 @@ import numpy as np
 from . import _checks
 from .model import INPUT_NAMES, STATE_NAMES, ModuleConstants, discretize
 
+MAX_MODE_RATIO = 1e6  # ka_differential / ka_common (or its inverse): M^-1 keeps 1e-10 of relative accuracy
+
 
 @dataclass(frozen=True)
 class CoupledConstants:
@@ -63,6 +65,21 @@ class CoupledConstants:
         if ks < 0.0:
             raise ValueError(f"ks must be zero or positive (volts), got {ks}")
         object.__setattr__(self, "ks", ks)
+        # The model divides by each K_a and by kv (as ModuleConstants): those quotients must be normal floats.
+        for ka_name in ("ka_common", "ka_differential"):
+            ka = getattr(self, ka_name)
+            for quotient, text in ((self.kv / ka, f"kv/{ka_name}"), (1.0 / ka, f"1/{ka_name}"),
+                                   (ka / self.kv, f"{ka_name}/kv")):
+                if not (np.finfo(float).tiny <= quotient < math.inf):
+                    raise ValueError(f"kv = {self.kv} and {ka_name} = {ka} are out of range: {text} = "
+                                     f"{quotient} is not a normal positive float")
+        # M = [[a + b, a - b], [a - b, a + b]] / 2 has eigenvalues a and b: beyond this ratio a + b
+        # rounds the smaller one away and M^-1 (the model) is numerically singular.
+        ratio = self.ka_differential / self.ka_common
+        if not 1.0 / MAX_MODE_RATIO <= ratio <= MAX_MODE_RATIO:
+            raise ValueError(f"ka_differential / ka_common must be from {1 / MAX_MODE_RATIO:g} to {MAX_MODE_RATIO:g}, "
+                             f"got {ratio:.3g} (ka_common = {self.ka_common}, ka_differential = "
+                             f"{self.ka_differential}): the coupled model would be numerically singular")
 
     @classmethod
     def from_mode_ratio(cls, mode_ratio: float, base: ModuleConstants | None = None,
@@ -74,6 +91,9 @@ class CoupledConstants:
         if not isinstance(base, ModuleConstants):
             raise TypeError(f"base must be a ModuleConstants, got {type(base).__name__}")
         ratio = _checks.positive_scalar(mode_ratio, "mode_ratio")
+        if not 1.0 / MAX_MODE_RATIO <= ratio <= MAX_MODE_RATIO:
+            raise ValueError(f"mode_ratio must be from {1 / MAX_MODE_RATIO:g} to {MAX_MODE_RATIO:g} (beyond, the "
+                             f"coupled model is numerically singular), got {ratio:g}")
         root = math.sqrt(ratio)
         return cls(kv=base.kv, ka_common=base.ka / root, ka_differential=base.ka * root,
                    turn_ratio=base.turn_ratio, ks=ks)
@@ -167,14 +187,27 @@ class SampledFrictionPlant:
     _CASES = [(a, b) for a in (1.0, -1.0, 0.0) for b in (1.0, -1.0, 0.0)]  # +ks, -ks, held at 0
 
     def __init__(self, plant: FrictionPlant, dt: float):
+        if not isinstance(plant, FrictionPlant):
+            raise TypeError(f"plant must be a FrictionPlant, got {type(plant).__name__}")
         self.dt = _checks.positive_scalar(dt, "dt")
         sampled = discretize(plant.linear, self.dt)
         self.A_d, self.B_d = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
         self.ks = plant.constants.ks
         self.ks_feedforward, self.max_voltage = plant.ks_feedforward, plant.max_voltage
 
+    @staticmethod
+    def _checked(x, u):
+        """x (3,) or (3, trials) and u (2,) or (2, trials), finite and at most MAX_MAGNITUDE; u
+        shaped like x's columns (a (2,) u is shared by every trial)."""
+        x = _checks.batch(x, "x", 3)
+        u = _checks.batch(u, "u", 2, _checks.columns_of(x))
+        return x, np.broadcast_to(_checks.column_like(u, x), (2,) + x.shape[1:]).copy()
+
     def compensated(self, x, u) -> np.ndarray:
         """The voltage the motors get: u plus the motor controller's ks_feedforward."""
+        return self._compensated(*self._checked(x, u))
+
+    def _compensated(self, x, u) -> np.ndarray:
         if self.ks_feedforward == 0.0:
             return u
         v = x[:2]
@@ -183,7 +216,9 @@ class SampledFrictionPlant:
 
     def friction(self, x, u) -> np.ndarray:
         """The friction voltage per motor held over the next sample, shaped like u."""
-        x, u = np.asarray(x, float), np.asarray(u, float)
+        return self._friction(*self._checked(x, u))
+
+    def _friction(self, x, u) -> np.ndarray:
         w = self.A_d[:2] @ x + self.B_d[:2] @ u  # the motor speeds at the end without friction
         if self.ks == 0.0:
             return np.zeros_like(u)
@@ -211,11 +246,12 @@ class SampledFrictionPlant:
         return np.clip(chosen, -ks, ks)
 
     def step(self, x, u) -> np.ndarray:
-        x, u = np.asarray(x, float), np.asarray(u, float)
-        u = self.compensated(x, u)
+        """The state one dt later, from x (3,) or (3, trials) under u (2,) or (2, trials) volts."""
+        x, u = self._checked(x, u)
+        u = self._compensated(x, u)
         if self.ks == 0.0:
             return self.A_d @ x + self.B_d @ u
-        f = self.friction(x, u)
+        f = self._friction(x, u)
         x_next = self.A_d @ x + self.B_d @ (u - f)
         held = np.abs(f) < self.ks * (1 - 1e-12)  # strictly inside the box: held at rest
         x_next[:2] = np.where(held, 0.0, x_next[:2])

@@ -73,7 +73,8 @@ def turn_envelope(constants=(ModuleConstants(),), dts=(0.02,), angles=(math.pi /
                   floor: float = 0.01, hold: float = 0.5) -> TurnEnvelope:
     """Sweep ``design`` over constant sets, loop periods ``dts`` (s), turn ``angles`` (rad) and
     wheel speeds (``fractions`` of each set's free speed); see the module docstring."""
-    constants, dts, angles, fractions = (tuple(v) for v in (constants, dts, angles, fractions))
+    constants, dts, angles, fractions = (_checks.sequence(v, name) for v, name in (
+        (constants, "constants"), (dts, "dts"), (angles, "angles"), (fractions, "fractions")))
     for c in constants:
         if not isinstance(c, ModuleConstants):
             raise TypeError(f"constants must hold ModuleConstants, got {type(c).__name__}")

@@ -55,6 +55,13 @@ def _never_raises(checker):
 NEVER = 1e6  # s: a closed-loop time constant this long means a state the design leaves alone
 
 
+def _module_constants(constants) -> ModuleConstants:
+    """A checker's ``constants`` argument (the instructor's), checked like the student's answer."""
+    if not isinstance(constants, ModuleConstants):
+        raise TypeError(f"constants must be a ModuleConstants, got {type(constants).__name__}")
+    return constants
+
+
 def _unanswered(answer) -> bool:
     return answer is None or answer is Ellipsis
 
@@ -63,6 +70,9 @@ def _number(answer, expected: float, why: str, *, unit: str = "", rel: float = 1
             abs_tol: float = 0.0, digits: int = 4) -> Feedback:
     if _unanswered(answer):
         return Feedback(None, "Not answered yet: replace None with your answer.")
+    if not (isinstance(expected, numbers.Real) and math.isfinite(expected)):  # the checker's arguments
+        return Feedback(False, f"That cannot be checked: the expected value is {expected!r}, not a finite "
+                               f"number (check the checker's arguments).")
     if isinstance(answer, (bool, np.bool_)) or not isinstance(answer, numbers.Real):
         return Feedback(False, f"Expected a number, got {type(answer).__name__}.")
     try:
@@ -114,6 +124,7 @@ def check_pseudoinverse(answer):
 @_never_raises
 def check_free_speed(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
     """Motor speed in rad/s that a constant voltage settles at (eq. 7 with v_dot = 0)."""
+    constants = _module_constants(constants)
     return _number(answer, voltage / constants.kv, "At steady state v_dot = 0, so eq. 7 gives "
                    "v = V / kv.", unit=" rad/s")
 
@@ -122,6 +133,7 @@ def check_free_speed(answer, constants: ModuleConstants = ModuleConstants(), vol
 def check_turn_rate(answer, constants: ModuleConstants = ModuleConstants(), v_top: float = 100.0,
                     v_bottom: float = 100.0):
     """Module turn rate theta_dot in rad/s for given motor speeds (eq. 12)."""
+    constants = _module_constants(constants)
     expected = constants.turn_ratio * (v_top + v_bottom) / 2
     return _number(answer, expected, "Eq. 12: theta_dot = turn_ratio * (v_top + v_bottom) / 2.",
                    unit=" rad/s")
@@ -131,6 +143,7 @@ def check_turn_rate(answer, constants: ModuleConstants = ModuleConstants(), v_to
 def check_a_matrix(answer, constants: ModuleConstants = ModuleConstants(kv=0.02, ka=0.002,
                                                                          turn_ratio=1 / 20)):
     """The A matrix of eq. 16 for other constants."""
+    constants = _module_constants(constants)
     return _array(answer, np.asarray(plant_model(constants).A),
                   "Eq. 16: -kv/ka on the first two diagonal entries, turn_ratio/2 twice in the last row.")
 
@@ -158,6 +171,7 @@ def check_discrete_eigenvalues(answer, dt: float = 0.02):
 @_never_raises
 def check_theta_ramp_rate(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
     """Steady ramp rate of theta in rad/s with ``voltage`` on both motors."""
+    constants = _module_constants(constants)
     expected = constants.turn_ratio * voltage / constants.kv
     return _number(answer, expected, "Both motors settle at V/kv, so theta_dot = turn_ratio * V/kv "
                    "and theta keeps growing: an integrator.", unit=" rad/s")
@@ -166,6 +180,7 @@ def check_theta_ramp_rate(answer, constants: ModuleConstants = ModuleConstants()
 @_never_raises
 def check_time_constant(answer, constants: ModuleConstants = ModuleConstants()):
     """Time in seconds for a motor to reach 63.2 % of its final speed."""
+    constants = _module_constants(constants)
     return _number(answer, constants.ka / constants.kv, "The pole is at -kv/ka, so the time "
                    "constant is ka/kv.", unit=" s")
 

@@ -20,7 +20,10 @@ class PlantInversionFeedforward:
         self.dt = float(dt)
         self.A_d = np.asarray(sampled.A, float)
         self.B_d = np.asarray(sampled.B, float)
-        self.B_pinv = np.linalg.pinv(self.B_d)  # Moore-Penrose pseudoinverse B_d^+
+        with np.errstate(all="ignore"):  # a B_d that underflows is refused just below, with its cause
+            self.B_pinv = np.linalg.pinv(self.B_d)  # Moore-Penrose pseudoinverse B_d^+
+        _checks.finite_result(self.B_pinv, "the feedforward's B_d^+",
+                              f"dt = {self.dt} s is too small for this plant (B_d underflows)")
         self.nstates, self.ninputs = self.B_d.shape
         self.reset()
 

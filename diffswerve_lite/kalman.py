@@ -11,6 +11,16 @@ from .analysis import is_detectable
 from .model import discretize
 
 
+def _covariance(M: np.ndarray, name: str) -> np.ndarray:
+    """Refuse a matrix that is no covariance: not symmetric, or with a negative eigenvalue."""
+    scale = float(np.abs(M).max())
+    if np.abs(M - M.T).max() > 1e-9 * scale:
+        raise ValueError(f"{name} must be symmetric (a covariance)")
+    if scale > 0.0 and np.linalg.eigvalsh(M / scale).min() < -1e-9:
+        raise ValueError(f"{name} must be positive semidefinite (a covariance): it has a negative eigenvalue")
+    return M
+
+
 def discretize_aq(A, Q, dt: float):
     """Van Loan's method: A_d = e^(A dt) and Q_d = integral of e^(A s) Q e^(A' s) ds over dt.
 
@@ -18,7 +28,7 @@ def discretize_aq(A, Q, dt: float):
     scipy's expm, the same way as WPILib's DiscretizeAQ.
     """
     A = _checks.square_matrix(A, "A")
-    Q = _checks.square_matrix(Q, "Q", A.shape[0])
+    Q = _covariance(_checks.square_matrix(Q, "Q", A.shape[0]), "Q")
     dt = _checks.positive_scalar(dt, "dt")
     n = A.shape[0]
     with np.errstate(all="ignore"):  # an overflow is refused just below, with its cause
@@ -34,7 +44,7 @@ def discretize_aq(A, Q, dt: float):
 
 def discretize_r(R, dt: float) -> np.ndarray:
     """Measurement covariance of a sampled sensor, R_d = R / dt (WPILib's DiscretizeR)."""
-    R = _checks.square_matrix(R, "R")
+    R = _covariance(_checks.square_matrix(R, "R"), "R")
     dt = _checks.positive_scalar(dt, "dt")
     with np.errstate(over="ignore"):  # an overflow is refused just below, with its cause
         R_d = R / dt
@@ -143,12 +153,7 @@ class KalmanFilter:
         P = _checks.moderate_array(value, "P")  # a new array
         if P.shape != (n, n):
             raise ValueError(f"P must have shape ({n}, {n}), got shape {P.shape}")
-        scale = float(np.abs(P).max())
-        if np.abs(P - P.T).max() > 1e-9 * scale:
-            raise ValueError("P must be symmetric (a covariance)")
-        if scale > 0.0 and np.linalg.eigvalsh(P).min() < -1e-9 * scale:
-            raise ValueError("P must be positive semidefinite (a covariance): it has a negative eigenvalue")
-        self._P = P
+        self._P = _covariance(P, "P")
         # The precomputed gain only while P is the steady state itself.
         self._steady = ("prior" if np.array_equal(P, self.P_prior) else
                         "posterior" if np.array_equal(P, self.P_posterior) else None)

@@ -71,6 +71,10 @@ class LQR:
         u_max = _checks.vector(u_max, "u_max", m)
         Q, R = bryson(x_max, "x_max"), bryson(u_max, "u_max")
         if not is_stabilizable(A_d, B_d):
+            if is_stabilizable(np.asarray(plant.A, float), np.asarray(plant.B, float), discrete=False):
+                # The plant is fine; its samples are not: B_d = integral of e^(A s) B ds underflows.
+                raise ValueError(f"dt = {dt} s is too small for this plant: the sampled B_d (about B dt) "
+                                 f"is too small for any input to move a mode (the plant itself is stabilizable)")
             raise ValueError("plant must be stabilizable: a mode outside the unit circle cannot be "
                              "moved by the inputs (for plant_model: is turn_ratio 0?)")
         # python-control's dlqr solves the DARE and returns K = (B'SB + R)^-1 B'SA.

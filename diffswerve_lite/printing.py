@@ -6,6 +6,7 @@ nbval compares printed text, so every number goes through ``fmt``.
 from __future__ import annotations
 
 import numbers
+from decimal import Decimal
 
 import numpy as np
 
@@ -17,7 +18,9 @@ def _real(v, digits: int, sci: bool) -> str:
         v = float(v)
     except OverflowError:
         raise ValueError("value must be finite, got an integer too large for a float") from None
-    v = round(v, digits if not sci else 300) + 0.0  # + 0.0 turns -0.0 into 0.0
+    # + 0.0 turns -0.0 into 0.0. In scientific notation the exponent keeps every magnitude (no
+    # rounding to decimals, which would turn 1e-305 into 0); format() rounds the mantissa.
+    v = (v if sci else round(v, digits)) + 0.0
     if sci:
         text = f"{v:.{digits}e}"
         return text.replace("-0.", "0.", 1) if float(text) == 0.0 else text
@@ -35,6 +38,13 @@ def fmt(value, digits: int = 4, sci: bool = False) -> str:
         raise TypeError(f"sci must be True or False, got {sci!r}")
     if isinstance(value, (bool, np.bool_)):
         raise TypeError("value must be a number or an array of numbers, got bool")
+    if isinstance(value, Decimal):  # a number, but no numbers.Real: as the float nearest it
+        if value.is_snan():
+            raise TypeError("value must be a number, got a signalling NaN Decimal")
+        return _real(float(value), digits, sci)
+    if isinstance(value, np.ma.MaskedArray):
+        raise TypeError("value must be a plain array, got a masked array: its hidden entries would be printed "
+                        "(print array.filled(...) or array.compressed())")
     if isinstance(value, numbers.Complex) and not isinstance(value, numbers.Real):
         z = complex(value)
         if abs(z.imag) <= 1e-12 * max(1.0, abs(z.real)):
@@ -53,7 +63,7 @@ def fmt(value, digits: int = 4, sci: bool = False) -> str:
         raise TypeError(f"value must be a number or an array of numbers, got dtype {array.dtype}")
     if array.ndim == 0:
         item = array.item()
-        if not isinstance(item, numbers.Number) or isinstance(item, bool):
+        if not isinstance(item, (numbers.Complex, Decimal)) or isinstance(item, bool):
             raise TypeError(f"value must be a number or an array of numbers, got {type(item).__name__}")
         return fmt(item, digits, sci)
     if array.size == 0:

@@ -349,3 +349,64 @@ def test_design(changes, error, match):
 def test_a_delay_as_long_as_the_run_is_refused(plant):
     with pytest.raises(ValueError, match="measurement_delay must be shorter than the run"):
         ds.simulate(plant, np.zeros((5, 3)), measurement_delay=0.1)  # 5 steps of 20 ms
+
+
+MASKED = np.ma.array([1.0, 2.0, 3.0], mask=[False, True, False])
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda plant, kf: ds.desaturate(MASKED[:2], 12.0), "u"),
+    (lambda plant, kf: kf.correct([0.0, 0.0], MASKED), "y"),
+    (lambda plant, kf: kf.reset([MASKED, MASKED]), "x0"),
+    (lambda plant, kf: ds.LQR(plant, MASKED, (12, 12), DT), "x_max"),
+    (lambda plant, kf: ds.simulate(plant, np.ma.array(np.zeros((5, 3)))), "references"),
+    (lambda plant, kf: ds.Design(meas_std=MASKED), "meas_std"),
+    (lambda plant, kf: ds.turn_envelope(dts=np.ma.array([0.02])), "dts"),
+])
+def test_masked_arrays_are_refused_not_unmasked(plant, call, name):
+    kf = ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT)
+    with pytest.raises(TypeError, match=rf"^{name} must be a plain array, got a masked array"):
+        call(plant, kf)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: ds.discretize_r(-np.eye(3), DT), "R must be positive semidefinite"),
+    (lambda: ds.discretize_r([[1.0, 2.0], [0.0, 1.0]], DT), "R must be symmetric"),
+    (lambda: ds.discretize_aq(np.eye(2), np.diag([1.0, -1.0]), DT), "Q must be positive semidefinite"),
+])
+def test_covariances_must_be_covariances(call, name):
+    with pytest.raises(ValueError, match=name):
+        call()
+
+
+@pytest.mark.parametrize("kwargs, name", [({"dts": 0.02}, "dts"), ({"angles": 1.5}, "angles"),
+                                          ({"fractions": "0"}, "fractions"),
+                                          ({"constants": ds.ModuleConstants()}, "constants")])
+def test_turn_envelope_names_the_parameter_given_one_value_for_many(kwargs, name):
+    with pytest.raises(TypeError, match=rf"^{name} must be a sequence \(a tuple or a list\), got a"):
+        ds.turn_envelope(**kwargs)
+
+
+@pytest.fixture
+def friction():
+    return ds.FrictionPlant(ds.CoupledConstants(ks=0.3)).sampled(DT)
+
+
+@pytest.mark.parametrize("method", ["step", "friction", "compensated"])
+@pytest.mark.parametrize("x, u, error, match", [
+    ([NAN, 0.0, 0.0], [0.0, 0.0], ValueError, "^x must hold only finite"),  # was "(please report)"
+    ([0.0, 0.0], [0.0, 0.0], ValueError, r"^x must have shape \(3,\)"),
+    ([0.0, 0.0, 0.0], [INF, 0.0], ValueError, "^u must hold only finite"),
+    ([0.0, 0.0, 0.0], "12", TypeError, "^u must be an array"),
+    (np.zeros((3, 2)), np.zeros((2, 3)), ValueError, r"^u must have shape \(2,\) or \(2, 2\)"),
+])
+def test_friction_plant_checks_what_it_steps(friction, method, x, u, error, match):
+    with pytest.raises(error, match=match):
+        getattr(friction, method)(x, u)
+
+
+def test_friction_plant_shares_one_input_across_trials(friction):
+    x = np.tile([[5.0], [-5.0], [0.0]], (1, 3))
+    np.testing.assert_array_equal(friction.step(x, [1.0, 2.0]), friction.step(x, np.tile([[1.0], [2.0]], (1, 3))))
+    with pytest.raises(TypeError, match="plant must be a FrictionPlant"):
+        type(friction)("plant", DT)

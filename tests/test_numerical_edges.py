@@ -139,6 +139,20 @@ def test_checker_arguments_never_raise_either():
     assert exercises.check_settling_time(1.0, dt=-1).correct is False
 
 
+@pytest.mark.parametrize("checker", ["check_free_speed", "check_turn_rate", "check_theta_ramp_rate",
+                                     "check_time_constant", "check_a_matrix"])
+@pytest.mark.parametrize("constants", ["x", None, 1.0, {"kv": 0.023}])
+def test_a_checkers_constants_argument_is_feedback_too(checker, constants):
+    feedback = getattr(exercises, checker)(1.0, constants=constants)
+    assert feedback.correct is False and "constants must be a ModuleConstants" in feedback.message
+
+
+@pytest.mark.parametrize("kwargs", [{"voltage": NAN}, {"voltage": 1e308}])
+def test_a_checker_whose_expected_value_is_not_finite_says_so(kwargs):
+    feedback = exercises.check_free_speed(1.0, **kwargs)
+    assert feedback.correct is False and "cannot be checked: the expected value" in feedback.message
+
+
 # 5. fmt -----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("value", [None, "abc", b"1", [1, None], ["1", "2"], True, [[1, 2], [3]], object()])
@@ -156,6 +170,45 @@ def test_fmt_digits(kwargs):
 def test_fmt_still_formats():
     assert ds.fmt(np.array([1.5, -0.0])) == "[1.5000, 0.0000]"
     assert ds.fmt(INF) == "inf" and ds.fmt(2, 0) == "2"
+
+
+def test_fmt_scientific_keeps_every_magnitude():
+    assert ds.fmt(1e-305, sci=True) == "1.0000e-305"
+    assert ds.fmt(-5e-324, 2, sci=True) == "-4.94e-324"
+    assert ds.fmt(np.array([1e-310, -0.0]), 1, sci=True) == "[1.0e-310, 0.0e+00]"
+
+
+def test_fmt_takes_decimals_and_refuses_masked_arrays():
+    from decimal import Decimal
+    assert ds.fmt(Decimal("1.5")) == "1.5000"  # was a RecursionError
+    assert ds.fmt(np.array([Decimal("2.25"), 1])) == "[2.2500, 1.0000]"
+    with pytest.raises(TypeError, match="signalling NaN"):
+        ds.fmt(Decimal("sNaN"))
+    with pytest.raises(TypeError, match="value must be a plain array, got a masked array"):
+        ds.fmt(np.ma.array([1.0, 2.0], mask=[False, True]))
+
+
+def test_a_dt_that_makes_b_d_underflow_is_blamed(plant):
+    with pytest.raises(ValueError, match=r"B_d\^\+ is not finite: dt = 1e-320 s is too small"):
+        ds.PlantInversionFeedforward(plant, 1e-320)  # was an all-NaN B+, blamed on r_next later
+    with pytest.raises(ValueError, match=r"^dt = 5e-324 s is too small for this plant"):
+        ds.Design(dt=5e-324).loop(plant)  # was "is turn_ratio 0?"
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"ka_common": 1e-300, "ka_differential": 1e300}, r"ka_differential / ka_common must be from 1e-06 to .*, got inf"),
+    ({"ka_common": 1e-3, "ka_differential": 1e4}, "numerically singular"),
+    ({"ka_common": 1e-310}, "kv/ka_common = .* is not a normal positive float"),
+])
+def test_coupled_constants_whose_model_is_singular_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ds.CoupledConstants(**kwargs)
+
+
+def test_coupled_mode_ratio_is_bounded_by_name():
+    with pytest.raises(ValueError, match="mode_ratio must be from 1e-06 to 1e"):
+        ds.CoupledConstants.from_mode_ratio(1e300)
+    assert ds.CoupledConstants.from_mode_ratio(1e6).mode_ratio == pytest.approx(1e6)
 
 
 # 6. desaturate ----------------------------------------------------------------------------
