@@ -101,6 +101,8 @@ class StateSpaceLoop:
         x0 = _checks.vector(x0, "x0", n)
         if trials is not None:
             trials = _checks.count(trials, "trials", 1, "a positive integer or None")
+            _checks.affordable(0.0, 8.0 * 4 * (n + self.extra_states) * trials, f"trials = {trials}",
+                               "use fewer trials")  # the estimate, u and their copies, before tiling
         xhat0 = np.concatenate([x0, np.zeros(self.extra_states)])
         xhat0 = xhat0 if trials is None else np.tile(xhat0[:, None], (1, trials))
         self.kalman.reset(xhat0)

@@ -556,10 +556,15 @@ def exponential_turn(constants: ModuleConstants, dt: float, angle: float, *, whe
     margin, hold = _check_profile(margin, hold, dt)
     if constants.turn_ratio == 0.0:
         raise ValueError("the turn cannot be reached: turn_ratio is 0")
+    if abs(angle) > _checks.MAX_MAGNITUDE:
+        raise ValueError(f"angle must be at most {_checks.MAX_MAGNITUDE:.0e} rad in magnitude, got {angle}")
     ratio = abs(constants.turn_ratio)
     sign = math.copysign(1.0, constants.turn_ratio)
     profile = ExponentialProfile(margin * (max_voltage - constants.kv * abs(wheel_speed)),
                                  constants.kv / ratio, constants.ka / ratio)
+    if not np.finfo(float).tiny <= profile.max_velocity < math.inf:
+        raise ValueError(f"max_voltage = {max_voltage} V and margin = {margin} make the profile's top speed "
+                         f"{profile.max_velocity:.3g} rad/s, not a normal positive float")
     state, goal = (0.0, 0.0), (sign * angle, 0.0)
     _, total = profile.timing(state, goal)
     if not total / dt <= MAX_STEPS - 1:  # refused, not cut short: a cut would jump to the target

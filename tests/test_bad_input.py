@@ -410,3 +410,11 @@ def test_friction_plant_shares_one_input_across_trials(friction):
     np.testing.assert_array_equal(friction.step(x, [1.0, 2.0]), friction.step(x, np.tile([[1.0], [2.0]], (1, 3))))
     with pytest.raises(TypeError, match="plant must be a FrictionPlant"):
         type(friction)("plant", DT)
+
+
+def test_loop_reset_refuses_trials_beyond_memory_before_allocating(loop):
+    before = snapshot(loop)
+    with pytest.raises(ValueError, match=r"^trials = 10000000000000000000 would take .* MiB .* use fewer trials"):
+        loop.reset([0.0, 0.0, 0.0], trials=10**19)  # was OverflowError from numpy
+    for a, b in zip(snapshot(loop), before):
+        np.testing.assert_array_equal(a, b)

@@ -529,3 +529,13 @@ def test_big_turn_problems_are_refused_before_they_start(call, match):
 def test_exponential_turn_refuses_what_it_would_cut_short():
     with pytest.raises(ValueError, match=r"angle = 100000.0 rad takes .* more than MAX_STEPS"):
         ds.exponential_turn(PAPER, 0.02, 1e5, hold=0.0)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"angle": 1e308}, r"^angle must be at most 1e\+150 rad"),  # was "goal must ...", a name it never took
+    ({"angle": 1.0, "max_voltage": 1e308}, r"^max_voltage = 1e\+308 V and margin = 0.95 make the profile's top speed"),
+    ({"angle": 1.0, "margin": 5e-324}, "margin = 5e-324 make the profile's top speed"),
+])
+def test_exponential_turn_names_what_leaves_the_float_range(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ds.exponential_turn(PAPER, 0.02, **kwargs)
