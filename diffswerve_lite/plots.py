@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import control
 import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.axes import Axes
 
+from . import _checks
 from .model import INPUT_NAMES, STATE_NAMES
+from .simulation import SimulationResult
 
 STATE_LABELS = ("v_top [rad/s]", "v_bottom [rad/s]", "θ [rad]")
 INPUT_LABELS = ("V_top [V]", "V_bottom [V]")
@@ -28,8 +33,25 @@ def _trial(array, trial):
     return array[trial] if array.ndim == 3 else array
 
 
+def _check_result(result, trial):
+    """A SimulationResult and one of its trials (0 for a one-trial run), checked before any figure."""
+    if not isinstance(result, SimulationResult):
+        raise TypeError(f"result must be a SimulationResult (from simulate), got {type(result).__name__}")
+    trials = result.x.shape[0] if result.x.ndim == 3 else 1
+    return _checks.count(trial, "trial", 0, f"an integer from 0 to {trials - 1} (the run's trials)", trials - 1)
+
+
+def _check_response(response, name: str, field: str, ndim: int):
+    values = getattr(response, field, None)
+    if not isinstance(response, control.TimeResponseData) or np.ndim(values) != ndim:
+        raise TypeError(f"{name} must be the TimeResponseData of {'step_response' if ndim == 3 else 'forced_response'}"
+                        f", got {type(response).__name__}")
+
+
 def plot_step_response(response, voltage: float = 1.0):
     """Fig. 1: each output (rows) for a ``voltage`` step on each input (columns)."""
+    _check_response(response, "response", "outputs", 3)
+    voltage = _checks.finite_scalar(voltage, "voltage")
     fig, axes = plt.subplots(3, 2, sharex=True, figsize=(8.0, 6.0))
     for j, name in enumerate(INPUT_NAMES):
         axes[0, j].set_title(f"{voltage:g} V step on {name}")
@@ -42,6 +64,7 @@ def plot_step_response(response, voltage: float = 1.0):
 
 def plot_forced_response(response):
     """Fig. 2: motor speeds, module angle and the input schedule against time."""
+    _check_response(response, "response", "states", 2)
     fig, (ax_v, ax_theta, ax_u) = plt.subplots(3, 1, sharex=True, figsize=(8.0, 6.0))
     for i in range(2):
         ax_v.plot(response.time, response.states[i], label=STATE_NAMES[i])
@@ -58,6 +81,10 @@ def plot_forced_response(response):
 
 def plot_states(result, trial: int = 0, axes=None):
     """Each state: the true value, the Kalman estimate and the reference, against time."""
+    trial = _check_result(result, trial)
+    if axes is not None and (not isinstance(axes, (list, tuple, np.ndarray)) or len(axes) != 3
+                             or not all(isinstance(ax, Axes) for ax in axes)):
+        raise TypeError(f"axes must be None or 3 matplotlib Axes, got {type(axes).__name__}")
     if axes is None:
         _, axes = plt.subplots(3, 1, sharex=True, figsize=(8.0, 6.0))
     x, xhat = _trial(result.x, trial), _trial(result.xhat, trial)
@@ -75,6 +102,10 @@ def plot_states(result, trial: int = 0, axes=None):
 
 def plot_inputs(result, max_voltage: float = 12.0, trial: int = 0, ax=None):
     """Both motor voltages with the ±max_voltage limits."""
+    trial = _check_result(result, trial)
+    max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
+    if ax is not None and not isinstance(ax, Axes):
+        raise TypeError(f"ax must be None or a matplotlib Axes, got {type(ax).__name__}")
     if ax is None:
         _, ax = plt.subplots(figsize=(8.0, 3.0))
     u = _trial(result.u, trial)
@@ -91,6 +122,8 @@ def plot_inputs(result, max_voltage: float = 12.0, trial: int = 0, ax=None):
 
 def plot_closed_loop(result, max_voltage: float = 12.0, trial: int = 0):
     """States (with reference and estimate) above the voltages, sharing the time axis."""
+    trial = _check_result(result, trial)
+    max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
     fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8.0, 8.0),
                              gridspec_kw={"height_ratios": [1, 1, 1, 0.8]})
     plot_states(result, trial, axes=axes[:3])

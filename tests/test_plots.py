@@ -42,3 +42,21 @@ def test_closed_loop_figure_shows_limits_and_trial():
     np.testing.assert_allclose(reference_line.get_xdata(), result.t + 0.02)
     limits = sorted(line.get_ydata()[0] for line in fig.axes[3].get_lines()[2:])
     assert limits == [-12.0, 12.0]
+
+
+@pytest.mark.parametrize("call, error, match", [
+    (lambda r: ds.plots.plot_closed_loop("run"), TypeError, "^result must be a SimulationResult"),
+    (lambda r: ds.plots.plot_closed_loop(r, trial=3), ValueError, r"^trial must be an integer from 0 to 2"),
+    (lambda r: ds.plots.plot_states(r, trial=-1), ValueError, "^trial must be"),
+    (lambda r: ds.plots.plot_inputs(r, max_voltage="12"), TypeError, "^max_voltage must be a real number"),
+    (lambda r: ds.plots.plot_inputs(r, ax="ax"), TypeError, "^ax must be None or a matplotlib Axes"),
+    (lambda r: ds.plots.plot_states(r, axes=[1, 2, 3]), TypeError, "^axes must be None or 3 matplotlib Axes"),
+    (lambda r: ds.plots.plot_step_response(r), TypeError, "^response must be the TimeResponseData of step_response"),
+    (lambda r: ds.plots.plot_forced_response(None), TypeError, "^response must be the TimeResponseData"),
+])
+def test_plots_check_what_they_draw_before_making_a_figure(call, error, match):
+    result = ds.simulate(ds.plant_model(), np.zeros((5, 3)), trials=3)
+    before = plt.get_fignums()
+    with pytest.raises(error, match=match):
+        call(result)
+    assert plt.get_fignums() == before  # no figure left behind
