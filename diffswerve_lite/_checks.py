@@ -62,6 +62,20 @@ def _holds_bool(value) -> bool:
     return False
 
 
+def _holds_masked(value) -> bool:
+    """True for a masked array, or a (nested) list or tuple holding one: np.array would drop the
+    mask and use the hidden entries."""
+    if isinstance(value, np.ma.MaskedArray):
+        return True
+    return isinstance(value, (list, tuple)) and any(_holds_masked(item) for item in value)
+
+
+def refuse_masked(value, name: str) -> None:
+    if _holds_masked(value):
+        raise TypeError(f"{name} must be a plain array, got a masked array: its hidden entries would be used "
+                        f"(pass the entries you mean, e.g. array.compressed(), or fill them, array.filled(...))")
+
+
 def float_array(value, name: str) -> np.ndarray:
     """``value`` as a new float array (never the caller's own).
 
@@ -72,6 +86,7 @@ def float_array(value, name: str) -> np.ndarray:
         return np.array(value, dtype=float)
     if isinstance(value, (str, bytes)) or value is None:
         raise TypeError(f"{name} must be an array of numbers, got {type(value).__name__}")
+    refuse_masked(value, name)
     if isinstance(value, (list, tuple)) and _holds_bool(value):
         raise TypeError(f"{name} must be an array of real numbers, got bools in {value!r}")
     try:
@@ -184,6 +199,20 @@ def columns_of(estimate: np.ndarray) -> int:
     return estimate.shape[1] if estimate.ndim == 2 else 0
 
 
+def sequence(value, name: str) -> tuple:
+    """A list, tuple or 1-D array as a tuple of its items; TypeError naming ``name`` for a single
+    value (a number, a string, None) where several are expected."""
+    refuse_masked(value, name)
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__") or (
+            isinstance(value, np.ndarray) and value.ndim != 1):
+        if isinstance(value, np.ndarray):
+            raise TypeError(f"{name} must be a sequence (a tuple, a list or a 1-D array), got an array of "
+                            f"shape {value.shape}")
+        raise TypeError(f"{name} must be a sequence (a tuple or a list), got a {type(value).__name__}: "
+                        f"write ({value!r},) for one value")
+    return tuple(value)
+
+
 def positive_vector(value, name: str, length: int) -> np.ndarray:
     array = vector(value, name, length)
     if (array <= 0.0).any():
@@ -204,6 +233,28 @@ def squarable(array: np.ndarray, name: str, what: str) -> np.ndarray:
         raise ValueError(f"{name} must hold numbers from 1.5e-154 to 1.3e154, got {array}: "
                          f"beyond them {what} overflows to inf or underflows to 0")
     return array
+
+
+# The bound on one call's cost. Calls that solve big problems (linear programs, eigenvalues of the
+# delayed loop, long hand-written loops) estimate their time and memory from the problem's size, before
+# anything is allocated, and refuse to start beyond these; each estimate's constant was measured on a
+# 2-core laptop-class machine (README, Conventions: "Limits").
+MAX_SECONDS = 10.0
+MAX_BYTES = 1024**3
+
+
+def affordable(seconds: float, nbytes: float, cause: str, advice: str) -> None:
+    """Refuse a call estimated to take more than MAX_SECONDS or MAX_BYTES (0: not estimated);
+    ``cause`` names the parameters that make it big, ``advice`` says what to change."""
+    if seconds <= MAX_SECONDS and nbytes <= MAX_BYTES:
+        return
+
+    def about(value, unit):
+        return f"about {value:.3g} {unit}" if value < 1e300 else f"more than 1e300 {unit}"
+    cost = about(seconds, "s") + (f" and {about(nbytes / 1024**2, 'MiB')}" if nbytes else "")
+    bound = f"{MAX_SECONDS:g} s" + (f" and {MAX_BYTES / 1024**3:g} GiB" if nbytes else "")
+    raise ValueError(f"{cause} would take {cost} (estimated from its size), more than the bound of {bound} "
+                     f"(diffswerve_lite._checks.MAX_SECONDS, MAX_BYTES): {advice}")
 
 
 def finite_result(array, what: str, cause: str) -> np.ndarray:

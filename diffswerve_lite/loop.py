@@ -87,10 +87,10 @@ class StateSpaceLoop:
 
     @property
     def xhat(self) -> np.ndarray:
-        """The state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
+        """A copy of the state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
         if self.measurement_delay_steps:
-            return self._xhat_now
-        return self.kalman.xhat[:self.plant.nstates]
+            return self._xhat_now.copy()
+        return self.kalman.xhat[:self.plant.nstates]  # kalman.xhat is a copy already
 
     def reset(self, x0, trials: int | None = None) -> None:
         """Start from state x0: estimate x0, feedforward reference x0, next reference 0.
@@ -101,6 +101,8 @@ class StateSpaceLoop:
         x0 = _checks.vector(x0, "x0", n)
         if trials is not None:
             trials = _checks.count(trials, "trials", 1, "a positive integer or None")
+            _checks.affordable(0.0, 8.0 * 4 * (n + self.extra_states) * trials, f"trials = {trials}",
+                               "use fewer trials")  # the estimate, u and their copies, before tiling
         xhat0 = np.concatenate([x0, np.zeros(self.extra_states)])
         xhat0 = xhat0 if trials is None else np.tile(xhat0[:, None], (1, trials))
         self.kalman.reset(xhat0)

@@ -169,6 +169,54 @@ def test_kalman_reset_rejects_and_keeps_state(kalman):
     np.testing.assert_array_equal(kalman.xhat, xhat)
 
 
+@pytest.mark.parametrize("P, error, match", [
+    (np.eye(2), ValueError, r"P must have shape \(3, 3\)"),
+    (np.diag([1.0, NAN, 1.0]), ValueError, "P must hold only finite"),
+    (np.triu(np.ones((3, 3))), ValueError, "P must be symmetric"),
+    (-np.eye(3), ValueError, "P must be positive semidefinite"),
+    ("eye", TypeError, "P must be an array of numbers"),
+])
+def test_kalman_set_p_rejects_and_keeps_state(kalman, P, error, match):
+    kalman.reset()
+    kalman.correct(np.zeros(2), [1.0, 1.0, 1.0])
+    before = kalman.P
+    with pytest.raises(error, match=match):
+        kalman.set_p(P)
+    with pytest.raises(error, match=match):
+        kalman.P = P
+    np.testing.assert_array_equal(kalman.P, before)
+    kalman.predict(np.zeros(2))  # still the steady-state filter: P comes back to P_prior exactly
+    np.testing.assert_array_equal(kalman.P, kalman.P_prior)
+
+
+def test_kalman_shares_no_array_with_the_caller(kalman):
+    kalman.reset()
+    P_prior = kalman.P_prior.copy()
+    kalman.P *= 10  # a copy out, then set: P is 10x, the stored prior is not
+    np.testing.assert_allclose(kalman.P, 10 * P_prior, rtol=1e-15)
+    kalman.reset()
+    np.testing.assert_array_equal(kalman.P, P_prior)
+    x0 = np.array([1.0, 2.0, 3.0])
+    kalman.reset(x0)
+    x0[:] = 0.0  # copied in
+    kalman.xhat[:] = 0.0  # copied out
+    np.testing.assert_array_equal(kalman.xhat, [1.0, 2.0, 3.0])
+    for name in ("K", "P_prior", "P_posterior", "A_d", "R_d"):  # the model is read-only
+        with pytest.raises(ValueError, match="read-only"):
+            getattr(kalman, name)[0, 0] = 1.0
+    np.testing.assert_array_equal(kalman.P_prior, P_prior)
+
+
+@pytest.mark.parametrize("aware", [False, True])
+def test_loop_xhat_is_a_copy(plant, aware):
+    design = ds.PAPER_DESIGN.replace(delay_aware_estimate=aware)
+    lp = design.loop(plant, DT if aware else 0.0)
+    lp.reset([1.0, 2.0, 3.0])
+    with pytest.raises(AttributeError):
+        lp.xhat += 1  # changes a copy, then cannot set it: the estimate is untouched
+    np.testing.assert_array_equal(lp.xhat, [1.0, 2.0, 3.0])
+
+
 def test_lqr_calculate_rejects_and_keeps_u(plant):
     lqr = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT)
     lqr.calculate([0.0, 0.0, 0.0], [1.0, 1.0, 1.0])
@@ -302,3 +350,72 @@ def test_design(changes, error, match):
 def test_a_delay_as_long_as_the_run_is_refused(plant):
     with pytest.raises(ValueError, match="measurement_delay must be shorter than the run"):
         ds.simulate(plant, np.zeros((5, 3)), measurement_delay=0.1)  # 5 steps of 20 ms
+
+
+MASKED = np.ma.array([1.0, 2.0, 3.0], mask=[False, True, False])
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda plant, kf: ds.desaturate(MASKED[:2], 12.0), "u"),
+    (lambda plant, kf: kf.correct([0.0, 0.0], MASKED), "y"),
+    (lambda plant, kf: kf.reset([MASKED, MASKED]), "x0"),
+    (lambda plant, kf: ds.LQR(plant, MASKED, (12, 12), DT), "x_max"),
+    (lambda plant, kf: ds.simulate(plant, np.ma.array(np.zeros((5, 3)))), "references"),
+    (lambda plant, kf: ds.Design(meas_std=MASKED), "meas_std"),
+    (lambda plant, kf: ds.turn_envelope(dts=np.ma.array([0.02])), "dts"),
+])
+def test_masked_arrays_are_refused_not_unmasked(plant, call, name):
+    kf = ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT)
+    with pytest.raises(TypeError, match=rf"^{name} must be a plain array, got a masked array"):
+        call(plant, kf)
+
+
+@pytest.mark.parametrize("call, name", [
+    (lambda: ds.discretize_r(-np.eye(3), DT), "R must be positive semidefinite"),
+    (lambda: ds.discretize_r([[1.0, 2.0], [0.0, 1.0]], DT), "R must be symmetric"),
+    (lambda: ds.discretize_aq(np.eye(2), np.diag([1.0, -1.0]), DT), "Q must be positive semidefinite"),
+])
+def test_covariances_must_be_covariances(call, name):
+    with pytest.raises(ValueError, match=name):
+        call()
+
+
+@pytest.mark.parametrize("kwargs, name", [({"dts": 0.02}, "dts"), ({"angles": 1.5}, "angles"),
+                                          ({"fractions": "0"}, "fractions"),
+                                          ({"constants": ds.ModuleConstants()}, "constants")])
+def test_turn_envelope_names_the_parameter_given_one_value_for_many(kwargs, name):
+    with pytest.raises(TypeError, match=rf"^{name} must be a sequence \(a tuple or a list\), got a"):
+        ds.turn_envelope(**kwargs)
+
+
+@pytest.fixture
+def friction():
+    return ds.FrictionPlant(ds.CoupledConstants(ks=0.3)).sampled(DT)
+
+
+@pytest.mark.parametrize("method", ["step", "friction", "compensated"])
+@pytest.mark.parametrize("x, u, error, match", [
+    ([NAN, 0.0, 0.0], [0.0, 0.0], ValueError, "^x must hold only finite"),  # was "(please report)"
+    ([0.0, 0.0], [0.0, 0.0], ValueError, r"^x must have shape \(3,\)"),
+    ([0.0, 0.0, 0.0], [INF, 0.0], ValueError, "^u must hold only finite"),
+    ([0.0, 0.0, 0.0], "12", TypeError, "^u must be an array"),
+    (np.zeros((3, 2)), np.zeros((2, 3)), ValueError, r"^u must have shape \(2,\) or \(2, 2\)"),
+])
+def test_friction_plant_checks_what_it_steps(friction, method, x, u, error, match):
+    with pytest.raises(error, match=match):
+        getattr(friction, method)(x, u)
+
+
+def test_friction_plant_shares_one_input_across_trials(friction):
+    x = np.tile([[5.0], [-5.0], [0.0]], (1, 3))
+    np.testing.assert_array_equal(friction.step(x, [1.0, 2.0]), friction.step(x, np.tile([[1.0], [2.0]], (1, 3))))
+    with pytest.raises(TypeError, match="plant must be a FrictionPlant"):
+        type(friction)("plant", DT)
+
+
+def test_loop_reset_refuses_trials_beyond_memory_before_allocating(loop):
+    before = snapshot(loop)
+    with pytest.raises(ValueError, match=r"^trials = 10000000000000000000 would take .* MiB .* use fewer trials"):
+        loop.reset([0.0, 0.0, 0.0], trials=10**19)  # was OverflowError from numpy
+    for a, b in zip(snapshot(loop), before):
+        np.testing.assert_array_equal(a, b)
