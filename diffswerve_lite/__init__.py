@@ -1,8 +1,10 @@
 """diffswerve_lite: the math of "Differential Swerve State Space Controller Design".
 
 ``import diffswerve_lite`` loads only the math (numpy, scipy, python-control). The notebook
-tools, ``exercises``, ``interactive``, ``plots``, ``robot``, ``classroom`` and ``bench``, load
-on first use (``ds.plots.use_style()`` imports matplotlib's pyplot then, not before).
+helpers ``exercises``, ``interactive`` and ``plots``, the robot code generator ``robot``, and the
+instructor's ``classroom`` subpackage load on first use (``ds.plots.use_style()`` imports
+matplotlib's pyplot then, not before). The benchmarks and the browser test harness are not part of
+the package: they live in the clone's ``benchmarks/`` and ``tests/browser/``.
 """
 
 import importlib
@@ -50,18 +52,18 @@ from .turning import (
     time_optimal_turn,
 )
 
-NOTEBOOK_TOOLS = ("bench", "classroom", "exercises", "interactive", "plots", "robot")
+LAZY_MODULES = ("classroom", "exercises", "interactive", "plots", "robot")
 
 
 def __getattr__(name):
-    # PEP 562: a notebook tool is imported the first time it is asked for.
-    if name in NOTEBOOK_TOOLS:
+    # PEP 562: a helper module is imported the first time it is asked for.
+    if name in LAZY_MODULES:
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(set(globals()) | set(NOTEBOOK_TOOLS))
+    return sorted(set(globals()) | set(LAZY_MODULES))
 
 
 __all__ = [

@@ -1,12 +1,19 @@
-"""The classroom build commands: slides, student copies, HTML, refresh and the CLI."""
+"""The classroom build commands: slides, student copies, HTML, refresh and the CLI.
 
+The stored notebooks are exported once per session (slides and pages into one folder, the student
+copies into another, those executed once), and every check on them reads that one export.
+"""
+
+import contextlib
 import errno
 import html
 import json
 import os
+import pathlib
 import re
 import subprocess
 import sys
+import urllib.parse
 
 import matplotlib
 import pytest
@@ -14,8 +21,10 @@ import pytest
 matplotlib.use("Agg")
 
 from diffswerve_lite import classroom  # noqa: E402
+from diffswerve_lite.classroom import cli, exports, files  # noqa: E402
 
-NOTEBOOKS = classroom.notebook_paths()
+CLONE = pathlib.Path(__file__).resolve().parents[1]
+NOTEBOOKS = classroom.notebook_paths(CLONE / "notebooks")
 
 
 def text_of(html_page):
@@ -62,8 +71,29 @@ def assert_self_contained(folder, page):
         assert (folder / url.split("?")[0]).is_file(), url
 
 
-def test_slides(tmp_path):
-    written = classroom.export(NOTEBOOKS, tmp_path, "slides")
+@pytest.fixture(scope="session")
+def exported(tmp_path_factory):
+    """Slides and pages of the stored notebooks, exported once into one folder (as for offline use)."""
+    folder = tmp_path_factory.mktemp("exported")
+    written = {kind: classroom.export(NOTEBOOKS, folder, kind) for kind in ("slides", "html")}
+    return folder, written
+
+
+@pytest.fixture(scope="session")
+def student_copies(tmp_path_factory):
+    """The student copies, written once, and each executed once: {path: (as written, as executed)}."""
+    import nbformat
+    folder = tmp_path_factory.mktemp("student")
+    copies = {}
+    for path in classroom.export(NOTEBOOKS, folder, "student"):
+        written = nbformat.read(path, as_version=4)
+        copies[path] = (written, classroom.execute(nbformat.read(path, as_version=4), folder))  # raises on error
+    return copies
+
+
+def test_slides(exported):
+    tmp_path, written = exported
+    written = written["slides"]
     assert [p.name for p in written] == [f"{p.stem}.slides.html" for p in NOTEBOOKS]
     assert all((tmp_path / name).is_file() for name in ASSETS)
     solutions = dict()
@@ -89,8 +119,9 @@ def test_slides(tmp_path):
                 assert "figure above" not in source, path.name
 
 
-def test_html_has_the_outputs(tmp_path):
-    written = classroom.export(NOTEBOOKS, tmp_path, "html")
+def test_html_has_the_outputs(exported):
+    tmp_path, written = exported
+    written = written["html"]
     assert [p.name for p in written] == [f"{p.stem}.html" for p in NOTEBOOKS]
     assert all((tmp_path / name).is_file() for name in ASSETS if "reveal" not in name)
     validation = text_of((tmp_path / "02_validation.html").read_text())
@@ -103,15 +134,13 @@ def test_html_has_the_outputs(tmp_path):
 
 
 def test_links_between_notebooks_point_to_the_pages():
-    from diffswerve_lite import exports
     source = "the [pseudoinverse](00_start_here.ipynb#Pseudoinverse), [06](06_closed_loop.ipynb), [web](https://x.org/a.ipynb)"
     assert exports.linked_to_pages(source) == ("the [pseudoinverse](00_start_here.html#Pseudoinverse), "
                                                "[06](06_closed_loop.html), [web](https://x.org/a.ipynb)")
 
 
-def test_index_lists_every_notebook_in_paper_order(tmp_path):
-    classroom.export(NOTEBOOKS, tmp_path, "slides")
-    classroom.export(NOTEBOOKS, tmp_path, "html")
+def test_index_lists_every_notebook_in_paper_order(exported):
+    tmp_path, _ = exported
     index = (tmp_path / "index.html").read_text()
     assert_self_contained(tmp_path, index)
     hrefs = [href for line in re.findall(r'<p class="links">(.*?)</p>', index)
@@ -122,7 +151,6 @@ def test_index_lists_every_notebook_in_paper_order(tmp_path):
 
 def test_vendored_versions_are_the_recorded_ones():
     """vendor/README.md is the one record of the versions: it must name the files' own."""
-    from diffswerve_lite import exports
     record = (exports.VENDOR / "README.md").read_text()
     reveal = (exports.VENDOR / "reveal.js/dist/reveal.js").read_text()[:200]
     assert re.search(r"reveal\.js (\d+\.\d+\.\d+)", reveal).group(1) in record  # the file's own header
@@ -132,27 +160,32 @@ def test_vendored_versions_are_the_recorded_ones():
     assert f"jupyter-server-mathjax` {version('jupyter-server-mathjax')}" in record
 
 
-def test_student_copies_have_no_solutions_and_run(tmp_path):
-    import nbformat
-    written = classroom.export(NOTEBOOKS, tmp_path, "student")
-    assert [p.name for p in written] == [p.name for p in NOTEBOOKS]
-    for copy in written:
-        nb = nbformat.read(copy, as_version=4)
-        assert not any("solution" in c.metadata.get("tags", []) for c in nb.cells)
-        assert all(not c.outputs for c in nb.cells if c.cell_type == "code")
-        classroom.execute(nb, tmp_path)  # raises on any error
-        checks = [c for c in nb.cells if c.cell_type == "code" and "check_" in c.source]
+def test_student_copies_are_every_notebook_without_solutions_or_outputs(student_copies):
+    assert [p.name for p in student_copies] == [p.name for p in NOTEBOOKS]
+    for copy, (nb, _) in student_copies.items():
+        assert not any("solution" in c.metadata.get("tags", []) for c in nb.cells), copy.name
+        assert all(not c.outputs and c.execution_count is None for c in nb.cells if c.cell_type == "code")
+
+
+def test_student_copies_run_and_every_checker_says_not_answered_yet(student_copies):
+    for copy, (_, ran) in student_copies.items():  # the fixture's run raised on any error
+        checks = [c for c in ran.cells if c.cell_type == "code" and "check_" in c.source]
         assert checks, copy.name
         for cell in checks:
             shown = "".join(o.get("data", {}).get("text/plain", "") for o in cell.outputs)
             assert shown.startswith("Not answered yet"), (copy.name, shown)
 
 
-def test_refresh_strips_widget_views():
-    for path in NOTEBOOKS:
-        for cell in json.loads(path.read_text())["cells"]:
-            for output in cell.get("outputs", []):
-                assert classroom.WIDGET_VIEW not in output.get("data", {}), path.name
+def test_refresh_strips_widget_views_and_keeps_the_rest(tmp_path):
+    path = write_notebook(tmp_path / "widget.ipynb", "import ipywidgets\nipywidgets.IntSlider(3)",
+                          "print('kept')")
+    ran = classroom.execute(classroom.read(path), tmp_path)  # what refresh starts from has the view
+    assert any(classroom.WIDGET_VIEW in o.get("data", {}) for o in ran.cells[0].outputs)
+    classroom.refresh([path])
+    stored = json.loads(path.read_text())
+    assert "widgets" not in stored["metadata"]
+    assert stored["cells"][0]["outputs"] == [] and stored["cells"][0]["execution_count"] == 1
+    assert [("".join(o["text"])) for o in stored["cells"][1]["outputs"]] == ["kept\n"]
 
 
 # --- The command line: where it finds the notebooks, user mistakes, refresh --------------------------
@@ -165,20 +198,25 @@ def write_notebook(path, *sources):
     return path
 
 
+def one_notebook_folder(folder, name="01_mine.ipynb"):
+    """folder/notebooks with one small notebook in it; returns the notebooks folder."""
+    (folder / "notebooks").mkdir()
+    write_notebook(folder / "notebooks" / name, "x = 1", "print(x)")
+    return folder / "notebooks"
+
+
 def run_cli(*args, cwd):
     """The CLI as a user runs it, in a fresh process (so stderr includes the kernel's)."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(classroom.REPO), os.environ.get("PYTHONPATH", "")])}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(CLONE), os.environ.get("PYTHONPATH", "")])}
     return subprocess.run([sys.executable, "-m", "diffswerve_lite.classroom", *args], cwd=cwd, env=env,
                           capture_output=True, text=True, timeout=300)
 
 
-def test_default_folder_is_dot_notebooks_then_the_clones(tmp_path, monkeypatch):
-    assert classroom.default_folder(tmp_path) == classroom.NOTEBOOKS
+def test_default_folder_is_dot_notebooks_in_the_working_directory_only(tmp_path):
+    with pytest.raises(classroom.ClassroomError, match=r"no notebooks folder here \(.*notebooks\); pass --notebooks"):
+        classroom.default_folder(tmp_path)  # not the clone's, wherever the package sits
     (tmp_path / "notebooks").mkdir()
     assert classroom.default_folder(tmp_path) == tmp_path / "notebooks"
-    monkeypatch.setattr(classroom, "NOTEBOOKS", tmp_path / "not_a_clone" / "notebooks")
-    with pytest.raises(classroom.ClassroomError, match="looked in .*elsewhere.*not_a_clone"):
-        classroom.default_folder(tmp_path / "elsewhere")
 
 
 def test_cli_uses_dot_notebooks_and_the_notebooks_option(tmp_path):
@@ -195,7 +233,9 @@ def test_cli_uses_dot_notebooks_and_the_notebooks_option(tmp_path):
 
 
 @pytest.mark.parametrize("args, setup, message", [
-    (["html", "taken"], lambda d: (d / "taken").write_text("a file"), "taken: exists and is not a folder"),
+    (["html", "taken"], lambda d: one_notebook_folder(d).with_name("taken").write_text("a file"),
+     "taken: exists and is not a folder"),
+    (["html", "out"], lambda d: None, "no notebooks folder here"),
     (["refresh", "missing.ipynb"], lambda d: None, "missing.ipynb: no such notebook"),
     (["refresh", "notes.txt"], lambda d: (d / "notes.txt").write_text("{}"), "notes.txt: not a notebook"),
     (["refresh", "junk.ipynb"], lambda d: (d / "junk.ipynb").write_text("not json"),
@@ -208,8 +248,8 @@ def test_cli_uses_dot_notebooks_and_the_notebooks_option(tmp_path):
     (["slides", "out", "--notebooks", "absent"], lambda d: None, "--notebooks absent: not a folder"),
     (["slides"], lambda d: None, "the following arguments are required: outdir"),
     (["publish", "out"], lambda d: None, "invalid choice: 'publish'"),
-], ids=["outdir_is_a_file", "missing_notebook", "not_ipynb", "not_json", "not_a_notebook", "failing_cell",
-        "empty_folder", "no_folder", "no_outdir", "unknown_command"])
+], ids=["outdir_is_a_file", "no_notebooks_folder", "missing_notebook", "not_ipynb", "not_json", "not_a_notebook",
+        "failing_cell", "empty_folder", "no_folder", "no_outdir", "unknown_command"])
 def test_every_user_mistake_is_one_line_on_stderr(tmp_path, monkeypatch, capfd, args, setup, message):
     """In this process for speed; capfd also catches what the kernel writes to the shared stderr."""
     setup(tmp_path)
@@ -251,14 +291,14 @@ def test_refresh_leaves_the_old_file_intact_when_the_write_fails(tmp_path, monke
     def disk_full(fd):
         raise OSError(errno.ENOSPC, "No space left on device")
 
-    monkeypatch.setattr(classroom, "execute", lambda nb, cwd, path=None: nb)  # no kernel needed here
-    monkeypatch.setattr(classroom.os, "fsync", disk_full)  # after part of the file was written
+    monkeypatch.setattr(cli, "execute", lambda nb, cwd, path=None: nb)  # no kernel needed here
+    monkeypatch.setattr(files.os, "fsync", disk_full)  # after part of the file was written
     with pytest.raises(classroom.ClassroomError, match=r"\(No space left on device\); the old file is intact"):
         classroom.refresh([path])
     assert path.read_bytes() == old
     assert [p.name for p in tmp_path.iterdir()] == ["stored.ipynb"]  # no temporary file left behind
     monkeypatch.undo()
-    monkeypatch.setattr(classroom, "execute", lambda nb, cwd, path=None: nb)
+    monkeypatch.setattr(cli, "execute", lambda nb, cwd, path=None: nb)
     classroom.refresh([path])
     assert path.stat().st_mode & 0o777 == 0o644  # the replaced file keeps its permissions
 
@@ -269,3 +309,132 @@ def test_refresh_leaves_the_old_file_intact_when_a_cell_fails(tmp_path):
     with pytest.raises(classroom.ClassroomError, match="cell 2 failed: RuntimeError: broken"):
         classroom.refresh([path])
     assert path.read_bytes() == old
+
+
+# --- No file of the user's is lost (issue 19): through the CLI, as a user runs it -----------------------
+
+def tree(folder):
+    """Every file and folder under ``folder``: {relative path: bytes, or None for a folder}."""
+    return {str(p.relative_to(folder)): (None if p.is_dir() else p.read_bytes()) for p in sorted(folder.rglob("*"))}
+
+
+def assert_one_line_error(done, *fragments):
+    assert done.returncode == 1, (done.returncode, done.stdout, done.stderr)
+    assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr, done.stderr
+    assert done.stderr.startswith("python -m diffswerve_lite.classroom: error: "), done.stderr
+    for fragment in fragments:
+        assert fragment in done.stderr, done.stderr
+
+
+@pytest.mark.parametrize("kind", ["student", "html", "slides"])
+@pytest.mark.parametrize("outdir, relation", [("notebooks", "is"), (".", "contains"), ("notebooks/out", "is inside"),
+                                              ("notebooks/../notebooks", "is")])
+def test_an_outdir_that_is_contains_or_is_inside_the_notebooks_folder_is_refused(tmp_path, kind, outdir, relation):
+    notebooks = one_notebook_folder(tmp_path)
+    before = tree(tmp_path)
+    done = run_cli(kind, outdir, "--notebooks", "notebooks", cwd=tmp_path)
+    assert_one_line_error(done, f"OUTDIR {outdir} {relation} the notebooks folder notebooks",
+                          "so no notebook is overwritten")
+    assert tree(tmp_path) == before  # the notebooks as they were, and no OUTDIR made
+    assert notebooks.is_dir()
+
+
+def test_a_refused_export_leaves_no_outdir_behind(tmp_path):
+    notebooks = one_notebook_folder(tmp_path)
+    (notebooks / "02_broken.ipynb").write_text("not json")
+    for kind in ("student", "html", "slides"):
+        done = run_cli(kind, "new/out", cwd=tmp_path)
+        assert_one_line_error(done, "02_broken.ipynb: not a valid notebook")
+        assert not (tmp_path / "new").exists(), kind
+
+
+@pytest.mark.parametrize("kind, name", [("student", "01_mine.ipynb"), ("html", "01_mine.html"),
+                                        ("slides", "01_mine.slides.html"), ("html", "index.html"),
+                                        ("slides", "_static/README.md")])
+def test_a_folder_in_a_files_place_is_refused_before_anything_is_written(tmp_path, kind, name):
+    one_notebook_folder(tmp_path)
+    (tmp_path / "out" / name).mkdir(parents=True)
+    (tmp_path / "out" / name / "mine.txt").write_text("the user's")
+    before = tree(tmp_path / "out")
+    done = run_cli(kind, "out", cwd=tmp_path)
+    assert_one_line_error(done, f"out/{name}: a folder is in the place of the file to write")
+    assert tree(tmp_path / "out") == before
+
+
+@contextlib.contextmanager
+def mounted_tmpfs(folder, options):
+    """A tmpfs mounted on ``folder`` (root only: as root, chmod does not stop a write, a mount does)."""
+    if not hasattr(os, "geteuid") or os.geteuid() != 0:
+        pytest.skip("mounting a tmpfs needs root (and a non-root user's chmod is tested by the OS already)")
+    folder.mkdir(parents=True, exist_ok=True)
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(folder)], capture_output=True,
+                          text=True)
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {done.stderr.strip() or done.returncode}")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)], check=True)
+
+
+@pytest.mark.parametrize("kind", ["student", "html"])
+@pytest.mark.parametrize("outdir", ["readonly", "readonly/new"])
+def test_a_read_only_folder_is_one_line(tmp_path, kind, outdir):
+    one_notebook_folder(tmp_path)
+    with mounted_tmpfs(tmp_path / "readonly", "ro,size=64k"):
+        done = run_cli(kind, outdir, cwd=tmp_path)
+        assert_one_line_error(done, "Read-only file system")
+        assert tree(tmp_path / "readonly") == {}
+
+
+def fill(folder):
+    """Fill the file system of ``folder`` with one file; returns it."""
+    filler = folder / "filler"
+    with contextlib.suppress(OSError), open(filler, "wb") as handle:
+        while True:
+            handle.write(b"x" * 4096)
+            handle.flush()
+    return filler
+
+
+@pytest.mark.parametrize("kind", ["student", "html", "slides"])
+def test_a_full_disk_is_one_line_and_keeps_the_old_files(tmp_path, kind):
+    one_notebook_folder(tmp_path)
+    with mounted_tmpfs(tmp_path / "disk", "size=64k") as disk:
+        # A new OUTDIR: removed again when a write fails. The exports' assets alone need 1 MB.
+        if kind == "student":
+            fill(disk)
+        done = run_cli(kind, "disk/new", cwd=tmp_path)
+        assert_one_line_error(done, "No space left on device")
+        assert sorted(p.name for p in disk.iterdir()) == (["filler"] if kind == "student" else [])
+        # An OUTDIR with an earlier export in it: every old file intact, no temporary file left.
+        (disk / "filler").unlink(missing_ok=True)
+        old = {name: f"an earlier {name}".encode() for name in ("01_mine.ipynb", "01_mine.html",
+                                                                "01_mine.slides.html", "index.html")}
+        (disk / "old").mkdir()
+        for name, content in old.items():
+            (disk / "old" / name).write_bytes(content)
+        fill(disk)
+        done = run_cli(kind, "disk/old", cwd=tmp_path)
+        assert_one_line_error(done, "No space left on device")
+        assert tree(disk / "old") == old
+
+
+def test_index_and_pages_escape_every_file_name(tmp_path):
+    hostile = '01_x"><img src=x onerror=alert(1)>.ipynb'
+    (tmp_path / "notebooks").mkdir()
+    path = write_notebook(tmp_path / "notebooks" / hostile, "print(1)")
+    for kind in ("html", "slides"):
+        classroom.export([path], tmp_path / "out", kind)
+    index = (tmp_path / "out" / "index.html").read_text()
+    assert "<img" not in index and "onerror=" not in index
+    hrefs = re.findall(r'<a href="([^"]*)"', index)
+    assert [html.unescape(h) for h in hrefs] == [urllib.parse.quote(hostile[:-6] + suffix)
+                                                 for suffix in (".html", ".slides.html")]
+    for page in (tmp_path / "out").glob("*.html"):
+        assert "<img src=x" not in page.read_text(), page.name
+
+
+def test_a_slider_pointer_escapes_the_file_name():
+    cell = exports.slider_pointer(pathlib.Path("04_<b>bold<b>`x`.ipynb"))
+    assert "<b>" not in cell.source and "<code>04_&lt;b&gt;bold&lt;b&gt;`x`.ipynb</code>" in cell.source

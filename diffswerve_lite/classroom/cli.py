@@ -1,126 +1,42 @@
-"""Notebook tools: python -m diffswerve_lite.classroom COMMAND [--notebooks DIR]
+"""The instructor's commands: python -m diffswerve_lite.classroom COMMAND [--notebooks DIR]
 
   refresh [NB...]  re-execute notebooks in place (stored outputs, counts 1..N), each written atomically
   slides OUTDIR    one reveal.js slide deck (HTML) per notebook; setup and solution cells skipped
   student OUTDIR   student copies: no cells tagged "solution", no outputs; each runs top to bottom
   html OUTDIR      every notebook, with its stored outputs, as standalone HTML for reading
 
-The notebooks are those in --notebooks DIR; by default ./notebooks when it exists, else the clone's folder.
+The notebooks are those in --notebooks DIR, by default ./notebooks in the working directory. An OUTDIR
+that is, contains or is inside that folder is refused. Every file is written atomically; a refused
+command writes nothing and leaves no OUTDIR behind.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import pathlib
-import subprocess
+import shutil
 import sys
-import tempfile
 
-REPO = pathlib.Path(__file__).resolve().parent.parent
-NOTEBOOKS = REPO / "notebooks"
-CELL_TIMEOUT = 120  # seconds, as nbval's --nbval-cell-timeout
-WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+from . import exports
+from .files import (
+    WIDGET_VIEW,
+    ClassroomError,
+    check_outdir,
+    check_targets,
+    default_folder,
+    execute,
+    find_notebooks,
+    os_error_line,
+    read,
+    student_copy,
+    write_atomically,
+)
 
-
-class ClassroomError(Exception):
-    """A user mistake or a failed notebook: the CLI prints it as one line and exits non-zero."""
-
-
-def default_folder(cwd: pathlib.Path | None = None) -> pathlib.Path:
-    """./notebooks when it exists, else the clone's notebooks/ folder."""
-    here = (cwd or pathlib.Path.cwd()) / "notebooks"
-    for folder in (here, NOTEBOOKS):
-        if folder.is_dir():
-            return folder
-    raise ClassroomError(f"no notebooks folder: looked in {here} and {NOTEBOOKS}; pass --notebooks DIR")
-
-
-def notebook_paths(folder: pathlib.Path = NOTEBOOKS) -> list[pathlib.Path]:
-    """The teaching notebooks, in paper order (their file names start with the number)."""
-    return sorted(p for p in folder.glob("*.ipynb") if not p.name.startswith("."))
-
-
-def find_notebooks(folder: pathlib.Path) -> list[pathlib.Path]:
-    """notebook_paths, or an error saying where it looked."""
-    if not folder.is_dir():
-        raise ClassroomError(f"--notebooks {folder}: not a folder")
-    paths = notebook_paths(folder)
-    if not paths:
-        raise ClassroomError(f"no notebook (*.ipynb) found in {folder.resolve()}")
-    return paths
-
-
-def read(path: pathlib.Path):
-    """The notebook at ``path``, or a ClassroomError naming what is wrong with the file."""
-    import nbformat
-    if not path.is_file():
-        raise ClassroomError(f"{path}: no such notebook")
-    if path.suffix != ".ipynb":
-        raise ClassroomError(f"{path}: not a notebook (expected a .ipynb file)")
-    try:
-        nb = nbformat.read(path, as_version=4)
-        nbformat.validate(nb)
-    except Exception as error:  # nbformat raises JSON, Unicode, key and validation errors alike
-        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        raise ClassroomError(f"{path}: not a valid notebook ({reason})") from error
-    return nb
-
-
-def execute(nb, cwd: pathlib.Path, path: pathlib.Path | None = None):
-    """Run a notebook top to bottom in a fresh python3 kernel, without timing metadata.
-
-    Consecutive prints to one stream are merged into one output (coalesce_streams), so the stored
-    notebook does not depend on how the kernel happened to flush. A failing cell raises ClassroomError.
-    """
-    from jupyter_client.kernelspec import NoSuchKernel
-    from nbclient import NotebookClient
-    from nbclient.exceptions import CellExecutionError, CellTimeoutError, DeadKernelError
-    failed = []  # cell indices whose error was reported; the last one is the one that stops the run
-    # The kernel's own stderr (ipykernel >= 7 warns on every start about unencrypted local TCP; libzmq
-    # can print an assertion as a killed kernel dies) would reach ours: what a cell does is reported
-    # from its outputs instead (a failing cell as one line, below).
-    client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3", record_timing=False,
-                            coalesce_streams=True, resources={"metadata": {"path": str(cwd)}},
-                            extra_arguments=["--IPKernelApp.log_level=ERROR"],
-                            on_cell_error=lambda cell, cell_index, execute_reply: failed.append(cell_index))
-    name = path if path is not None else "notebook"
-    try:
-        client.execute(stderr=subprocess.DEVNULL)  # passed on to the kernel's Popen
-    except CellExecutionError as error:
-        value = (error.evalue.strip().splitlines() or [""])[0]
-        raise ClassroomError(f"{name}: cell {failed[-1] + 1 if failed else '?'} failed: {error.ename}: {value}") \
-            from error
-    except CellTimeoutError as error:
-        raise ClassroomError(f"{name}: a cell ran longer than {CELL_TIMEOUT} s") from error
-    except DeadKernelError as error:
-        raise ClassroomError(f"{name}: the kernel died") from error
-    except NoSuchKernel as error:
-        raise ClassroomError(f"{name}: no python3 kernel installed (pip install ipykernel)") from error
-    return nb
-
-
-def write_atomically(nb, path: pathlib.Path) -> None:
-    """Write to a temporary file in the same folder, then os.replace: the old file stays intact on failure."""
-    import nbformat
-    text = nbformat.writes(nb)
-    if not text.endswith("\n"):
-        text += "\n"  # as nbformat.write does
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-            handle.flush()
-            os.fsync(handle.fileno())
-        if path.exists():
-            os.chmod(tmp, path.stat().st_mode & 0o7777)  # mkstemp makes it private (0600)
-        os.replace(tmp, path)
-    except BaseException:
-        pathlib.Path(tmp).unlink(missing_ok=True)
-        raise
+KINDS = ("slides", "student", "html")
 
 
 def refresh(paths) -> None:
+    """Re-execute each notebook and store it in place (atomically), without widget views."""
     paths = [pathlib.Path(p) for p in paths]
     for path in paths:  # every file checked before the first (slow) run
         read(path)
@@ -137,52 +53,58 @@ def refresh(paths) -> None:
         except OSError as error:
             raise ClassroomError(f"{path}: could not write ({error.strerror or error}); the old file is intact") \
                 from error
-        shown = path.resolve()
-        print(f"refreshed {shown.relative_to(REPO) if shown.is_relative_to(REPO) else path}")
+        print(f"refreshed {path}")
 
 
-def student_copy(nb):
-    """A copy without the cells tagged ``solution`` and without outputs, ready to hand out."""
-    import copy
-    nb = copy.deepcopy(nb)
-    nb.cells = [c for c in nb.cells if "solution" not in c.get("metadata", {}).get("tags", [])]
-    for cell in nb.cells:
-        if cell.cell_type == "code":
-            cell.outputs, cell.execution_count = [], None
-    return nb
+def target_name(path: pathlib.Path, kind: str) -> str:
+    return path.name if kind == "student" else exports.page_name(path, kind)
 
 
-def prepare_outdir(outdir: pathlib.Path) -> None:
-    if outdir.exists() and not outdir.is_dir():
-        raise ClassroomError(f"OUTDIR {outdir}: exists and is not a folder")
+def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | None = None) -> list[pathlib.Path]:
+    """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html".
+
+    Everything is checked before anything is written (the notebooks, OUTDIR against ``notebooks``, by
+    default the folder of the first notebook, and no folder in a file's place); OUTDIR is created
+    only then, and removed again if this call created it and a write fails."""
+    if kind not in KINDS:
+        raise ValueError(f"kind: expected one of {KINDS}, got {kind!r}")
+    paths = [pathlib.Path(p) for p in paths]
+    outdir = pathlib.Path(outdir)
+    folders = [pathlib.Path(notebooks)] if notebooks is not None else []
+    folders += sorted({p.parent for p in paths} - {f.resolve() for f in folders} - set(folders))
+    for folder in folders:
+        check_outdir(outdir, folder)
+    notebooks_read = [(path, read(path)) for path in paths]
+    targets = [outdir / target_name(path, kind) for path in paths]
+    if kind != "student":
+        exports.mathjax_folder()  # raises now, not after the pages, when MathJax is missing
+        targets += exports.asset_targets(outdir)
+    check_targets(targets)
+    created = None  # the topmost folder this call creates, removed again if a write fails
+    if not outdir.exists():
+        created = outdir
+        while not created.parent.exists():
+            created = created.parent
     try:
         outdir.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise ClassroomError(f"OUTDIR {outdir}: cannot create it ({error.strerror or error})") from error
-
-
-def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
-    """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html"."""
-    import nbformat
-
-    from . import exports
-    prepare_outdir(outdir)
-    notebooks = [(path, read(path)) for path in paths]  # every file checked before anything is written
-    written = []
-    for path, nb in notebooks:
-        if kind == "student":
-            target = outdir / path.name
-            nbformat.write(student_copy(nb), target)
-        else:
-            target = exports.write(nb, path, outdir, kind)
-        written.append(target)
-        print(f"wrote {target}")
-    if kind != "student":
-        print(f"wrote {exports.finish(outdir, paths)}")
+        written = []
+        for (path, nb), target in zip(notebooks_read, targets):
+            if kind == "student":
+                write_atomically(student_copy(nb), target)
+            else:
+                exports.write(nb, path, outdir, kind)
+            written.append(target)
+            print(f"wrote {target}")
+        if kind != "student":
+            print(f"wrote {exports.finish(outdir, paths)}")
+    except BaseException:
+        if created is not None:
+            shutil.rmtree(created, ignore_errors=True)  # only what this call wrote is in it
+        raise
     return written
 
 
-class _Parser(argparse.ArgumentParser):
+class OneLineParser(argparse.ArgumentParser):
     """argparse, with its errors on one line (no usage block) as for every other mistake."""
 
     def error(self, message):
@@ -192,9 +114,9 @@ class _Parser(argparse.ArgumentParser):
 def main(argv=None) -> int:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--notebooks", type=pathlib.Path, metavar="DIR",
-                        help="folder of the notebooks (default: ./notebooks if it exists, else the clone's)")
-    parser = _Parser(prog="python -m diffswerve_lite.classroom", description=__doc__.splitlines()[0])
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+                        help="folder of the notebooks (default: ./notebooks)")
+    parser = OneLineParser(prog="python -m diffswerve_lite.classroom", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=OneLineParser)
     p_refresh = sub.add_parser("refresh", parents=[common], help="re-execute the notebooks in place")
     p_refresh.add_argument("paths", nargs="*", type=pathlib.Path, metavar="NB",
                            help="notebooks to refresh (default: all in the notebooks folder)")
@@ -206,19 +128,19 @@ def main(argv=None) -> int:
         if args.command == "refresh" and args.paths:
             refresh(args.paths)
             return 0
-        paths = find_notebooks(args.notebooks if args.notebooks is not None else default_folder())
+        folder = args.notebooks if args.notebooks is not None else default_folder()
+        paths = find_notebooks(folder)
         if args.command == "refresh":
             refresh(paths)
         else:
-            export(paths, args.outdir, args.command)
+            export(paths, args.outdir, args.command, notebooks=folder)
     except ClassroomError as error:
         print(f"{parser.prog}: error: {error}", file=sys.stderr)
+        return 1
+    except OSError as error:  # a read-only folder, a full disk, ...: the file and the reason
+        print(f"{parser.prog}: error: {os_error_line(error)}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print(f"{parser.prog}: interrupted", file=sys.stderr)
         return 130
     return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

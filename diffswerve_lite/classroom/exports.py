@@ -2,12 +2,14 @@
 
 nbconvert's default templates load reveal.js, MathJax, require.js, jQuery and mermaid from CDNs, so a
 deck opened offline is one long page of raw TeX. Here every script, stylesheet and font a page loads
-is copied under OUTDIR/_static: reveal.js from diffswerve_lite/vendor (versions and licences in its
-README.md) and MathJax 2 from the jupyter-server-mathjax package. The pages need neither require.js
+is copied under OUTDIR/_static: reveal.js from diffswerve_lite/classroom/vendor (versions and licences
+in its README.md) and MathJax 2 from the jupyter-server-mathjax package. The pages need neither require.js
 nor jQuery (no widget state is stored, and the deck is started without them), nor mermaid.
 
     write(nb, path, outdir, kind)   one notebook as OUTDIR/NN_name.html or OUTDIR/NN_name.slides.html
     finish(outdir, paths)           copy the assets and write OUTDIR/index.html
+
+Every file is written atomically (files.write_text_atomically, files.replace_folder).
 """
 
 from __future__ import annotations
@@ -17,7 +19,9 @@ import html
 import importlib.util
 import pathlib
 import re
-import shutil
+import urllib.parse
+
+from .files import ClassroomError, replace_folder, write_text_atomically
 
 VENDOR = pathlib.Path(__file__).resolve().parent / "vendor"
 STATIC = "_static"                       # folder under OUTDIR holding the assets
@@ -91,7 +95,6 @@ Reveal.on("slidechanged", scrollTallSlides);
 
 def mathjax_folder() -> pathlib.Path:
     """MathJax 2 as the jupyter-server-mathjax package ships it (found without importing the server)."""
-    from .classroom import ClassroomError
     spec = importlib.util.find_spec("jupyter_server_mathjax")
     if spec is None or not spec.submodule_search_locations:
         raise ClassroomError("the exports need MathJax from jupyter-server-mathjax: "
@@ -125,8 +128,10 @@ def slider_pointer(path: pathlib.Path):
     """A markdown cell that sends the reader of an export to the live notebook for the sliders."""
     import nbformat
     cell = nbformat.v4.new_markdown_cell(
-        f"*The sliders run in the live notebook: open `{path.name}` in JupyterLab, or present it there "
-        "with RISE.*")
+        # The file name is the user's: escaped, in an HTML code element (a backtick in it would end a
+        # markdown code span).
+        f"*The sliders run in the live notebook: open <code>{html.escape(path.name)}</code> in JupyterLab, "
+        "or present it there with RISE.*")
     cell.metadata["slideshow"] = {"slide_type": "-"}
     return cell
 
@@ -155,17 +160,24 @@ def write(nb, path: pathlib.Path, outdir: pathlib.Path, kind: str) -> pathlib.Pa
     body, _ = exporter(kind).from_notebook_node(prepared(nb, path, kind),
                                                 resources={"metadata": {"name": path.stem}})
     target = outdir / page_name(path, kind)
-    target.write_text(body, encoding="utf-8")
+    write_text_atomically(body, target)
     return target
 
 
+def asset_targets(outdir: pathlib.Path) -> list[pathlib.Path]:
+    """The files (not folders) finish() writes into OUTDIR."""
+    return [outdir / STATIC / "README.md", outdir / "index.html"]
+
+
 def copy_assets(outdir: pathlib.Path) -> None:
-    """reveal.js and MathJax (with their licences) into OUTDIR/_static, replacing an older copy."""
+    """reveal.js and MathJax (with their licences) into OUTDIR/_static, each replacing an older copy
+    only once the new one is complete."""
     static = outdir / STATIC
-    for source, name in ((VENDOR / "reveal.js", "reveal.js"), (mathjax_folder(), "mathjax")):
-        shutil.rmtree(static / name, ignore_errors=True)
-        shutil.copytree(source, static / name)
-    shutil.copy2(VENDOR / "README.md", static / "README.md")
+    mathjax = mathjax_folder()
+    static.mkdir(exist_ok=True)
+    for source, name in ((VENDOR / "reveal.js", "reveal.js"), (mathjax, "mathjax")):
+        replace_folder(source, static / name)
+    write_text_atomically((VENDOR / "README.md").read_text(encoding="utf-8"), static / "README.md")
 
 
 def opening(nb) -> tuple[str, str]:
@@ -184,14 +196,15 @@ def write_index(outdir: pathlib.Path, paths) -> pathlib.Path:
     items = []
     for path in paths:
         title, line = opening(nbformat.read(path, as_version=4))
-        links = [f'<a href="{name}">{label}</a>' for label, name in
+        # A file name is the user's: quoted as a URL path, then escaped for the attribute.
+        links = [f'<a href="{html.escape(urllib.parse.quote(name))}">{label}</a>' for label, name in
                  (("read", page_name(path, "html")), ("slides", page_name(path, "slides")))
                  if (outdir / name).exists()]
         items.append(f'<li><h2>{html.escape(title)}</h2>\n{markdown2html(linked_to_pages(line))}\n'
                      f'<p class="links">{" · ".join(links)}</p></li>')
     target = outdir / "index.html"
-    target.write_text(INDEX.format(mathjax=MATHJAX_CONFIG + f'\n<script src="{MATHJAX}"></script>',
-                                   items="\n".join(items)), encoding="utf-8")
+    write_text_atomically(INDEX.format(mathjax=MATHJAX_CONFIG + f'\n<script src="{MATHJAX}"></script>',
+                                       items="\n".join(items)), target)
     return target
 
 
