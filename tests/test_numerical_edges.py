@@ -2,8 +2,6 @@
 TypeError/ValueError naming the parameter, changes no state, and never yields NaN or a hang."""
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -320,15 +318,6 @@ def test_memory_guard_gives_the_estimate_and_can_be_raised(plant, monkeypatch):
 def test_run_bytes_counts_what_simulate_allocates():
     # noise (3) + x (3) + y (3) + xhat recorded and held (2 x 3) + u (2) per trial-step, 8 bytes each
     assert simulation.run_bytes(10, 2) == 8 * (10 * 2 * 17 + 10 * 3)
-
-
-@pytest.mark.parametrize("argv", [["--steps", "x"], ["--steps", "0"], ["--trials", "10000000000"],
-                                  ["--repeats", "-3"], ["nonsense"], ["--steps"]])
-def test_bench_cli_errors_are_one_line(argv):
-    done = subprocess.run([sys.executable, "-m", "diffswerve_lite.bench", *argv], capture_output=True,
-                          text=True, timeout=120)
-    assert done.returncode == 2
-    assert done.stderr.count("\n") == 1 and "error:" in done.stderr and "Traceback" not in done.stderr
 
 
 def test_delays_too_long_for_an_integer_count(plant):

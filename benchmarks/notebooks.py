@@ -1,0 +1,75 @@
+"""The notebook suite under strict nbval, serially, against a floor of as many bare notebooks that
+only import numpy, control, matplotlib and the package: python benchmarks/notebooks.py [options]
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import nbformat
+
+from bench_common import NBVAL_SANITIZE, bounded_int, notebooks_option, parser, print_figures
+from diffswerve_lite.classroom import ClassroomError, execute, find_notebooks
+
+# The floor: a bare notebook that only imports the libraries the notebooks use and the package.
+# (Before 0.2 the browser bench's swap-only floor was defined under the same name further down
+# bench.py and replaced this one, so this bench timed the wrong floor; one bench a file now.)
+IMPORT_ONLY_SOURCE = """%matplotlib inline
+import numpy as np
+import control
+import matplotlib.pyplot as plt
+import diffswerve_lite"""
+
+
+def time_nbval(paths, cwd) -> float:
+    command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
+               "--nbval", "--nbval-current-env", "--nbval-sanitize-with", str(NBVAL_SANITIZE), *map(str, paths)]
+    start = time.perf_counter()
+    done = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
+    elapsed = time.perf_counter() - start
+    if done.returncode != 0:
+        raise SystemExit(f"nbval failed:\n{done.stdout[-2000:]}")
+    return elapsed
+
+
+def bench_notebooks(args) -> dict:
+    notebooks = find_notebooks(args.notebooks)
+    with tempfile.TemporaryDirectory() as tmp:
+        floors = []
+        for i in range(len(notebooks)):
+            nb = nbformat.v4.new_notebook()
+            nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3", "language": "python"}
+            nb.cells = [nbformat.v4.new_code_cell(IMPORT_ONLY_SOURCE)]
+            execute(nb, Path(tmp))
+            path = Path(tmp) / f"floor_{i:02d}.ipynb"
+            nbformat.write(nb, path)
+            floors.append(path)
+        suite = min(time_nbval(notebooks, tmp) for _ in range(args.repeats))
+        floor = min(time_nbval(floors, tmp) for _ in range(args.repeats))
+    n = len(notebooks)
+    figures = {"notebooks": n, "suite [s]": suite, "suite per notebook [s]": suite / n,
+               "floor [s]": floor, "floor per notebook [s]": floor / n,
+               "suite / floor (target <= 1.5)": suite / floor}
+    print(f"notebook suite under nbval, serial, best of {args.repeats}; the floor's one cell: "
+          + IMPORT_ONLY_SOURCE.replace("\n", "; "))
+    print_figures(figures, 32)
+    return figures
+
+
+def main(argv=None) -> dict:
+    p = parser("notebooks.py", __doc__)
+    notebooks_option(p)
+    p.add_argument("--repeats", type=bounded_int(1, 100), default=1, help="runs; the best one counts")
+    args = p.parse_args(argv)
+    try:
+        return bench_notebooks(args)
+    except ClassroomError as error:
+        p.exit(2, f"{p.prog}: error: {error}\n")
+
+
+if __name__ == "__main__":
+    main()
