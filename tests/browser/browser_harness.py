@@ -1,5 +1,8 @@
-"""A real browser for the tests and the slider benchmark: find Chromium, launch it headless with
-Playwright, and serve a temporary copy of the notebooks in JupyterLab.
+"""A real browser for the tests and the slider benchmark (benchmarks/browser.py): find Chromium,
+launch it headless with Playwright, and serve a temporary copy of the notebooks in JupyterLab.
+
+Test plumbing, not part of the installed package: the tests import it from this folder (pytest puts
+it on sys.path), the benchmark and .ci/run put tests/browser on sys.path.
 
 Playwright's own browser download (``playwright install``) does not work on every machine, so the
 browser is looked up: $DIFFSWERVE_CHROMIUM, then Playwright's installed Chromium, then the usual
@@ -22,8 +25,6 @@ import time
 import urllib.error
 import urllib.request
 
-from .classroom import NOTEBOOKS
-
 ENV_VAR = "DIFFSWERVE_CHROMIUM"
 HOW_TO_GET_ONE = (f"install Chromium (apt-get install chromium) or run `python -m playwright install chromium`, "
                   f"or set {ENV_VAR} to a Chromium/Chrome binary")
@@ -31,7 +32,8 @@ BROWSER_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome
 # No update checks, sync, crash reports or first-run pages: the tests need no network but their own.
 CHROMIUM_FLAGS = ("--disable-background-networking", "--disable-component-update", "--disable-sync",
                   "--disable-default-apps", "--no-first-run", "--disable-dev-shm-usage", "--mute-audio")
-PACKAGE_ROOT = pathlib.Path(__file__).resolve().parent.parent
+CLONE = pathlib.Path(__file__).resolve().parents[2]  # the kernels import this clone's package
+NOTEBOOKS = CLONE / "notebooks"
 START_TIMEOUT = 60.0  # s, until JupyterLab answers its API
 # JupyterLab settings for the server under test: render every cell (no windowing, so every
 # equation and figure is in the page), and no news or update checks (no network).
@@ -161,7 +163,7 @@ def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIME
             target.write_text(json.dumps(values))
         port, token = free_port(), secrets.token_hex(16)
         env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(tmp / "runtime"),
-                   PYTHONPATH=os.pathsep.join(filter(None, [str(PACKAGE_ROOT), os.environ.get("PYTHONPATH")])))
+                   PYTHONPATH=os.pathsep.join(filter(None, [str(CLONE), os.environ.get("PYTHONPATH")])))
         command = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
                    f"--ServerApp.port={port}", "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",
                    f"--ServerApp.root_dir={root}", f"--LabApp.user_settings_dir={tmp / 'settings'}",

@@ -8,7 +8,7 @@ import platform
 
 import pytest
 
-from diffswerve_lite import browser as real_browser
+import browser_harness
 from diffswerve_lite.classroom import export, notebook_paths
 
 
@@ -19,23 +19,23 @@ def browser():
     Open pages with ``browser.new_context()`` / ``context.new_page()`` (or ``browser.new_page()``);
     ``file://`` URLs work, and ``page.route`` can block the network. Skips the test when no
     Chromium or no Playwright is found, saying how to get one."""
-    reason = real_browser.why_no_browser()
+    reason = browser_harness.why_no_browser()
     if reason:
         pytest.skip(reason)
-    with real_browser.chromium() as chromium:
+    with browser_harness.chromium() as chromium:
         yield chromium
 
 
 @pytest.fixture(scope="session")
 def jupyter_lab(browser):
-    """A ``diffswerve_lite.browser.JupyterLab`` serving temporary copies, one per test session:
+    """A ``browser_harness.JupyterLab`` serving temporary copies, one per test session:
     ``notebooks/NN_name.ipynb`` (the stored notebooks) and ``student/NN_name.ipynb`` (student
     copies made by ``classroom.export``). Never the repository: autosave cannot write back.
 
     ``jupyter_lab.page_url("notebooks/01_model.ipynb")`` opens one (the token is in the URL);
-    ``diffswerve_lite.browser.open_notebook(page, jupyter_lab, path)`` opens it and waits for its
+    ``browser_harness.open_notebook(page, jupyter_lab, path)`` opens it and waits for its
     kernel. The server and its kernels are shut down at the end of the session."""
-    with real_browser.jupyter_lab() as lab:
+    with browser_harness.jupyter_lab(browser_harness.NOTEBOOKS) as lab:
         for path in notebook_paths(lab.root / "notebooks"):
             as_on_this_python(path)
         export(notebook_paths(lab.root / "notebooks"), lab.root / "student", "student")

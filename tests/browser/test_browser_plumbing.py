@@ -6,30 +6,32 @@ import stat
 
 import pytest
 
-from diffswerve_lite import browser
-from diffswerve_lite.classroom import NOTEBOOKS, notebook_paths
+import browser_harness
+from browser_harness import NOTEBOOKS
+from diffswerve_lite.classroom import notebook_paths
 
 
 def test_the_environment_variable_wins(tmp_path, monkeypatch):
     fake = tmp_path / "my-chromium"
     fake.write_text("#!/bin/sh\n")
     fake.chmod(fake.stat().st_mode | stat.S_IXUSR)
-    monkeypatch.setenv(browser.ENV_VAR, str(fake))
-    assert browser.find_chromium() == str(fake)
+    monkeypatch.setenv(browser_harness.ENV_VAR, str(fake))
+    assert browser_harness.find_chromium() == str(fake)
 
 
 def test_a_missing_browser_is_not_found_and_the_reason_says_how_to_get_one(tmp_path, monkeypatch):
-    monkeypatch.setenv(browser.ENV_VAR, str(tmp_path / "nothing-here"))
+    monkeypatch.setenv(browser_harness.ENV_VAR, str(tmp_path / "nothing-here"))
     monkeypatch.setenv("PATH", str(tmp_path))
-    assert browser.find_chromium() is None
-    assert "apt-get install chromium" in browser.HOW_TO_GET_ONE and browser.ENV_VAR in browser.HOW_TO_GET_ONE
+    assert browser_harness.find_chromium() is None
+    assert "apt-get install chromium" in browser_harness.HOW_TO_GET_ONE
+    assert browser_harness.ENV_VAR in browser_harness.HOW_TO_GET_ONE
 
 
 def test_jupyter_lab_serves_a_copy_and_stops():
     pytest.importorskip("jupyterlab", reason="pip install jupyterlab to test the JupyterLab fixture")
-    with browser.jupyter_lab() as lab:
+    with browser_harness.jupyter_lab(browser_harness.NOTEBOOKS) as lab:
         served = lab.api("contents/notebooks")
-        assert sorted(item["name"] for item in served["content"]) == [p.name for p in notebook_paths()]
+        assert sorted(item["name"] for item in served["content"]) == [p.name for p in notebook_paths(NOTEBOOKS)]
         assert not lab.root.is_relative_to(NOTEBOOKS.parent)
         assert lab.api("status")["started"]
         root, process = lab.root, lab.process

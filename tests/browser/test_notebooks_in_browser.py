@@ -10,10 +10,11 @@ import re
 
 import pytest
 
-from diffswerve_lite import browser as real_browser
+import browser_harness
+from browser_harness import NOTEBOOKS
 from diffswerve_lite.classroom import notebook_paths
 
-NOTEBOOK_NAMES = [p.name for p in notebook_paths()]
+NOTEBOOK_NAMES = [p.name for p in notebook_paths(NOTEBOOKS)]
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_FAILURES = ("Loading widget", "Error displaying widget")
 WIDGET_REPR = re.compile(r"\b(VBox|HBox|Box|\w*Slider|Image|HTML|Output)\((children|value|layout)=")
@@ -99,15 +100,15 @@ class Opened:
 
     def __init__(self, page, lab, path):
         self.page, self.lab, self.path = page, lab, path
-        real_browser.open_notebook(page, lab, path)
-        self.stored = real_browser.notebook_json(page)
+        browser_harness.open_notebook(page, lab, path)
+        self.stored = browser_harness.notebook_json(page)
         wait_until_rendered(page, self.stored)  # the checks on opening see a fully rendered page
-        self.dirty_after_opening = page.evaluate(real_browser.DIRTY_JS)
+        self.dirty_after_opening = page.evaluate(browser_harness.DIRTY_JS)
         self.ran = None
 
     def run_all(self):
         if self.ran is None:
-            self.ran = real_browser.restart_and_run_all(self.page)
+            self.ran = browser_harness.restart_and_run_all(self.page)
         return self.ran
 
 
@@ -118,7 +119,7 @@ def lab_page(browser, jupyter_lab):
     page = context.new_page()
     yield page
     if "/lab" in page.url:
-        real_browser.close_notebooks(page)  # and their kernels
+        browser_harness.close_notebooks(page)  # and their kernels
     context.close()
 
 
@@ -163,14 +164,14 @@ class TestNotebook:
     def test_each_slider_changes_the_figure_and_the_numbers(self, notebook):
         ran = notebook.run_all()
         page = notebook.page
-        explorers = real_browser.explorer_sliders(page)
+        explorers = browser_harness.explorer_sliders(page)
         assert len(explorers) == widget_outputs(ran)
         for i, sliders in enumerate(explorers):
             for j, slider in enumerate(sliders):
-                before = real_browser.explorer_state(page, i)
+                before = browser_harness.explorer_state(page, i)
                 key = "ArrowRight" if slider["value"] < slider["max"] else "ArrowLeft"
-                real_browser.move_slider(page, i, j, key)  # waits for the new figure and text
-                after = real_browser.explorer_state(page, i)
+                browser_harness.move_slider(page, i, j, key)  # waits for the new figure and text
+                after = browser_harness.explorer_state(page, i)
                 assert after["loaded"], slider["name"]
                 # HiDPI: two device pixels per shown pixel, never stretched
                 assert after["shown_width"] * 2 == pytest.approx(after["natural_width"], abs=1), slider["name"]

@@ -7,9 +7,10 @@ import pathlib
 
 import pytest
 
+import browser_harness
 from diffswerve_lite import classroom
 
-NOTEBOOKS = classroom.notebook_paths()
+NOTEBOOKS = classroom.notebook_paths(browser_harness.NOTEBOOKS)
 TIMEOUT = 60_000  # ms, for any one state
 # MathJax 2's HTML-CSS output declares a font at about:blank to test font loading; Chromium refuses it
 # before any request is made. It is not a file and not a host.

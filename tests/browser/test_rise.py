@@ -8,10 +8,10 @@ import urllib.request
 import nbformat
 import pytest
 
-from diffswerve_lite import browser as real_browser
+import browser_harness
 from diffswerve_lite import classroom
 
-NOTEBOOKS = classroom.notebook_paths()
+NOTEBOOKS = classroom.notebook_paths(browser_harness.NOTEBOOKS)
 TIMEOUT = 60_000  # ms, for any one state
 SKIPPED_TAGS = {"setup", "solution"}  # tags whose cells a slideshow never shows
 
@@ -47,10 +47,10 @@ def test_rise_presents_the_notebook(page, lab, path):
     page.route("**/*", lambda route: route.continue_() if route.request.url.startswith((lab.url, "data:", "blob:"))
                else (elsewhere.append(route.request.url), route.abort()))
     relative = f"notebooks/{path.name}"
-    real_browser.open_notebook(page, lab, relative)
+    browser_harness.open_notebook(page, lab, relative)
     run_a_cell = path.stem == RUN_IN
     # As the README says: run the notebook once (the skipped setup cell too), then present it.
-    ran = real_browser.restart_and_run_all(page)["cells"] if run_a_cell else nb.cells
+    ran = browser_harness.restart_and_run_all(page)["cells"] if run_a_cell else nb.cells
     count = max(c["execution_count"] or 0 for c in ran if c["cell_type"] == "code")
     target = next(i for i, c in enumerate(nb.cells) if c.cell_type == "code"
                   and c.metadata["slideshow"]["slide_type"] != "skip" and ran[i]["outputs"])
@@ -59,7 +59,7 @@ def test_rise_presents_the_notebook(page, lab, path):
     page.evaluate("() => { window.jupyterapp.shell.currentWidget.content.activeCellIndex = 0; }")
 
     try:
-        real_browser.run_command(page, "RISE:preview")  # Alt+R: the slideshow in a panel beside the notebook
+        browser_harness.run_command(page, "RISE:preview")  # Alt+R: the slideshow in a panel beside the notebook
         iframe = f"iframe[src*='/rise/{relative}']"
         page.wait_for_selector(iframe, timeout=TIMEOUT)
         frame = page.locator(iframe).element_handle().content_frame()
@@ -117,6 +117,6 @@ def test_rise_presents_the_notebook(page, lab, path):
                 raise
     finally:
         # Close the slideshow and the notebook: JupyterLab would restore them beside the next one.
-        real_browser.run_command(page, "application:close-all")
+        browser_harness.run_command(page, "application:close-all")
         page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=TIMEOUT)
     assert elsewhere == [], f"requests that left the machine: {elsewhere}"
