@@ -1,12 +1,14 @@
-"""The code is clean under the project's ruff configuration ([tool.ruff] in pyproject.toml)."""
+"""The clone is clean under the project's ruff configuration ([tool.ruff] in pyproject.toml): the
+package, the tests, the benchmarks and the notebooks, as `ruff check .` sees them."""
 
+import pathlib
 import shutil
 import subprocess
 import sys
 
 import pytest
 
-from diffswerve_lite.classroom import REPO
+REPO = pathlib.Path(__file__).resolve().parents[1]
 
 
 def ruff_command():
@@ -21,9 +23,23 @@ def ruff_command():
     return [sys.executable, "-m", "ruff"]
 
 
-def test_ruff_check_is_clean():
+@pytest.fixture(autouse=True)
+def in_a_clone():
     if not (REPO / "pyproject.toml").is_file():
         pytest.skip("the package is installed outside its clone: no pyproject.toml with the ruff settings")
-    done = subprocess.run([*ruff_command(), "check", "--no-cache", "diffswerve_lite", "tests"], cwd=REPO,
+
+
+def test_ruff_check_is_clean():
+    done = subprocess.run([*ruff_command(), "check", "--no-cache", "."], cwd=REPO,
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_ruff_sees_the_notebooks_and_the_benchmarks():
+    """`ruff check .` must look at the notebooks (ruff >= 0.6 does by default) and benchmarks/."""
+    done = subprocess.run([*ruff_command(), "check", "--no-cache", "--show-files", "."], cwd=REPO,
+                          capture_output=True, text=True, timeout=120)
+    seen = {pathlib.Path(line.strip()).resolve() for line in done.stdout.splitlines() if line.strip()}
+    for expected in (*sorted((REPO / "notebooks").glob("*.ipynb")), REPO / "benchmarks" / "loop.py",
+                     REPO / "diffswerve_lite" / "classroom" / "cli.py"):
+        assert expected.resolve() in seen, expected.name

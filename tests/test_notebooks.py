@@ -73,6 +73,12 @@ class TestFresh:
                 for block in re.findall(r"\$\$(.*?)\$\$", "".join(cell["source"]), re.S):
                     assert block.count("\\tag") <= 1, f"cell {i}: two \\tag in one $$ block"
 
+    def test_no_stored_widget_view(self, path):
+        # The refresh command strips them (test_classroom.py runs it on a notebook with a widget).
+        for cell in code_cells(load(path)):
+            for output in cell["outputs"]:
+                assert "application/vnd.jupyter.widget-view+json" not in output.get("data", {})
+
     def test_each_exercise_has_a_placeholder_solution_and_check(self, path):
         cells = code_cells(load(path))
         for i, cell in enumerate(cells):
@@ -92,6 +98,8 @@ def run_nbval(notebook, package_dir, tmp_path):
         cwd=tmp_path, env=env, capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.notebooks
+@pytest.mark.slow
 def test_changing_ka_makes_nbval_fail(tmp_path):
     """Regression demonstration: a copy of the package with ka = 0.0011 fails notebook 01,
     while the unchanged copy passes."""

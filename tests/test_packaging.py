@@ -1,4 +1,5 @@
-"""What pyproject.toml declares: one version, every imported package, and a floor that is really tested."""
+"""What pyproject.toml declares: one version, every imported package, a floor that is really tested, and
+an installed package that holds the package only (no test or benchmark plumbing, nothing read from the clone)."""
 
 import ast
 import importlib.metadata
@@ -9,7 +10,9 @@ import sys
 import pytest
 
 import diffswerve_lite
-from diffswerve_lite.classroom import REPO
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+PACKAGE = REPO / "diffswerve_lite"
 
 tomllib = pytest.importorskip("tomllib", reason="tomllib is in the standard library from Python 3.11")
 
@@ -86,7 +89,7 @@ def test_the_version_is_written_once():
 
 
 def imported_top_level_names():
-    for folder in ("diffswerve_lite", "tests"):
+    for folder in ("diffswerve_lite", "tests", "benchmarks"):
         for path in sorted((REPO / folder).rglob("*.py")):
             for node in ast.walk(ast.parse(path.read_text(), str(path))):
                 if isinstance(node, ast.Import):
@@ -96,7 +99,7 @@ def imported_top_level_names():
 
 
 def test_every_imported_package_is_declared():
-    local = {"diffswerve_lite"} | {p.stem for p in (REPO / "tests").rglob("*.py")}
+    local = {"diffswerve_lite"} | {p.stem for folder in ("tests", "benchmarks") for p in (REPO / folder).rglob("*.py")}
     distributions = importlib.metadata.packages_distributions()
     names = declared()
     for module, path in imported_top_level_names():
@@ -106,3 +109,46 @@ def test_every_imported_package_is_declared():
             continue  # not installed here (the oracle in the floor environment): nothing to map it by
         owners = {normalized(d) for d in distributions[module]}
         assert owners & set(names), f"{path.relative_to(REPO)} imports {module} ({owners}), not declared"
+
+
+def imports_of(path):
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            yield node.module
+
+
+TEST_TOOLS = {"pytest", "playwright", "nbval", "hypothesis", "wpimath", "wpilib_oracle", "browser_harness"}
+
+
+def test_the_package_imports_no_test_tool_and_reads_nothing_of_the_clone():
+    for path in sorted(PACKAGE.rglob("*.py")):
+        name = path.relative_to(REPO)
+        imported = {module.split(".")[0] for module in imports_of(path)}
+        assert not imported & TEST_TOOLS, f"{name} imports {imported & TEST_TOOLS}"
+        source = path.read_text()
+        # The clone's folders are found from the working directory or an option, never from __file__.
+        for clue in ("parent.parent", "parents[", '"tests"', "'tests'", '"notebooks" /', "nbval_sanitize"):
+            assert clue not in source, f"{name}: {clue}"
+
+
+def test_every_subpackage_and_data_file_is_in_the_wheel():
+    setuptools = PYPROJECT["tool"]["setuptools"]
+    subpackages = sorted(".".join(p.parent.relative_to(REPO).parts) for p in PACKAGE.rglob("__init__.py"))
+    assert sorted(setuptools["packages"]) == subpackages
+    data = [p for p in PACKAGE.rglob("*") if p.is_file() and p.suffix not in (".py", ".pyc")]
+    assert data, "no data files found"
+    for path in data:
+        owner = max((pkg for pkg in subpackages if path.is_relative_to(REPO.joinpath(*pkg.split(".")))), key=len)
+        relative = path.relative_to(REPO.joinpath(*owner.split("."))).as_posix()
+        patterns = setuptools["package-data"].get(owner, [])
+        matched = any(pathlib.PurePosixPath(relative).full_match(g) if hasattr(pathlib.PurePosixPath, "full_match")
+                      else fnmatch_glob(relative, g) for g in patterns)
+        assert matched, f"{path.relative_to(REPO)} is not declared in [tool.setuptools.package-data] {owner!r}"
+
+
+def fnmatch_glob(relative, pattern):
+    """setuptools' glob (``**`` for any folders) on Pythons without PurePath.full_match (< 3.13)."""
+    regex = re.escape(pattern).replace(r"\*\*/", "(?:.*/)?").replace(r"\*\*", ".*").replace(r"\*", "[^/]*")
+    return re.fullmatch(regex, relative) is not None
