@@ -5,7 +5,7 @@
 - classroom: tests/test_classroom.py (the instructor's CLI, exports, student copies);
 - oracle: a test that uses robotpy-wpimath (its module calls ``require()`` at the top, or the test's
   own source names wpimath or wpilib_oracle);
-- slow: marked in the test file (``@pytest.mark.slow``), or listed in SLOW below.
+- slow: marked in the test file (``@pytest.mark.slow``), or listed in SLOW or SLOW_FIXTURES below.
 
 The quick tier: python -m pytest -m "not (browser or notebooks or classroom or slow)"
 """
@@ -19,7 +19,10 @@ TESTS = pathlib.Path(__file__).resolve().parent
 # Slow tests in files other work is adding to (marked here so those files need no edit): node ids.
 SLOW = {
     "tests/test_numerical_edges.py::test_latency_refusal_names_delay",
+    "tests/test_controllers.py::test_van_loan_matches_the_integral",
 }
+# Module-scoped fixtures that take more than a few seconds: {test file: fixture}.
+SLOW_FIXTURES = {"test_envelope.py": "envelope"}  # notebook 07's whole sweep
 ORACLE_WORDS = ("wpimath", "wpilib_oracle", "wpilib_loop", "wpilib_parts", "wpilib_system")
 
 
@@ -50,7 +53,7 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.browser)
         if path == TESTS / "test_classroom.py":
             item.add_marker(pytest.mark.classroom)
-        if item.nodeid.split("[")[0] in SLOW:
+        if item.nodeid.split("[")[0] in SLOW or SLOW_FIXTURES.get(path.name) in getattr(item, "fixturenames", ()):
             item.add_marker(pytest.mark.slow)
         if uses_the_oracle(item):
             item.add_marker(pytest.mark.oracle)

@@ -71,6 +71,7 @@ def test_notebooks_bench_times_the_import_only_floor(tmp_path):
     assert shown["notebooks"] == 1 and shown["suite [s]"] > 0 and shown["floor [s]"] > 0
 
 
+@pytest.mark.slow  # imports nbformat and the package in a fresh process
 def test_notebooks_bench_without_notebooks_is_one_line(tmp_path):
     done = run("notebooks.py", "--notebooks", str(tmp_path), timeout=120)
     assert done.returncode == 2 and done.stderr.count("\n") == 1, done.stderr

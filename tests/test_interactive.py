@@ -27,6 +27,7 @@ def decoded(png):
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 @pytest.mark.parametrize("make, values", EXPLORER_CASES)
 def test_explorers_redraw_on_release(make, values):
     explorer = make()
@@ -42,6 +43,7 @@ def test_explorers_redraw_on_release(make, values):
     assert explorer.png.startswith(b"\x89PNG")
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 @pytest.mark.parametrize("make, values", EXPLORER_CASES)
 def test_explorer_image_is_hidpi_and_shown_at_its_size(make, values):
     explorer = make()
@@ -52,6 +54,7 @@ def test_explorer_image_is_hidpi_and_shown_at_its_size(make, values):
     assert (width // interactive.PIXEL_RATIO, height // interactive.PIXEL_RATIO) == explorer.shown_size
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 @pytest.mark.parametrize("make, values", EXPLORER_CASES)
 def test_explorer_update_draws_what_a_full_draw_draws(make, values):
     # Updates redraw only the animated artists over a cached background: nothing of the
@@ -77,6 +80,7 @@ def test_png_bytes_round_trip():
     np.testing.assert_array_equal(decoded(interactive.png_bytes(rgba)), rgba)
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_lqr_explorer_says_when_the_loop_scales_the_input():
     explorer = interactive.lqr_explorer()
     assert "(the battery has 12 V)" in explorer.text
@@ -87,6 +91,7 @@ def test_lqr_explorer_says_when_the_loop_scales_the_input():
     assert np.abs(voltage).max() == pytest.approx(12.0)  # the figure shows what the text says
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_loop_explorer_text_and_legend_follow_the_sliders():
     explorer = interactive.loop_explorer()
     texts = {explorer.text}
@@ -101,6 +106,7 @@ def test_loop_explorer_text_and_legend_follow_the_sliders():
     assert "±max_voltage" in [t.get_text() for t in explorer.figure.axes[2].get_legend().get_texts()]
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_explorer_legends_are_off_the_data():
     for make, _ in EXPLORER_CASES:
         explorer = make()
@@ -141,6 +147,7 @@ def test_fit_ylim_keeps_home_while_the_data_fit(data, limits):
     assert ax.get_ylim() == pytest.approx(limits)
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_limits_that_move_always_redraw_the_figure():
     # A blit over a cached background would keep the old tick labels: whenever an axis limit moves,
     # update must redraw the whole figure, and only then.
@@ -159,6 +166,7 @@ def test_limits_that_move_always_redraw_the_figure():
     assert explorer.full_draws >= 1
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_kalman_labels_stay_inside_the_figure_at_every_meas_std():
     explorer = interactive.kalman_explorer()
     renderer = explorer.canvas.get_renderer()
@@ -168,6 +176,7 @@ def test_kalman_labels_stay_inside_the_figure_at_every_meas_std():
         assert min(ax.get_tightbbox(renderer).x0 for ax in explorer.figure.axes) >= 0, meas_std
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_lqr_explorer_runs_to_its_time_axis_and_says_when_it_ends():
     explorer = interactive.lqr_explorer()
     for dt in (0.005, 0.035, 0.045, 0.05):
@@ -192,6 +201,7 @@ def count_full_draws(explorer, settings):
     return explorer.full_draws - before
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 @pytest.mark.parametrize("make, slider", [(interactive.kalman_explorer, "seed"), (interactive.loop_explorer, "seed"),
                                           (interactive.loop_explorer, "max_voltage")])
 def test_a_new_seed_or_voltage_redraws_the_lines_only(make, slider):
@@ -202,6 +212,7 @@ def test_a_new_seed_or_voltage_redraws_the_lines_only(make, slider):
     assert count_full_draws(explorer, settings) == 0
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_kalman_axes_follow_meas_std_not_the_noise():
     explorer = interactive.kalman_explorer()
     kept = 0
@@ -221,6 +232,7 @@ def blas_threads():
     return [lib.num_threads for lib in ThreadpoolController().select(user_api="blas").lib_controllers]
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_an_update_runs_on_one_blas_thread_and_restores_the_count():
     explorer = interactive.loop_explorer()
     if not blas_threads():
@@ -239,6 +251,7 @@ def test_an_update_runs_on_one_blas_thread_and_restores_the_count():
     assert seen and set(seen) == {1}
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_the_first_explorer_freezes_the_heap_and_later_ones_are_not_frozen_in():
     gc.unfreeze()
     interactive.freeze_the_heap.cache_clear()
@@ -254,6 +267,7 @@ def test_the_first_explorer_freezes_the_heap_and_later_ones_are_not_frozen_in():
         gc.unfreeze()  # the rest of the test session collects as usual
 
 
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
 def test_the_picture_is_sent_after_the_numbers():
     explorer = interactive.kalman_explorer()
     *sliders, image, text = explorer.widget().children

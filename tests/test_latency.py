@@ -52,6 +52,7 @@ def test_matrix_is_the_loop(name, d):
     np.testing.assert_allclose(np.array(ours) / scale, theirs / scale, atol=1e-9)
 
 
+@pytest.mark.slow  # a bisection per design
 def test_stability_boundaries():
     # The improved loop is unstable with any delay, compensated by WPILib or not; the
     # delay-aware estimate keeps it stable over every delay searched; the gentle paper loop

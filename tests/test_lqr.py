@@ -81,6 +81,7 @@ def test_the_sample_has_both_kinds():
     assert len(NEGATIVE) >= 5 and len(POSITIVE) >= 50
 
 
+@pytest.mark.slow  # 60 designs
 def test_whole_sample_delays_match_wpilib_for_every_design():
     for plant, dt, x_max, u_max in POSITIVE + NEGATIVE:
         for steps in (1, 2, 3):
@@ -88,6 +89,7 @@ def test_whole_sample_delays_match_wpilib_for_every_design():
             assert_close(ours_from(K, plant, dt, x_max, u_max, steps * dt), theirs, rtol=1e-9)
 
 
+@pytest.mark.slow  # 60 designs
 def test_fractional_delays_match_wpilib_without_negative_eigenvalues():
     """Half a sample: scipy's and Eigen's fractional powers (both Schur-Pade) agree to 1e-7."""
     for plant, dt, x_max, u_max in POSITIVE:

@@ -183,6 +183,7 @@ def physical_designs(count, seed):
                tuple(10 ** rng.uniform(-2, 0, 3)), tuple(10 ** rng.uniform(-3, -1, 3)))
 
 
+@pytest.mark.slow  # hundreds of designs
 def test_random_physical_designs_match():
     """100 seeded random designs: K, P and the feedforward to 1e-9, the loop's u over 40 noisy
     steps to 1e-8 (measured: 4e-11, 5e-13, 1e-15 and 9e-10 at worst over 200 designs)."""
@@ -229,13 +230,14 @@ def gain_residual(K, A, B, Q, R):
     return float(np.abs(inverse @ (B.T @ S @ A) - K).max() / np.abs(K).max())
 
 
+@pytest.mark.slow  # hundreds of designs
 def test_riccati_residual_shows_which_gain_is_accurate():
     """Wide designs (tolerances 1e-3 to 10, dt to 50 ms): our gain is optimal to 1e-9 in every one,
     and where it differs from WPILib's by more than 1e-8 the difference is WPILib's error.
 
     Measured before LQR refined python-control's gain with one Newton step: scipy's DARE was the
     less accurate one there, off by up to 3e-7; WPILib's worst is about 5e-8 over these designs."""
-    from test_latency_compensation import random_designs
+    from test_lqr import random_designs
     differing = 0
     for plant, dt, x_max, u_max in list(random_designs(200, seed=0)):
         wp_K = LinearQuadraticRegulator_3_2(np.asarray(plant.A), np.asarray(plant.B), x_max, u_max, dt).K()
