@@ -157,8 +157,13 @@ def prepared(nb, path: pathlib.Path, kind: str):
 
 def write(nb, path: pathlib.Path, outdir: pathlib.Path, kind: str) -> pathlib.Path:
     """Export one notebook (read from ``path``) into ``outdir``; returns the file written."""
-    body, _ = exporter(kind).from_notebook_node(prepared(nb, path, kind),
-                                                resources={"metadata": {"name": path.stem}})
+    import jinja2
+    try:
+        body, _ = exporter(kind).from_notebook_node(prepared(nb, path, kind),
+                                                    resources={"metadata": {"name": path.stem}})
+    except (ValueError, jinja2.TemplateError) as error:  # e.g. nbconvert's templates not found
+        reason = (str(error).strip().splitlines() or [type(error).__name__])[0]
+        raise ClassroomError(f"{path}: nbconvert could not export it ({reason})") from error
     target = outdir / page_name(path, kind)
     write_text_atomically(body, target)
     return target
