@@ -6,7 +6,7 @@ Each explorer keeps one matplotlib Figure. On a slider change (released, or one 
 limit moved), then sends the numbers and a PNG to the page. The PNG has twice the pixels of the
 size it is shown at (HiDPI screens stay sharp) and is written with fast zlib compression.
 
-Where the time from slider to picture went, measured in the browser (``bench browser``), and what
+Where the time from slider to picture went, measured in the browser (``benchmarks/browser.py``), and what
 each explorer does about it:
 - a full redraw of the figure (tick labels, legends) costs 40-60 ms, a blit 10-20 ms. So every
   axis keeps fixed limits while the data fit (``fit_ylim``): moving a slider redraws the lines
@@ -22,8 +22,8 @@ each explorer does about it:
   cycle (a matplotlib figure, say) and is dropped later is never freed. Explorers made after the
   first are not frozen in;
 - the numbers are sent before the picture, so the picture is the last thing the page waits for.
-The benchmarks are ``python -m diffswerve_lite.bench widgets`` (this callback) and ``... bench browser``
-(end to end).
+The benchmarks, in the clone, are ``python benchmarks/widgets.py`` (this callback) and
+``python benchmarks/browser.py`` (end to end).
 """
 
 from __future__ import annotations
