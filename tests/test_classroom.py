@@ -361,6 +361,17 @@ def test_a_folder_in_a_files_place_is_refused_before_anything_is_written(tmp_pat
     assert tree(tmp_path / "out") == before
 
 
+@pytest.mark.parametrize("name", ["_static", "_static/reveal.js"])
+def test_a_file_in_an_asset_folders_place_is_refused_before_anything_is_written(tmp_path, name):
+    one_notebook_folder(tmp_path)
+    (tmp_path / "out" / name).parent.mkdir(parents=True, exist_ok=True)
+    (tmp_path / "out" / name).write_text("the user's")
+    before = tree(tmp_path / "out")
+    done = run_cli("slides", "out", cwd=tmp_path)
+    assert_one_line_error(done, f"out/{name}: a file is in the place of the folder to write")
+    assert tree(tmp_path / "out") == before
+
+
 @contextlib.contextmanager
 def mounted_tmpfs(folder, options):
     """A tmpfs mounted on ``folder`` (root only: as root, chmod does not stop a write, a mount does)."""

@@ -63,9 +63,9 @@ def target_name(path: pathlib.Path, kind: str) -> str:
 def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | None = None) -> list[pathlib.Path]:
     """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html".
 
-    Everything is checked before anything is written (the notebooks, OUTDIR against ``notebooks``, by
-    default the folder of the first notebook, and no folder in a file's place); OUTDIR is created
-    only then, and removed again if this call created it and a write fails."""
+    Everything is checked before anything is written (the notebooks; OUTDIR against ``notebooks``, and
+    against the folders the notebooks are in; no folder in a file's place and no file in a folder's);
+    OUTDIR is created only then, and removed again if this call created it and a write fails."""
     if kind not in KINDS:
         raise ValueError(f"kind: expected one of {KINDS}, got {kind!r}")
     paths = [pathlib.Path(p) for p in paths]
@@ -79,6 +79,9 @@ def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | Non
     if kind != "student":
         exports.mathjax_folder()  # raises now, not after the pages, when MathJax is missing
         targets += exports.asset_targets(outdir)
+        for folder in exports.asset_folders(outdir):
+            if folder.exists() and not folder.is_dir():
+                raise ClassroomError(f"{folder}: a file is in the place of the folder to write; move it away")
     check_targets(targets)
     created = None  # the topmost folder this call creates, removed again if a write fails
     if not outdir.exists():

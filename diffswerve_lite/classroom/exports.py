@@ -174,6 +174,11 @@ def asset_targets(outdir: pathlib.Path) -> list[pathlib.Path]:
     return [outdir / STATIC / "README.md", outdir / "index.html"]
 
 
+def asset_folders(outdir: pathlib.Path) -> list[pathlib.Path]:
+    """The folders finish() writes into OUTDIR."""
+    return [outdir / STATIC, outdir / STATIC / "reveal.js", outdir / STATIC / "mathjax"]
+
+
 def copy_assets(outdir: pathlib.Path) -> None:
     """reveal.js and MathJax (with their licences) into OUTDIR/_static, each replacing an older copy
     only once the new one is complete."""
