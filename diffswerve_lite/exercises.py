@@ -1,29 +1,40 @@
 """Checkers for the notebooks' "Try it" exercises.
 
-Each ``check_...`` takes the student's answer and returns a ``Feedback`` that says whether
-it is right and why. An answer left at None (the student copy's placeholder) gets
-"Not answered yet" instead of an error.
+Each ``check_...`` takes the student's answer, and the exercise's parameters as keywords
+(the notebook's checker cell names every one), and returns a ``Feedback`` in one voice:
+
+- "Correct: ..." with the value and why;
+- "Close: ..." when the answer is the right value rounded too far (give more digits);
+- "Not yet: ..." with a hint about the method, never the expected value;
+- "Not answered yet: ..." while the answer is still None (the student copy's placeholder).
+
+Each checker's ``expected(**parameters)`` is the value it compares with (None where any
+answer in a range is right); the tests use it to check that no notebook prints an answer
+before its exercise.
 """
 
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 import numbers
 from dataclasses import dataclass
 
+import control
 import numpy as np
 
 from . import _checks
 from .analysis import controllability_rank
-from .design import Design
+from .design import PAPER_DESIGN
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter
+from .loop import desaturate
 from .lqr import LQR
 from .model import ModuleConstants, discretize, plant_model
 from .printing import fmt
 from .simulation import settling_time, simulate
-from .turning import optimize_module_state, time_optimal_turn
+from .turning import continuous_turn_limit, optimize_module_state, time_optimal_turn
 
 
 @dataclass(frozen=True)
@@ -40,270 +51,564 @@ class Feedback:
         p.text(self.message)
 
 
-def _never_raises(checker):
-    """A checker returns Feedback whatever it is given: an answer (or a checker argument)
-    that makes the computation fail gets a Feedback that says why, not a traceback."""
-    @functools.wraps(checker)
-    def checked(*args, **kwargs):
-        try:
-            return checker(*args, **kwargs)
-        except (TypeError, ValueError, ArithmeticError, IndexError, np.linalg.LinAlgError) as error:
-            return Feedback(False, f"That cannot be checked: {error}")
-    return checked
-
-
 NEVER = 1e6  # s: a closed-loop time constant this long means a state the design leaves alone
+UNANSWERED = Feedback(None, "Not answered yet: replace None with your answer.")
+CHECK_ERRORS = (TypeError, ValueError, ArithmeticError, IndexError, np.linalg.LinAlgError)
+ORDINALS = ("first", "second", "third", "fourth", "fifth", "sixth")
+
+# Unit slips: (factor from the asked unit to the slipped one, what the student used).
+SECONDS = ((1000.0, "milliseconds"),)
+RAD_PER_S = ((60 / (2 * math.pi), "rpm"), (180 / math.pi, "degrees per second"))
+RADIANS = ((180 / math.pi, "degrees"),)
+DEGREES = ((math.pi / 180, "radians"),)
+VOLTS = ((1000.0, "millivolts"),)
+
+
+def _exercise(expected):
+    """Make a checker from ``body(answer, expected_value, **parameters)``.
+
+    The checker is ``checker(answer, **parameters)``, with the parameters (and defaults) of
+    ``expected``; it never raises: an answer or a parameter that makes the computation fail
+    gets a Feedback that says why. ``checker.expected`` is ``expected``.
+    """
+    signature = inspect.signature(expected)
+
+    def decorate(body):
+        @functools.wraps(body)
+        def checker(answer, **parameters):
+            try:
+                bound = signature.bind(**parameters)
+                bound.apply_defaults()
+                if _unanswered(answer):
+                    return UNANSWERED
+                return body(answer, expected(**bound.arguments), **bound.arguments)
+            except CHECK_ERRORS as error:
+                return Feedback(False, f"Not yet: that cannot be checked ({error}).")
+        answer = inspect.Parameter("answer", inspect.Parameter.POSITIONAL_OR_KEYWORD)
+        keywords = [p.replace(kind=inspect.Parameter.KEYWORD_ONLY) for p in signature.parameters.values()]
+        checker.__signature__ = signature.replace(parameters=[answer, *keywords])
+        checker.expected = expected
+        return checker
+    return decorate
 
 
 def _unanswered(answer) -> bool:
     return answer is None or answer is Ellipsis
 
 
-def _number(answer, expected: float, why: str, *, unit: str = "", rel: float = 1e-3,
-            abs_tol: float = 0.0, digits: int = 4) -> Feedback:
-    if _unanswered(answer):
-        return Feedback(None, "Not answered yet: replace None with your answer.")
+def _shape_words(shape: tuple) -> str:
+    if shape == ():
+        return "one number"
+    if len(shape) == 1:
+        return f"a list of {shape[0]} numbers" if shape[0] != 1 else "a list of one number"
+    if len(shape) == 2:
+        return f"a list of {shape[0]} rows, each a list of {shape[1]} numbers"
+    return f"a nested list with {len(shape)} levels"
+
+
+def _where(index: tuple, shape: tuple, names=None) -> str:
+    """Plain, 1-based words for one entry: "the second number (V_bottom)", "row 3, column 1"."""
+    if len(shape) == 1:
+        i = index[0]
+        word = ORDINALS[i] if i < len(ORDINALS) else f"number {i + 1}"
+        return f"the {word} number" + (f" ({names[i]})" if names else "")
+    return f"the entry in row {index[0] + 1}, column {index[1] + 1}"
+
+
+def _significant_digits(answer: float) -> int:
+    """Significant digits as written: 18.6 has 3, 390.0 has 2 (trailing zeros of a whole number
+    say nothing), 0.043 has 2."""
+    text = f"{abs(answer):.15g}"
+    if "e" in text:
+        return len(text.split("e")[0].replace(".", "").strip("0"))
+    if "." in text:
+        return len(text.replace(".", "").lstrip("0"))
+    return len(text.strip("0"))
+
+
+def _rounded_too_far(answer: float, expected: float, rel: float, abs_tol: float) -> bool:
+    """True when ``answer`` is ``expected`` rounded to the significant digits the student gave (at
+    least two), or within three times the tolerance: the right method, too few digits."""
+    if not expected or math.copysign(1.0, answer) != math.copysign(1.0, expected):
+        return False
+    if math.isclose(answer, expected, rel_tol=3 * rel, abs_tol=3 * abs_tol):
+        return True
+    digits = _significant_digits(answer)
+    return digits >= 2 and math.isclose(float(f"{expected:.{digits}g}"), answer, rel_tol=1e-12)
+
+
+def _as_number(answer):
+    """(float, None) or (None, Feedback) for what is no finite real number."""
     if isinstance(answer, (bool, np.bool_)) or not isinstance(answer, numbers.Real):
-        return Feedback(False, f"Expected a number, got {type(answer).__name__}.")
+        shape = np.shape(answer) if isinstance(answer, (list, tuple, np.ndarray)) else None
+        given = _shape_words(shape) if shape not in (None, ()) else type(answer).__name__
+        return None, Feedback(False, f"Not yet: the answer is one number; you gave {given}.")
     try:
-        answer = float(answer)
+        value = float(answer)
     except OverflowError:
-        return Feedback(False, "Expected a finite number, got an integer too large for a float.")
-    if not math.isfinite(answer):
-        return Feedback(False, f"Expected a finite number, got {answer!r}.")
-    if math.isclose(answer, expected, rel_tol=rel, abs_tol=abs_tol):
+        return None, Feedback(False, "Not yet: the answer is one number; yours is an integer too large "
+                                     "for a float.")
+    if not math.isfinite(value):
+        return None, Feedback(False, f"Not yet: the answer is a finite number; you gave {value!r}.")
+    return value, None
+
+
+def _shown(value: float, digits: int) -> str:
+    return fmt(value, digits) if float(fmt(value, digits)) == value else f"{value:.6g}"
+
+
+def _number(answer, expected: float, why: str, hint: str, *, unit: str = "", rel: float = 1e-3,
+            abs_tol: float = 0.0, digits: int = 4, slips=(), wrong=()) -> Feedback:
+    """One number. ``why`` follows a right answer, ``hint`` (about the method) a wrong one;
+    ``slips`` are unit slips (factor, unit); ``wrong`` are known wrong methods (value, hint)."""
+    value, refused = _as_number(answer)
+    if refused:
+        return refused
+    if math.isclose(value, expected, rel_tol=rel, abs_tol=abs_tol):
         return Feedback(True, f"Correct: {fmt(expected, digits)}{unit}. {why}")
-    shown = fmt(answer, digits) if float(fmt(answer, digits)) == answer else f"{answer:.6g}"
-    units = ""
-    for factor in (1000.0, 0.001):  # ms for s, mV for V, ...: the commonest slip
-        if expected and math.isclose(answer, expected * factor, rel_tol=rel, abs_tol=abs_tol):
-            units = f" That is {factor:g} times the answer: check the units{unit and ' (' + unit.strip() + ')'}."
-    return Feedback(False, f"Not quite: you gave {shown}{unit}.{units} Hint: {why}")
+    shown = _shown(value, digits)
+    if _rounded_too_far(value, expected, rel, abs_tol):
+        return Feedback(False, f"Close: {shown}{unit} is the right idea, rounded too far. Give at "
+                               f"least 4 significant digits (or pass the computed value).")
+    for factor, slipped in slips:
+        if math.isclose(value, expected * factor, rel_tol=3 * rel, abs_tol=abs_tol * abs(factor)):
+            return Feedback(False, f"Not yet: that looks like the answer in {slipped}; the question asks "
+                                   f"for{unit or ' the unit it names'}. Convert it.")
+    for wrong_value, wrong_hint in wrong:
+        if math.isclose(value, wrong_value, rel_tol=3 * rel, abs_tol=abs_tol):
+            return Feedback(False, f"Not yet: you gave {shown}{unit}. {wrong_hint}")
+    if expected and math.isclose(value, -expected, rel_tol=3 * rel, abs_tol=abs_tol):
+        return Feedback(False, f"Not yet: check the sign. Hint: {hint}")
+    return Feedback(False, f"Not yet: you gave {shown}{unit}. Hint: {hint}")
 
 
-def _array(answer, expected: np.ndarray, why: str, *, rtol: float = 1e-3, atol: float = 1e-9) -> Feedback:
-    if _unanswered(answer):
-        return Feedback(None, "Not answered yet: replace None with your answer.")
+def _array(answer, expected: np.ndarray, why: str, hint: str, *, rtol: float = 1e-3, atol: float = 1e-9,
+           names=None, wrong=()) -> Feedback:
+    """A list (or nested list) of numbers; the same voice as ``_number``."""
     try:
         given = _checks.float_array(answer, "answer")
-    except (TypeError, ValueError) as error:
-        return Feedback(False, f"Expected an array of real numbers: {error}.")
+    except (TypeError, ValueError):
+        return Feedback(False, f"Not yet: the answer is {_shape_words(expected.shape)}; yours is not a "
+                               f"list of real numbers.")
     if given.shape != expected.shape:
-        return Feedback(False, f"Expected shape {expected.shape}, got shape {given.shape}. {why}")
+        return Feedback(False, f"Not yet: the answer is {_shape_words(expected.shape)}; you gave "
+                               f"{_shape_words(given.shape)}. Hint: {hint}")
     if not np.isfinite(given).all():
-        return Feedback(False, f"Expected finite numbers, got {fmt(given)}.")
+        return Feedback(False, "Not yet: every number must be finite (no inf or nan).")
     if np.allclose(given, expected, rtol=rtol, atol=atol):
         return Feedback(True, f"Correct. {why}")
-    worst = np.unravel_index(np.argmax(np.abs(given - expected)), expected.shape)
-    return Feedback(False, f"Not quite: entry {tuple(int(i) for i in worst)} is "
-                           f"{fmt(given[worst])}, expected {fmt(expected[worst])}. Hint: {why}")
+    for wrong_value, wrong_hint in wrong:
+        if np.allclose(given, wrong_value, rtol=3 * rtol, atol=atol):
+            return Feedback(False, f"Not yet: {wrong_hint}")
+    if np.allclose(given, expected, rtol=0.01, atol=10 * atol):
+        return Feedback(False, "Close: every number is nearly right, but rounded too far. Give at least 4 "
+                               "significant digits (or pass the computed values).")
+    if np.allclose(given, -expected, rtol=rtol, atol=atol):
+        return Feedback(False, f"Not yet: every sign is the wrong way round. Hint: {hint}")
+    off = ~np.isclose(given, expected, rtol=rtol, atol=atol)
+    worst = tuple(int(i) for i in np.argwhere(off)[0])
+    count = int(off.sum())
+    others = "" if count == 1 else f" ({count} numbers are off in all)"
+    return Feedback(False, f"Not yet: {_where(worst, expected.shape, names)} is off{others}. Hint: {hint}")
 
 
 # 00_start_here --------------------------------------------------------------------------
 
-@_never_raises
-def check_pseudoinverse(answer):
-    """The Moore-Penrose pseudoinverse B+ of the paper's B (eq. 17), a 2x3 matrix."""
-    return _array(answer, np.linalg.pinv(np.asarray(plant_model().B, float)),
-                  "B has independent columns, so B+ = (B^T B)^-1 B^T: 1/1000 = 0.001 on the diagonal, "
-                  "and a zero column for theta, which no input moves directly.", atol=1e-12)
+def _pseudoinverse(ka: float = 0.0025):
+    return np.linalg.pinv(np.asarray(plant_model(ModuleConstants(ka=ka)).B, float))
+
+
+@_exercise(_pseudoinverse)
+def check_pseudoinverse(answer, expected, ka):
+    """The Moore-Penrose pseudoinverse B+ of B (eq. 17) for another ka, a 2x3 matrix."""
+    b = 1 / ka
+    return _array(answer, expected,
+                  f"B has independent columns, so B+ = (B^T B)^-1 B^T: 1/{fmt(b, 0)} = {fmt(ka, 4)} on the "
+                  "diagonal, and a zero column for theta, which no input moves directly.",
+                  "B+ has as many rows as B has columns. For a diagonal block, invert each diagonal entry; "
+                  "a row of zeros in B becomes a column of zeros in B+.",
+                  atol=1e-12, wrong=[(np.asarray(plant_model(ModuleConstants(ka=ka)).B, float).T,
+                                      "That is B transposed: B+ undoes B, so its entries are 1 over B's.")])
 
 
 # 01_model -------------------------------------------------------------------------------
 
-@_never_raises
-def check_free_speed(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
+def _free_speed(voltage: float = 9.0, kv: float = ModuleConstants().kv):
+    return voltage / kv
+
+
+@_exercise(_free_speed)
+def check_free_speed(answer, expected, voltage, kv):
     """Motor speed in rad/s that a constant voltage settles at (eq. 7 with v_dot = 0)."""
-    return _number(answer, voltage / constants.kv, "At steady state v_dot = 0, so eq. 7 gives "
-                   "v = V / kv.", unit=" rad/s")
+    return _number(answer, expected, "At steady state v_dot = 0, so eq. 7 gives v = V / kv.",
+                   "set v_dot = 0 in eq. 7 and solve for v.", unit=" rad/s", slips=RAD_PER_S,
+                   wrong=[(voltage * kv, "That is V times kv: kv is volts per rad/s, so divide the volts by it.")])
 
 
-@_never_raises
-def check_turn_rate(answer, constants: ModuleConstants = ModuleConstants(), v_top: float = 100.0,
-                    v_bottom: float = 100.0):
+def _turn_rate(v_top: float = 120.0, v_bottom: float = -40.0, turn_ratio: float = ModuleConstants().turn_ratio):
+    return turn_ratio * (v_top + v_bottom) / 2
+
+
+@_exercise(_turn_rate)
+def check_turn_rate(answer, expected, v_top, v_bottom, turn_ratio):
     """Module turn rate theta_dot in rad/s for given motor speeds (eq. 12)."""
-    expected = constants.turn_ratio * (v_top + v_bottom) / 2
-    return _number(answer, expected, "Eq. 12: theta_dot = turn_ratio * (v_top + v_bottom) / 2.",
-                   unit=" rad/s")
+    difference = turn_ratio * (v_top - v_bottom) / 2
+    return _number(answer, expected, "Eq. 12: theta_dot = turn_ratio * (v_top + v_bottom) / 2: only the "
+                   "common mode turns the module.", "eq. 12 says which combination of the two speeds turns "
+                   "the module, and by which ratio.", unit=" rad/s", slips=RAD_PER_S[1:],
+                   wrong=[(difference, "That uses the difference of the speeds: in eq. 12 it is their sum "
+                                       "(the common mode) that turns the module.")])
 
 
-@_never_raises
-def check_a_matrix(answer, constants: ModuleConstants = ModuleConstants(kv=0.02, ka=0.002,
-                                                                         turn_ratio=1 / 20)):
+def _a_matrix(kv: float = 0.02, ka: float = 0.002, turn_ratio: float = 1 / 20):
+    return np.asarray(plant_model(ModuleConstants(kv=kv, ka=ka, turn_ratio=turn_ratio)).A)
+
+
+@_exercise(_a_matrix)
+def check_a_matrix(answer, expected, kv, ka, turn_ratio):
     """The A matrix of eq. 16 for other constants."""
-    return _array(answer, np.asarray(plant_model(constants).A),
-                  "Eq. 16: -kv/ka on the first two diagonal entries, turn_ratio/2 twice in the last row.")
+    return _array(answer, expected, "Eq. 16: -kv/ka on the first two diagonal entries, turn_ratio/2 twice in "
+                  "the last row.", "eq. 16 gives each entry as a formula in kv, ka and turn_ratio; rows are "
+                  "v_top, v_bottom, theta.")
 
 
 # 02_validation --------------------------------------------------------------------------
 
-@_never_raises
-def check_rank_without_turn_ratio(answer):
-    """Rank of the controllability matrix when turn_ratio = 0."""
-    expected = controllability_rank(plant_model(ModuleConstants(turn_ratio=0.0)))
-    return _number(answer, expected, "With turn_ratio = 0 no input reaches theta, so the last "
-                   "row of R is zero.", rel=0.0, digits=0)
+def _rank_one_motor():
+    plant = plant_model()
+    return controllability_rank(control.ss(plant.A, np.asarray(plant.B)[:, :1], plant.C, np.zeros((3, 1))))
 
 
-@_never_raises
-def check_discrete_eigenvalues(answer, dt: float = 0.02):
+@_exercise(_rank_one_motor)
+def check_rank_one_motor(answer, expected):
+    """Rank of the controllability matrix when only the top motor has a voltage (B's first column)."""
+    value, refused = _as_number(answer)
+    if refused:
+        return refused
+    if value == expected:
+        return Feedback(True, f"Correct: {expected}. V_top reaches v_top and, through eq. 12, theta; "
+                              "no voltage reaches v_bottom, so one state is out of reach.")
+    hints = {3: "Not yet: 3 would mean every state can be reached. Can anything move v_bottom now?",
+             1: "Not yet: the rank counts the independent columns of R = [b, Ab, A^2 b], not the inputs. "
+                "Write those three columns out.",
+             0: "Not yet: b itself is a nonzero column of R, so the rank is at least 1."}
+    return Feedback(False, hints.get(value, f"Not yet: you gave {_shown(value, 0)}. The rank is a whole "
+                                           "number from 0 to 3: the number of independent columns of R."))
+
+
+def _discrete_eigenvalues(dt: float = 0.01):
+    return np.sort(np.linalg.eigvals(discretize(plant_model(), dt).A).real)[::-1]
+
+
+@_exercise(_discrete_eigenvalues)
+def check_discrete_eigenvalues(answer, expected, dt):
     """Eigenvalues of A_d = e^(A dt), sorted from largest to smallest."""
-    expected = np.sort(np.linalg.eigvals(discretize(plant_model(), dt).A).real)[::-1]
-    return _array(answer, expected, f"Each continuous eigenvalue s maps to z = e^(s dt): "
-                  f"e^0 = 1 and e^(-23 * {dt}) = {fmt(math.exp(-23 * dt))}.")
+    poles = np.sort(np.linalg.eigvals(np.asarray(plant_model().A)).real)[::-1]
+    return _array(answer, expected, f"Each continuous eigenvalue s maps to z = e^(s dt): e^0 = 1 and "
+                  f"e^(-23 * {dt}) = {fmt(math.exp(-23 * dt))}.", "map each eigenvalue of A (notebook 02 "
+                  "prints them) with z = e^(lambda dt), then sort from largest to smallest.",
+                  wrong=[(poles, "Those are the eigenvalues of A, the continuous model: map each one to the "
+                                 "sampled model."),
+                         (1 + poles * dt, "That is 1 + lambda dt, the first two terms of the exponential: use "
+                                          "the exponential itself.")])
 
 
 # 03_step_and_forced_response -------------------------------------------------------------
 
-@_never_raises
-def check_theta_ramp_rate(answer, constants: ModuleConstants = ModuleConstants(), voltage: float = 12.0):
+def _theta_ramp_rate(voltage: float = 10.0):
+    c = ModuleConstants()
+    return c.turn_ratio * voltage / c.kv
+
+
+@_exercise(_theta_ramp_rate)
+def check_theta_ramp_rate(answer, expected, voltage):
     """Steady ramp rate of theta in rad/s with ``voltage`` on both motors."""
-    expected = constants.turn_ratio * voltage / constants.kv
-    return _number(answer, expected, "Both motors settle at V/kv, so theta_dot = turn_ratio * V/kv "
-                   "and theta keeps growing: an integrator.", unit=" rad/s")
+    return _number(answer, expected, "Both motors settle at V/kv, so theta_dot = turn_ratio * V/kv and theta "
+                   "keeps growing: an integrator.", "find each motor's steady speed first, then put both into "
+                   "eq. 12.", unit=" rad/s", slips=RAD_PER_S[1:],
+                   wrong=[(expected / 2, "That is the rate with the voltage on one motor only: here both motors "
+                                         "turn the module."),
+                          (voltage / ModuleConstants().kv, "That is the motors' speed: eq. 12 turns it into the "
+                                                           "module's.")])
 
 
-@_never_raises
-def check_time_constant(answer, constants: ModuleConstants = ModuleConstants()):
+def _time_constant(kv: float = 0.02, ka: float = 0.003):
+    return ka / kv
+
+
+@_exercise(_time_constant)
+def check_time_constant(answer, expected, kv, ka):
     """Time in seconds for a motor to reach 63.2 % of its final speed."""
-    return _number(answer, constants.ka / constants.kv, "The pole is at -kv/ka, so the time "
-                   "constant is ka/kv.", unit=" s")
+    return _number(answer, expected, "The pole is at -kv/ka, so the time constant is ka/kv.",
+                   "the motor's pole is -kv/ka (1/s); the time constant is the time, in s, that goes with it.",
+                   unit=" s", slips=SECONDS,
+                   wrong=[(kv / ka, "That is kv/ka, the size of the pole in 1/s: the time constant is its "
+                                    "inverse.")])
 
 
 # 04_feedforward_and_lqr ------------------------------------------------------------------
 
-@_never_raises
-def check_hold_voltage(answer, speed: float = 200.0, dt: float = 0.02):
-    """Feedforward voltages [V_top, V_bottom] that hold v_top = speed, v_bottom = -speed."""
+def _hold_voltage(speed: float = 300.0, dt: float = 0.02):
     r = np.array([speed, -speed, 0.0])
     ff = PlantInversionFeedforward(plant_model(), dt)
     ff.reset(r)
-    return _array(answer, ff.calculate(r), "Holding a speed only has to beat the back-EMF: V = kv v.")
+    return ff.calculate(r)
 
 
-@_never_raises
-def check_faster_theta(x_max, target: float = 1.0, dt: float = 0.02):
-    """Bryson state tolerances whose slowest closed-loop time constant is below ``target`` s."""
-    if _unanswered(x_max):
-        return Feedback(None, "Not answered yet: replace None with your x_max.")
+@_exercise(_hold_voltage)
+def check_hold_voltage(answer, expected, speed, dt):
+    """Feedforward voltages [V_top, V_bottom] that hold v_top = speed, v_bottom = -speed."""
+    plant = plant_model()
+    continuous = np.linalg.pinv(plant.B) @ (-np.asarray(plant.A) @ [speed, -speed, 0.0])
+    return _array(answer, expected, "Holding a speed only has to beat the back-EMF: V = kv v.",
+                  "at a steady speed the motor does not accelerate; eq. 6 then says how many volts it needs.",
+                  names=("V_top", "V_bottom"),
+                  wrong=[(continuous, "That is eq. 29 with the continuous A and B: the one-step equation needs "
+                                      "the sampled A_d and B_d (see the erratum).")])
+
+
+def _faster_theta(target: float = 0.3, max_voltage: float = 12.0, dt: float = 0.02):
+    return None  # any x_max that meets both conditions is right
+
+
+@_exercise(_faster_theta)
+def check_faster_theta(x_max, expected, target, max_voltage, dt):
+    """Bryson state tolerances whose slowest closed-loop time constant is below ``target`` s and
+    whose feedback asks for at most ``max_voltage`` on the paper's 90 degree step from rest."""
     try:
-        tau = float(LQR(plant_model(), x_max, (12, 12), dt).time_constants.max())
+        lqr = LQR(plant_model(), x_max, (12, 12), dt)
     except (TypeError, ValueError) as error:
-        return Feedback(False, f"That x_max is not a valid design: {error}")
+        return Feedback(False, f"Not yet: that x_max is not a valid design ({error}).")
+    tau = float(lqr.time_constants.max())
+    asked = float(np.abs(lqr.K @ [0.0, 0.0, math.pi / 2]).max())  # V, the first step's feedback
     if not math.isfinite(tau) or tau > NEVER:  # a pole at (or within rounding of) |z| = 1
-        return Feedback(False, "Not yet: a closed-loop pole sits on the unit circle, so one state is "
-                               "never controlled (is its tolerance inf?). Hint: every state needs a "
-                               "finite tolerance, and a smaller theta tolerance weighs theta errors more.")
-    if tau < target:
-        return Feedback(True, f"Correct: the slowest time constant is {fmt(tau, 3)} s, below "
-                              f"{fmt(target, 1)} s.")
-    return Feedback(False, f"Not yet: the slowest time constant is {fmt(tau, 3)} s. Hint: a "
-                           f"smaller theta tolerance weighs theta errors more.")
+        return Feedback(False, "Not yet: a closed-loop pole sits on the unit circle, so one state is never "
+                               "controlled (is its tolerance inf?). Hint: every state needs a finite tolerance.")
+    fast, gentle = tau < target, asked <= max_voltage
+    if fast and gentle:
+        return Feedback(True, f"Correct: the slowest time constant is {fmt(tau, 3)} s, below {fmt(target, 2)} s, "
+                              f"and the 90 degree step asks for {fmt(asked, 2)} V, within {fmt(max_voltage, 0)} V.")
+    if fast:
+        return Feedback(False, f"Not yet: fast enough ({fmt(tau, 3)} s), but the 90 degree step asks for "
+                               f"{fmt(asked, 1)} V, more than the motors have. Hint: looser tolerances give "
+                               "smaller gains; the velocity tolerances decide how hard the motors may spin.")
+    return Feedback(False, f"Not yet: the slowest time constant is {fmt(tau, 3)} s. Hint: theta is slow "
+                           "because Bryson's rule prices motor speed; loosen the velocity tolerances.")
 
 
 # 05_kalman -------------------------------------------------------------------------------
 
-@_never_raises
-def check_per_sample_std(answer, meas_std: float = 0.01, dt: float = 0.02):
+def _per_sample_std(meas_std: float = 0.02, dt: float = 0.005):
+    return meas_std / math.sqrt(dt)
+
+
+@_exercise(_per_sample_std)
+def check_per_sample_std(answer, expected, meas_std, dt):
     """Per-sample measurement std the filter assumes: sqrt(R_d) = sigma / sqrt(dt)."""
-    return _number(answer, meas_std / math.sqrt(dt), "WPILib's DiscretizeR uses R_d = R / dt, "
-                   "so the per-sample std is sigma / sqrt(dt).", unit=" rad/s")
+    return _number(answer, expected, "WPILib's DiscretizeR uses R_d = R / dt, so the per-sample std is "
+                   "sigma / sqrt(dt).", "R_d = R_c / dt is a variance; the std is its square root.",
+                   unit=" rad/s",
+                   wrong=[(meas_std * math.sqrt(dt), "That is sigma * sqrt(dt), the rule for the process noise: "
+                                                     "a measurement averaged over one period is noisier."),
+                          (meas_std / dt, "That divides the std by dt: R_d = R_c / dt divides the variance, "
+                                          "the square of the std."),
+                          (meas_std**2 / dt, "That is the variance R_d: the question asks for the std.")])
 
 
-@_never_raises
-def check_theta_gain(answer, meas_std: float = 0.1, dt: float = 0.02):
-    """K[2, 2] of the Kalman filter with every measurement std set to ``meas_std``."""
+def _velocity_gain(meas_std: float = 0.05, dt: float = 0.02):
+    return float(KalmanFilter(plant_model(), (0.1, 0.1, 0.1), (meas_std,) * 3, dt).K[0, 0])
+
+
+@_exercise(_velocity_gain)
+def check_velocity_gain(answer, expected, meas_std, dt):
+    """K[0, 0] (filter form) of the Kalman filter with every measurement std set to ``meas_std``."""
     kf = KalmanFilter(plant_model(), (0.1, 0.1, 0.1), (meas_std,) * 3, dt)
-    return _number(answer, float(kf.K[2, 2]), "Build KalmanFilter(plant, state_std, "
-                   f"({meas_std}, {meas_std}, {meas_std}), dt) and read K[2, 2]: noisier "
-                   "sensors get a smaller gain.")
+    return _number(answer, expected, "Noisier sensors get a smaller gain: the filter leans on the model.",
+                   "build the filter with the new measurement stds and read the entry of K for a v_top "
+                   "measurement (row 1, column 1).",
+                   wrong=[(float(kf.predictor_gain[0, 0]), "That is the predictor-form gain L = A_d K "
+                                                           "(python-control's dlqe): WPILib's filter uses K."),
+                          (float(kf.K[2, 2]), "That is the theta entry: the question asks for v_top's.")])
 
 
 # 06_closed_loop --------------------------------------------------------------------------
 
-@_never_raises
-def check_settling_time(answer, dt: float = 0.02, steps: int = 1500):
-    """2 % settling time in seconds of the paper's loop for a 90 degree turn."""
-    references = np.tile([0.0, 0.0, math.pi / 2], (steps, 1))
-    result = simulate(plant_model(), references, Design(dt=dt))
-    expected = settling_time(result.t, result.x[:, 2], math.pi / 2)
-    return _number(answer, expected, "Run simulate with a 90 degree theta reference and find the "
-                   "last time theta is outside 2 % of pi/2.", unit=" s", rel=0.0, abs_tol=0.05)
+SETTLE_TRIALS = 20  # noisy runs whose spread of settling times the checker accepts
 
 
-@_never_raises
-def check_peak_voltage(answer, max_voltage: float = 6.0, dt: float = 0.02):
-    """Peak |u| when the loop asks for v_top = 400, v_bottom = -400 rad/s with 6 V allowed."""
-    references = np.tile([400.0, -400.0, 0.0], (100, 1))
-    result = simulate(plant_model(), references, Design(dt=dt, max_voltage=max_voltage))
-    return _number(answer, float(np.abs(result.u).max()), "desaturate scales the whole input "
-                   "vector so its largest entry is max_voltage.", unit=" V")
+def _settling_time(velocity_tolerance: float = 0.3, seed: int = 1, seconds: float = 20.0):
+    runs = _settling_runs(velocity_tolerance, seed, seconds, 1)
+    return settling_time(runs.t, runs.x[:, 2], math.pi / 2)
+
+
+def _settling_runs(velocity_tolerance, seed, seconds, trials):
+    design = PAPER_DESIGN.replace(x_max=(velocity_tolerance, velocity_tolerance, 0.01))
+    steps = int(round(seconds / design.dt))
+    return simulate(plant_model(), np.tile([0.0, 0.0, math.pi / 2], (steps, 1)), design, seed=seed, trials=trials)
+
+
+@_exercise(_settling_time)
+def check_settling_time(answer, expected, velocity_tolerance, seed, seconds):
+    """2 % settling time in s of the paper's loop, velocity tolerances loosened, for a 90 degree step."""
+    runs = _settling_runs(velocity_tolerance, seed, seconds, SETTLE_TRIALS)
+    times = [settling_time(runs.t, x[:, 2], math.pi / 2) for x in runs.x] + [expected]
+    dt = PAPER_DESIGN.dt
+    low, high = min(times) - dt, max(times) + dt  # any seed's answer, to one sample
+    value, refused = _as_number(answer)
+    if refused:
+        return refused
+    if low <= value <= high:
+        return Feedback(True, f"Correct: {fmt(value, 2)} s (with seed={seed}: {fmt(expected, 2)} s; other seeds "
+                              f"move it by a sample or two). Looser velocity tolerances let the motors spin up.")
+    hint = ("run ds.simulate with the changed x_max for the whole time asked, then ds.settling_time on theta "
+            "(column 3 of result.x) with the target pi/2.")
+    if math.isinf(value):
+        return Feedback(False, f"Not yet: inf means the run ended before theta settled. Hint: {hint}")
+    return Feedback(False, f"Not yet: you gave {_shown(value, 2)} s. Hint: {hint}")
+
+
+def _desaturated(wanted: tuple = (15.0, -5.0), max_voltage: float = 10.0):
+    return desaturate(np.asarray(wanted, float), max_voltage)
+
+
+@_exercise(_desaturated)
+def check_desaturated(answer, expected, wanted, max_voltage):
+    """The voltages desaturation sends when the controller asks for ``wanted`` with ``max_voltage`` allowed."""
+    wanted = np.asarray(wanted, float)
+    return _array(answer, expected, "Desaturation scales the whole vector so its largest entry is the limit, "
+                  "so the ratio between the motors, and with it the motion, is kept.",
+                  "scale the whole vector by one factor so that its largest entry (in size) is the limit.",
+                  names=("V_top", "V_bottom"),
+                  wrong=[(np.clip(wanted, -max_voltage, max_voltage),
+                          "That clips each entry on its own, which changes the ratio between the motors."),
+                         (desaturate(wanted, 12.0), "That scales to 12 V: this question allows less.")])
 
 
 # 07_steering_near_the_limit --------------------------------------------------------------
 
-@_never_raises
-def check_band_limit(answer, angle_degrees: float = 45.0, dt: float = 0.02):
-    """Least time (s) to enter a 2 % band around a 45 degree turn from rest and stay, paper constants."""
-    expected = time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees), band=0.02).time
-    return _number(answer, expected, "Call ds.time_optimal_turn(constants, 0.02, math.radians(45), band=0.02) "
-                   "and read .time: entering the band is easier than arriving exactly.", unit=" s")
+def _band_limit(angle_degrees: float = 70.0, dt: float = 0.01):
+    return time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees), band=0.02).time
 
 
-@_never_raises
-def check_headroom(answer, fraction: float = 0.5, max_voltage: float = 12.0):
-    """Volts left for turning when the wheel is held at ``fraction`` of free speed."""
-    c = ModuleConstants()
-    expected = max_voltage - c.kv * fraction * c.free_speed(max_voltage)
-    return _number(answer, expected, "Holding the wheel at w costs kv * w volts of back-EMF: "
-                   "12 - kv * 0.5 * (12 / kv) = 12 * 0.5.", unit=" V")
+@_exercise(_band_limit)
+def check_band_limit(answer, expected, angle_degrees, dt):
+    """Least time (s) to enter a 2 % band around a turn from rest and stay, paper constants."""
+    exact = time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees)).time
+    smooth = continuous_turn_limit(ModuleConstants(), math.radians(angle_degrees))
+    return _number(answer, expected, "Entering the band is easier than arriving exactly.",
+                   "the fair bound asks for the band, in the sampled model at this dt.", unit=" s",
+                   slips=SECONDS, abs_tol=1e-9,
+                   wrong=[(exact, "That is the exact arrival: a settling time only needs the 2 % band."),
+                          (smooth, "That is the continuous limit, with no sampling: the loop runs at dt.")])
 
 
-@_never_raises
-def check_optimized_state(answer, angle_degrees: float = 170.0, speed: float = 2.0):
-    """(angle in degrees, wheel speed) to command for 170 degrees at 2 m/s from 0 degrees."""
-    if _unanswered(answer):
-        return Feedback(None, "Not answered yet: replace None with (angle_degrees, speed).")
-    angle, new_speed = optimize_module_state(math.radians(angle_degrees), speed, 0.0)
-    return _array(answer, np.array([math.degrees(angle), new_speed]), "Turning 170 degrees is the same "
-                  "as turning -10 degrees with the wheel reversed.")
+def _headroom(wheel_speed: float = 200.0, max_voltage: float = 12.0):
+    return max_voltage - ModuleConstants().kv * wheel_speed
+
+
+@_exercise(_headroom)
+def check_headroom(answer, expected, wheel_speed, max_voltage):
+    """Volts left for turning when the wheel is held at ``wheel_speed`` (motor rad/s)."""
+    return _number(answer, expected, "Holding the wheel at w costs kv * w volts of back-EMF; the rest can turn.",
+                   "holding a speed costs its back-EMF (notebook 04); what is left of the battery can turn.",
+                   unit=" V", slips=VOLTS,
+                   wrong=[(max_voltage - expected, "That is what holding the wheel costs: the question asks "
+                                                   "what is left.")])
+
+
+def _optimized_state(goal_degrees: float = -125.0, speed: float = 1.8, current_degrees: float = 25.0):
+    angle, new_speed = optimize_module_state(math.radians(goal_degrees), speed, math.radians(current_degrees))
+    return np.array([math.degrees(angle), new_speed])
+
+
+@_exercise(_optimized_state)
+def check_optimized_state(answer, expected, goal_degrees, speed, current_degrees):
+    """(angle in degrees, wheel speed) to command for a goal, from the current module angle."""
+    try:
+        given = _checks.float_array(answer, "answer")
+    except (TypeError, ValueError):
+        given = None
+    if given is None or given.shape != (2,) or not np.isfinite(given).all():
+        return Feedback(False, "Not yet: the answer is a list of two numbers: (angle in degrees, speed in m/s).")
+    angle, new_speed = given
+
+    def same_heading(a, b):  # angles equal up to whole turns
+        return abs(math.remainder(a - b, 360.0)) < 0.05
+
+    def turn(a):  # degrees the module turns to reach a
+        return abs(math.remainder(a - current_degrees, 360.0))
+
+    if same_heading(angle, expected[0]) and math.isclose(new_speed, expected[1], rel_tol=1e-3):
+        return Feedback(True, f"Correct: the module turns {fmt(turn(angle), 0)} degrees and the wheel runs the "
+                              "other way; any angle a whole turn away is the same heading.")
+    if same_heading(math.degrees(angle), expected[0]) and math.isclose(new_speed, expected[1], rel_tol=1e-3):
+        return Feedback(False, "Not yet: that angle looks like radians; the question asks for degrees.")
+    if same_heading(angle, goal_degrees) and math.isclose(new_speed, speed, rel_tol=1e-3):
+        return Feedback(False, f"Not yet: that is the goal itself, a {fmt(turn(angle), 0)} degree turn. Hint: a "
+                               "module never needs to turn more than 90 degrees.")
+    if same_heading(angle, expected[0]):
+        return Feedback(False, "Not yet: the angle is right; check the wheel speed. Pointing the other way, the "
+                               "wheel must run backwards.")
+    return Feedback(False, "Not yet: pointing the wheel half a turn away and running it backwards drives the "
+                           "same way. Hint: pick whichever of the two headings is the smaller turn from where "
+                           "the module points now.")
 
 
 # 08_robustness_latency_and_the_robot -----------------------------------------------------
 
-@_never_raises
-def check_input_error_volts(answer, factor: float = 1.2, wheel_speed: float = 130.0):
-    """The input error [e_top, e_bottom] in volts that a kv 20 % too high looks like at speed w."""
+def _input_error_volts(factor: float = 0.9, wheel_speed: float = 200.0):
     kv = ModuleConstants().kv
-    expected = np.array([-(factor - 1.0) * kv * wheel_speed, (factor - 1.0) * kv * wheel_speed])
-    return _array(answer, expected, "The true back-EMF is 1.2 kv v, the model's kv v: the model misses "
-                  "0.2 kv v volts, against the motion (v_top = +w, v_bottom = -w).", rtol=1e-2)
+    return np.array([-(factor - 1.0) * kv * wheel_speed, (factor - 1.0) * kv * wheel_speed])
 
 
-@_never_raises
-def check_delay_radius(answer, delay_steps: int = 1):
-    """Spectral radius of the improved loop with a measurement one loop period late."""
-    from .design import IMPROVED_DESIGN
+@_exercise(_input_error_volts)
+def check_input_error_volts(answer, expected, factor, wheel_speed):
+    """The input error [e_top, e_bottom] in volts that a kv off by ``factor`` looks like at speed w."""
+    return _array(answer, expected, "The true back-EMF is factor * kv v, the model's kv v: the difference is "
+                  "the input error, which has the sign of the volts the model gets wrong.",
+                  "write eq. 6 with the true kv and move the difference to the input side: x_dot = Ax + B(u + e).",
+                  rtol=1e-2, names=("e_top", "e_bottom"))
+
+
+def _delay_radius(delay_steps: int = 2):
+    from .design import IMPROVED_DESIGN  # the lead may retune it: the checker reads it when it checks
     from .latency import delayed_loop_radius
-    expected = delayed_loop_radius(plant_model(), IMPROVED_DESIGN, delay_steps * IMPROVED_DESIGN.dt)
-    return _number(answer, expected, "Call ds.delayed_loop_radius(plant, ds.IMPROVED_DESIGN, 0.02): above 1 "
-                   "means a mode that grows every period.", rel=1e-3)
+    return delayed_loop_radius(plant_model(), IMPROVED_DESIGN, delay_steps * IMPROVED_DESIGN.dt)
+
+
+@_exercise(_delay_radius)
+def check_delay_radius(answer, expected, delay_steps):
+    """Spectral radius of the improved loop with a measurement ``delay_steps`` loop periods late."""
+    one = _delay_radius(1) if delay_steps != 1 else math.nan
+    return _number(answer, expected, "Above 1 means a mode that grows every period.",
+                   "the delay is given in seconds: this many loop periods times dt.",
+                   wrong=[(one, "That is the radius one period late: this measurement is later.")])
 
 
 # 09_coupled_inertia_and_friction ----------------------------------------------------------
 
-@_never_raises
-def check_coupling_term(answer, ka_common: float = 0.0005, ka_differential: float = 0.002):
-    """A[0, 1] of the coupled model: how v_bottom's speed changes v_top's acceleration (1/s)."""
+def _coupling_term(ka_common: float = 0.0005, ka_differential: float = 0.002):
     from .coupled import CoupledConstants, coupled_plant_model
-    expected = float(coupled_plant_model(CoupledConstants(ka_common=ka_common,
-                                                          ka_differential=ka_differential)).A[0, 1])
+    return float(coupled_plant_model(CoupledConstants(ka_common=ka_common, ka_differential=ka_differential)).A[0, 1])
+
+
+@_exercise(_coupling_term)
+def check_coupling_term(answer, expected, ka_common, ka_differential):
+    """A[0, 1] of the coupled model: how v_bottom's speed changes v_top's acceleration (1/s)."""
     return _number(answer, expected, "A = -kv M^-1 with M = [[a + b, a - b], [a - b, a + b]] / 2; its "
-                   "off-diagonal entry is -kv (1/a - 1/b) / 2.", unit=" 1/s")
+                   "off-diagonal entry is -kv (1/a - 1/b) / 2.",
+                   "A = -kv M^-1: invert M (a 2x2 matrix) and read row 1, column 2.", unit=" 1/s")
 
 
-@_never_raises
-def check_friction_speed(answer, voltage: float = 3.0, ks: float = 0.3, kv: float = 0.023):
+def _friction_speed(voltage: float = 3.0, ks: float = 0.3, kv: float = 0.023):
+    return (voltage - ks) / kv
+
+
+@_exercise(_friction_speed)
+def check_friction_speed(answer, expected, voltage, ks, kv):
     """Steady speed in rad/s of a motor with static friction ks under a constant voltage."""
-    return _number(answer, (voltage - ks) / kv, "At steady speed V = ks + kv v: friction takes ks, "
-                   "the back-EMF the rest.", unit=" rad/s")
+    return _number(answer, expected, "At steady speed V = ks + kv v: friction takes ks, the back-EMF the rest.",
+                   "at a steady speed there is no acceleration term; friction takes its share of the volts first.",
+                   unit=" rad/s", slips=RAD_PER_S,
+                   wrong=[(voltage / kv, "That leaves friction out."),
+                          ((voltage + ks) / kv, "Friction takes volts away from the motion, it does not add them.")])

@@ -1,6 +1,16 @@
-"""Every checker: None is "not answered yet", the right answer passes, a wrong one fails."""
+"""The exercises' checkers and the notebooks' "Try it" cells.
 
+Every checker accepts every right answer (other seeds, rounding to 4 significant digits,
+equivalent forms), refuses the wrong methods a student is likely to use, says "Close" to a
+right answer rounded too far, and never puts its expected value into a "Not yet" message.
+No exercise's answer is printed in its notebook before it: each asks for transfer.
+"""
+
+import ast
+import json
 import math
+import pathlib
+import re
 
 import numpy as np
 import pytest
@@ -8,57 +18,160 @@ import pytest
 import diffswerve_lite as ds
 from diffswerve_lite import exercises as ex
 
-# (checker, a right answer worked out here from the paper, a wrong answer)
-CASES = [
-    (ex.check_pseudoinverse, [[0.001, 0, 0], [0, 0.001, 0]], [[1000, 0, 0], [0, 1000, 0]]),
-    (ex.check_coupling_term, -0.023 * (1 / 0.0005 - 1 / 0.002) / 2, 0.0),
-    (ex.check_friction_speed, 2.7 / 0.023, 3 / 0.023),
-    (ex.check_free_speed, 12 / 0.023, 12 * 0.023),
-    (ex.check_turn_rate, 100 / 28, 200 / 28),
-    (ex.check_a_matrix, [[-10, 0, 0], [0, -10, 0], [1 / 40, 1 / 40, 0]],
-     [[-10, 0, 0], [0, -10, 0], [1 / 20, 1 / 20, 0]]),
-    (ex.check_rank_without_turn_ratio, 2, 3),
-    (ex.check_discrete_eigenvalues, [1.0, math.exp(-0.46), math.exp(-0.46)], [0.0, -23.0, -23.0]),
-    (ex.check_theta_ramp_rate, 12 / 0.023 / 28, 12 / 0.023 / 56),
-    (ex.check_time_constant, 0.001 / 0.023, 0.023 / 0.001),
-    (ex.check_hold_voltage, [4.6, -4.6], [4.8, -4.8]),
-    (ex.check_faster_theta, (1.0, 1.0, 0.01), (0.1, 0.1, 0.01)),
-    (ex.check_per_sample_std, 0.01 / math.sqrt(0.02), 0.01),
-    (ex.check_theta_gain, float(ds.KalmanFilter(ds.plant_model(), (0.1,) * 3, (0.1,) * 3, 0.02).K[2, 2]), 0.181),
-    (ex.check_peak_voltage, 6.0, 12.0),
-    (ex.check_band_limit, ds.time_optimal_turn(ds.ModuleConstants(), 0.02, math.pi / 4, band=0.02).time, 0.2),
-    (ex.check_headroom, 6.0, 12.0),
-    (ex.check_input_error_volts, [-0.2 * 0.023 * 130.0, 0.2 * 0.023 * 130.0], [0.6, -0.6]),
-    (ex.check_delay_radius, float(np.abs(np.linalg.eigvals(
-        ds.delayed_loop_matrix(ds.plant_model(), ds.IMPROVED_DESIGN, 0.02))).max()), 0.9),
-    (ex.check_optimized_state, (-10.0, -2.0), (170.0, 2.0)),
-]
+NOTEBOOKS = pathlib.Path(__file__).resolve().parent.parent / "notebooks"
+KV, KA, TURN_RATIO = 0.023, 0.001, 1 / 28
 
 
-@pytest.mark.parametrize("check, right, wrong", CASES, ids=[c[0].__name__ for c in CASES])
-def test_checker(check, right, wrong):
-    unanswered = check(None)
+def _kalman(meas_std):
+    return ds.KalmanFilter(ds.plant_model(), (0.1,) * 3, (meas_std,) * 3, 0.02)
+
+
+def _settling(seed, x_max=(0.3, 0.3, 0.01), steps=1000):
+    run = ds.simulate(ds.plant_model(), np.tile([0.0, 0.0, math.pi / 2], (steps, 1)),
+                      ds.PAPER_DESIGN.replace(x_max=x_max), seed=seed)
+    return ds.settling_time(run.t, run.x[:, 2], math.pi / 2)
+
+
+def _radius(delay):
+    return float(np.abs(np.linalg.eigvals(ds.delayed_loop_matrix(ds.plant_model(), ds.IMPROVED_DESIGN, delay))).max())
+
+
+# checker -> (the notebook's parameters, right answers worked out here, wrong methods).
+# Right answers are computed from the paper's formulas, not read from the checker.
+CASES = {
+    ex.check_pseudoinverse: (dict(ka=0.0025),
+                             [[[0.0025, 0, 0], [0, 0.0025, 0]], np.array([[0.0025, 0, 0], [0, 0.0025, 0]])],
+                             [[[400, 0, 0], [0, 400, 0]], [[0.001, 0, 0], [0, 0.001, 0]],
+                              [[400, 0], [0, 400], [0, 0]]]),
+    ex.check_free_speed: (dict(voltage=9.0), [9 / KV, 391.3, 391.304],
+                          [12 / KV, 9 * KV, 9 / KV * 60 / (2 * math.pi), 9 / KA]),
+    ex.check_turn_rate: (dict(v_top=120.0, v_bottom=-40.0), [TURN_RATIO * 80 / 2, 1.4286, 1.42857],
+                         [TURN_RATIO * 160 / 2, TURN_RATIO * 80, TURN_RATIO * 200 / 2, 80 / 2]),
+    ex.check_a_matrix: (dict(kv=0.02, ka=0.002, turn_ratio=0.05), [[[-10, 0, 0], [0, -10, 0], [0.025, 0.025, 0]]],
+                        [[[-10, 0, 0], [0, -10, 0], [0.05, 0.05, 0]], [[-23, 0, 0], [0, -23, 0], [1 / 56, 1 / 56, 0]],
+                         [[10, 0, 0], [0, 10, 0], [0.025, 0.025, 0]], [[-10, 0, 0.025], [0, -10, 0.025], [0, 0, 0]]]),
+    ex.check_rank_one_motor: ({}, [2, 2.0, np.int64(2)], [3, 1, 0, 6]),
+    ex.check_discrete_eigenvalues: (dict(dt=0.01), [[1, math.exp(-0.23), math.exp(-0.23)], (1.0, 0.7945, 0.7945)],
+                                    [[1, math.exp(-0.46), math.exp(-0.46)], [0, -23, -23], [1, 0.77, 0.77],
+                                     [math.exp(-0.23), math.exp(-0.23), 1]]),
+    ex.check_theta_ramp_rate: (dict(voltage=10.0), [TURN_RATIO * 10 / KV, 15.53, 15.528],
+                               [TURN_RATIO * 10 / KV / 2, 10 / KV, TURN_RATIO * 12 / KV, TURN_RATIO * 10 / KV * 2]),
+    ex.check_time_constant: (dict(kv=0.02, ka=0.003), [0.15, 0.1500], [150.0, 0.02 / 0.003, KA / KV, 0.003 * 0.02]),
+    ex.check_hold_voltage: (dict(speed=300.0), [[KV * 300, -KV * 300], (6.9, -6.9)],
+                            [[7.2, -7.2], [6.9, 6.9], [KV * 200, -KV * 200], [6.9]]),
+    ex.check_faster_theta: (dict(target=0.3, max_voltage=12.0), [(1.5, 1.5, 0.01), (1.4, 1.4, 0.01), (1.7, 1.7, 0.01)],
+                            [(math.inf, math.inf, 0.01), (1.0, 1.0, 0.01), (3.0, 3.0, 0.01), (0.1, 0.1, 0.01),
+                             (math.inf,) * 3]),
+    ex.check_per_sample_std: (dict(meas_std=0.02, dt=0.005), [0.02 / math.sqrt(0.005), 0.2828, 0.28284],
+                              [0.02 * math.sqrt(0.005), 0.02 / 0.005, 0.02**2 / 0.005, 0.01 / math.sqrt(0.02)]),
+    ex.check_velocity_gain: (dict(meas_std=0.05, dt=0.02), [float(_kalman(0.05).K[0, 0])],
+                             [float(_kalman(0.05).predictor_gain[0, 0]), float(_kalman(0.05).K[2, 2]),
+                              float(_kalman(0.01).K[0, 0]), float(_kalman(0.1).K[0, 0])]),
+    ex.check_settling_time: (dict(velocity_tolerance=0.3, seed=1, seconds=20.0),
+                             [_settling(1), _settling(0), _settling(7)],
+                             [_settling(1, (0.1, 0.1, 0.01)), math.inf, 1.32, 4 * 1.32]),
+    ex.check_desaturated: (dict(wanted=(15.0, -5.0), max_voltage=10.0), [[10.0, -10 / 3], (10, -3.3333)],
+                           [[10.0, -5.0], [12.0, -4.0], [15.0, -5.0], [-10.0, 10 / 3]]),
+    ex.check_band_limit: (dict(angle_degrees=70.0, dt=0.01),
+                          [ds.time_optimal_turn(ds.ModuleConstants(), 0.01, math.radians(70), band=0.02).time],
+                          [ds.time_optimal_turn(ds.ModuleConstants(), 0.01, math.radians(70)).time,
+                           ds.continuous_turn_limit(ds.ModuleConstants(), math.radians(70)),
+                           ds.time_optimal_turn(ds.ModuleConstants(), 0.02, math.radians(70), band=0.02).time]),
+    ex.check_headroom: (dict(wheel_speed=200.0), [12 - KV * 200, 7.4], [KV * 200, 12.0, 6.0, 12 - KV * 100]),
+    ex.check_optimized_state: (dict(goal_degrees=-125.0, speed=1.8, current_degrees=25.0),
+                               [(55.0, -1.8), [415.0, -1.8], (-305, -1.8), np.array([55.0, -1.8])],
+                               [(-125.0, 1.8), (235.0, 1.8), (55.0, 1.8), (math.radians(55), -1.8), (-55.0, -1.8),
+                                (55.0,), (-150.0, 1.8)]),
+    ex.check_input_error_volts: (dict(factor=0.9, wheel_speed=200.0),
+                                 [[0.1 * KV * 200, -0.1 * KV * 200], (0.46, -0.46)],
+                                 [[-0.46, 0.46], [0.2 * KV * 130, -0.2 * KV * 130], [4.6, -4.6],
+                                  [0.9 * 4.6, -0.9 * 4.6]]),
+    ex.check_delay_radius: (dict(delay_steps=2), [_radius(0.04)], [_radius(0.02), _radius(0.0), 1.0]),
+    ex.check_coupling_term: (dict(ka_common=0.0005, ka_differential=0.002), [-KV * (1 / 0.0005 - 1 / 0.002) / 2],
+                             [KV * (1 / 0.0005 - 1 / 0.002) / 2, 0.0, -KV * (1 / 0.0005 + 1 / 0.002) / 2]),
+    ex.check_friction_speed: (dict(voltage=3.0, ks=0.3, kv=0.023), [2.7 / KV, 117.4, 117.39],
+                              [3 / KV, 3.3 / KV, 2.7 * KV]),
+}
+IDS = [check.__name__ for check in CASES]
+
+
+def test_every_checker_has_cases():
+    assert {name for name in dir(ex) if name.startswith("check_")} == set(IDS)
+
+
+@pytest.mark.parametrize("check", CASES, ids=IDS)
+def test_right_answers_are_correct(check):
+    parameters, right, _ = CASES[check]
+    unanswered = check(None, **parameters)
     assert unanswered.correct is None and str(unanswered).startswith("Not answered yet")
-    assert check(right).correct is True, str(check(right))
-    verdict = check(wrong)
-    assert verdict.correct is False and len(str(verdict)) > 20
+    for answer in right:
+        verdict = check(answer, **parameters)
+        assert verdict.correct is True and verdict.message.startswith("Correct"), (answer, verdict.message)
 
 
-def test_settling_time_checker():
-    # Worked out independently: 2 % of the turn with the ~3.96 s time constant takes about 15.4 s.
-    assert ex.check_settling_time(15.4).correct is True
-    assert ex.check_settling_time(4.0).correct is False
+@pytest.mark.parametrize("check", CASES, ids=IDS)
+def test_wrong_methods_are_not_yet_and_never_show_the_answer(check):
+    parameters, _, wrong = CASES[check]
+    expected = check.expected(**parameters)
+    for answer in wrong:
+        verdict = check(answer, **parameters)
+        assert verdict.correct is False and verdict.message.startswith("Not yet: "), (answer, verdict.message)
+        if expected is not None:
+            leaked = printed_matches(verdict.message, expected)
+            assert not leaked, f"{answer!r}: {verdict.message!r} shows the expected value ({leaked})"
 
 
-@pytest.mark.parametrize("bad", ["a lot", math.nan, True, [1, 2]])
-def test_checkers_reject_non_numbers_without_crashing(bad):
-    assert ex.check_free_speed(bad).correct is False
-    assert ex.check_a_matrix("matrix").correct is False
+@pytest.mark.parametrize("check", [c for c in CASES if isinstance(c.expected(**CASES[c][0]), float)
+                                   and c is not ex.check_settling_time],  # it accepts the seeds' whole range
+                         ids=lambda c: c.__name__)
+def test_rounded_too_far_is_close_not_wrong(check):
+    parameters = CASES[check][0]
+    expected = check.expected(**parameters)
+    rounded = float(f"{expected:.2g}")
+    if math.isclose(rounded, expected, rel_tol=3e-3):
+        rounded = float(f"{expected:.3g}") * (1 + 2e-3)  # a right idea, not quite all the digits
+    verdict = check(rounded, **parameters)
+    assert verdict.correct is False and verdict.message.startswith("Close: "), (rounded, verdict.message)
+    assert not printed_matches(verdict.message.replace(str(rounded), "").replace(f"{rounded:.4f}", ""), expected)
+
+
+def test_unit_slips_get_a_hint_each():
+    assert "milliseconds" in ex.check_time_constant(150.0, kv=0.02, ka=0.003).message
+    assert "rpm" in ex.check_free_speed(9 / KV * 60 / (2 * math.pi), voltage=9.0).message
+    assert "degrees" in ex.check_turn_rate(math.degrees(TURN_RATIO * 40), v_top=120.0, v_bottom=-40.0).message
+    assert "radians" in ex.check_optimized_state((math.radians(55), -1.8)).message
+
+
+def test_shapes_and_entries_in_words():
+    wrong_shape = ex.check_hold_voltage(6.9, speed=300.0).message
+    assert "a list of 2 numbers" in wrong_shape and "one number" in wrong_shape and "()" not in wrong_shape
+    entry = ex.check_hold_voltage([6.9, -7.0], speed=300.0).message
+    assert "second number (V_bottom)" in entry and "(1,)" not in entry
+    matrix = ex.check_a_matrix([[-10, 0, 0], [0, -10, 0], [0.025, 0.05, 0]]).message
+    assert "row 3, column 2" in matrix
+
+
+def test_one_voice():
+    messages = [check(answer, **CASES[check][0]).message for check in CASES for answer in
+                (None, "text", *CASES[check][1][:1], *CASES[check][2])]
+    assert all(re.match(r"(Correct|Close|Not yet|Not answered yet): |(Correct|Not yet)\. ", m) for m in messages), \
+        [m for m in messages if not re.match(r"(Correct|Close|Not yet|Not answered yet)[:.] ", m)]
 
 
 def test_invalid_design_is_feedback_not_a_crash():
     verdict = ex.check_faster_theta((0.1, 0.1, -1.0))
     assert verdict.correct is False and "x_max must hold only positive" in str(verdict)
+
+
+def test_a_design_that_saturates_or_leaves_theta_alone_is_never_correct():
+    assert "more than the motors have" in ex.check_faster_theta((math.inf, math.inf, 0.01)).message
+    for x_max in ((0.1, 0.1, math.inf), (math.inf,) * 3):
+        assert "never controlled" in ex.check_faster_theta(x_max).message
+
+
+def test_unknown_parameter_is_feedback():
+    verdict = ex.check_free_speed(1.0, volts=9.0)
+    assert verdict.correct is False and verdict.message.startswith("Not yet: that cannot be checked")
 
 
 def test_settling_time():
@@ -76,13 +189,78 @@ def test_fmt_is_deterministic_text():
     assert ds.fmt(-1e-20, 2, sci=True) == "-1.00e-20"
 
 
-def test_feedback_names_a_units_slip_and_shows_the_answer_as_given():
-    ms = ex.check_time_constant(43.48)  # the notebooks print 43.48 ms; the answer is in s
-    assert ms.correct is False and "1000 times the answer: check the units (s)" in ms.message
-    assert "you gave 2.5." in ex.check_rank_without_turn_ratio(2.5).message  # not rounded to 2
+# No answer printed before its exercise ------------------------------------------------------
+
+NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[-+]?\d+)?(?![\w.]*\d)")  # not in "0.10.2"
+# A copy can also be a unit slip away: the same value printed in ms, rpm or degrees.
+SCALES = (1.0, 1000.0, 0.001, 60 / (2 * math.pi), 2 * math.pi / 60, 180 / math.pi, math.pi / 180)
 
 
-def test_a_design_that_leaves_theta_alone_is_never_correct():
-    for x_max in ((0.1, 0.1, math.inf), (math.inf,) * 3):
-        feedback = ex.check_faster_theta(x_max)
-        assert feedback.correct is False and "never controlled" in feedback.message
+def printed_matches(text: str, expected) -> list[str]:
+    """The numbers in ``text`` that a student could copy for ``expected``: within the checkers' 0.1 %
+    (in any of SCALES: at least three significant digits when scaled), or ``expected`` rounded to the
+    decimals shown, with at least three significant digits. For a list, the numbers that match one
+    of its entries other than 0 and 1."""
+    values = {abs(float(v)) for v in np.ravel(np.asarray(expected, float))} - {0.0, 1.0}
+    found = []
+    for token in NUMBER.findall(text):
+        printed = abs(float(token))
+        significant = len(token.lstrip("-").split("e")[0].replace(".", "").lstrip("0"))
+        if printed == 0 or significant < 2:
+            continue
+        decimals = len(token.split("e")[0].partition(".")[2])
+        for value in values:
+            rounded = ("e" not in token and significant >= 3
+                       and abs(round(value, decimals) - printed) < 1e-9 * max(1, printed))
+            scaled = significant >= 3 and any(math.isclose(printed, value * s, rel_tol=1e-3) for s in SCALES[1:])
+            if math.isclose(printed, value, rel_tol=1e-3) or rounded or scaled:
+                found.append(token)
+    return found
+
+
+def test_printed_matches_finds_roundings_and_unit_slips():
+    assert printed_matches("time constant ka/kv = 43.48 ms", KA / KV)
+    assert printed_matches("turn rate 18.634 rad/s", TURN_RATIO * 12 / KV)
+    assert printed_matches("= 18.63 rad/s", TURN_RATIO * 12 / KV)
+    assert not printed_matches("rank 2, 1.0, 0.5 and 7", 0.46)
+    assert not printed_matches("control 0.10.2, 1.6 %", 0.1) and printed_matches("took 0.10 s", 0.1)
+
+
+def notebook_exercises():
+    """(notebook, checker name, parameters, text of every output printed before its checker cell)."""
+    found = []
+    for path in sorted(NOTEBOOKS.glob("*.ipynb")):
+        printed = []
+        for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]:
+            if cell["cell_type"] != "code" or "setup" in cell["metadata"].get("tags", []):  # versions
+                continue
+            source = "".join(line for line in cell["source"] if not line.startswith("%"))  # no magics
+            for node in ast.walk(ast.parse(source)):
+                if isinstance(node, ast.Call) and getattr(node.func, "attr", "").startswith("check_"):
+                    parameters = {k.arg: ast.literal_eval(k.value) for k in node.keywords}
+                    found.append((path.stem, node.func.attr, parameters, "\n".join(printed)))
+            for output in cell.get("outputs", []):
+                text = output.get("text") or output.get("data", {}).get("text/plain", "")
+                printed.append("".join(text))
+    return found
+
+
+EXERCISES = notebook_exercises()
+
+
+def test_every_checker_is_used_in_a_notebook():
+    assert {name for _, name, _, _ in EXERCISES} == set(IDS)
+
+
+@pytest.mark.parametrize("notebook, name, parameters, printed", EXERCISES,
+                         ids=[f"{nb}-{name}" for nb, name, _, _ in EXERCISES])
+def test_no_answer_is_printed_before_its_exercise(notebook, name, parameters, printed):
+    expected = getattr(ex, name).expected(**parameters)
+    if expected is None:  # a range of right answers: the checker judges a design, not a number
+        assert name == "check_faster_theta"
+        return
+    if np.ndim(expected) == 0 and float(expected).is_integer() and abs(expected) <= 10:
+        return  # a small whole number (a rank) is printed everywhere; the question asks for a prediction
+    values = {abs(float(v)) for v in np.ravel(expected)} - {0.0, 1.0}
+    copied = {v for v in values if printed_matches(printed, v)}
+    assert copied != values, f"{notebook}: the answer of {name} ({expected}) is printed before it"

@@ -77,7 +77,8 @@ def test_uncontrolled_pole_has_infinite_time_constant(plant):
 def test_faster_theta_refuses_a_design_that_ignores_theta():
     feedback = exercises.check_faster_theta((INF, INF, INF))
     assert feedback.correct is False and "never controlled" in feedback.message
-    assert exercises.check_faster_theta((INF, INF, 0.01)).correct is True
+    # Ignoring the velocities makes theta fast but asks for ~200 V on a 90 degree step (issue 22).
+    assert exercises.check_faster_theta((INF, INF, 0.01)).correct is False
 
 
 # 3. latency compensation: see also test_latency.py ----------------------------------------
