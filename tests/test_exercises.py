@@ -264,3 +264,14 @@ def test_no_answer_is_printed_before_its_exercise(notebook, name, parameters, pr
     values = {abs(float(v)) for v in np.ravel(expected)} - {0.0, 1.0}
     copied = {v for v in values if printed_matches(printed, v)}
     assert copied != values, f"{notebook}: the answer of {name} ({expected}) is printed before it"
+
+
+def test_every_solution_is_collapsed_behind_a_one_line_marker():
+    # Issue 20: studying from the clone spoils nothing; JupyterLab shows a collapsed cell's first line.
+    solutions = [(path.stem, cell) for path in sorted(NOTEBOOKS.glob("*.ipynb"))
+                 for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]
+                 if "solution" in cell["metadata"].get("tags", [])]
+    assert len(solutions) >= len(IDS)
+    for notebook, cell in solutions:
+        assert cell["metadata"].get("jupyter", {}).get("source_hidden") is True, (notebook, cell["id"])
+        assert "".join(cell["source"]).splitlines()[0] == "# solution: click to show", (notebook, cell["id"])

@@ -11,7 +11,10 @@ GLOSSARY = "00_start_here.ipynb"
 # Issue 13's list, as headings: JupyterLab's anchor is the heading text with spaces -> '-'.
 REQUIRED = ["Pseudoinverse", "Least squares", "DARE", "Jordan block", "Quadratic form", "A-posteriori",
             "Joseph form", "Spectral density", "Deadbeat", "LP feasibility", "Bang-bang", "Common mode",
-            "Differential mode", "dw"]
+            "Differential mode", "dw",
+            # issue 22's list
+            "Rank", "Pole", "Matrix exponential", "Stabilizable", "Band limit", "Profiled reference",
+            "Latency compensation", "RMSE", "Desaturation", "Input error", "Discretization"]
 LINK = re.compile(r"\]\((?:\./)?" + re.escape(GLOSSARY) + r"#([^)\s]+)\)")
 
 
@@ -49,3 +52,59 @@ def test_the_link_pattern_finds_links():
     # The test above cannot pass vacuously: the pattern matches the convention's own example.
     assert LINK.findall("[pseudoinverse](00_start_here.ipynb#Pseudoinverse)") == ["Pseudoinverse"]
     assert len([a for text in markdown(NOTEBOOKS / GLOSSARY) for a in LINK.findall(text)]) >= 5
+
+
+# First use: how each entry's name is written in the prose (words joined by spaces or hyphens, plurals).
+FORMS = {"Bryson rule": r"Bryson'?s?[\s-]+rule", "Van Loan method": r"Van[\s-]+Loan", "dw": r"dw",
+         "Spectral density": r"spectral[\s-]+densit(?:y|ies)"}
+# Entries first used in cells the lead engineer is rewriting (07-09, 04's LQR): linked there, then unmarked.
+LEAD_CELLS = {"Input error": "07 1600818c", "Latency compensation": "08 6b882408"}
+
+
+def glossary_terms():
+    cells = markdown(NOTEBOOKS / GLOSSARY)
+    start = next(i for i, text in enumerate(cells) if text.startswith("## Glossary"))
+    return [text.splitlines()[0][4:].strip() for text in cells[start:] if text.startswith("### ")]
+
+
+def prose(text):
+    """What a reader reads as words: no maths, no code, no link targets."""
+    text = re.sub(r"\$\$.*?\$\$|\$[^$]*\$|`[^`]*`", " ", text, flags=re.S)
+    return re.sub(r"\]\([^)]*\)", "]", text)
+
+
+def first_use(term):
+    """(notebook, cell id, markdown) of the first markdown cell in notebooks 01-09 that uses the term."""
+    words = FORMS.get(term, r"[\s-]+".join(re.escape(w) for w in re.split(r"[\s-]", term)) + r"(?:s|es)?")
+    pattern = re.compile(r"(?<![\w-])" + words + r"(?![\w-])", re.I)
+    for path in sorted(NOTEBOOKS.glob("0[1-9]_*.ipynb")):
+        for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]:
+            text = "".join(cell["source"])
+            if cell["cell_type"] == "markdown" and pattern.search(prose(text)):
+                return path.stem[:2], cell["id"], text
+    return None
+
+
+def _first_use_cases():
+    for term in glossary_terms():
+        marks = ()
+        if term in LEAD_CELLS:
+            marks = pytest.mark.xfail(strict=True, reason=f"first used in {LEAD_CELLS[term]}, a cell the lead rewrites")
+        yield pytest.param(term, marks=marks, id=term)
+
+
+@pytest.mark.parametrize("term", _first_use_cases())
+def test_each_term_is_linked_where_it_is_first_used(term):
+    found = first_use(term)
+    if found is None:
+        pytest.skip(f"{term!r} is not used in notebooks 01-09")
+    notebook, cell_id, text = found
+    link = f"{GLOSSARY}#{term.replace(' ', '-')})"
+    assert link in text, f"{term!r} is first used in {notebook} cell {cell_id}, without a link"
+
+
+def test_first_use_finds_plurals_hyphens_and_skips_maths():
+    assert first_use("Eigenvalue")[:2] == ("02", "02-09")        # "eigenvalues"
+    assert first_use("Settling time")[0] == "04"
+    assert first_use("Rank")[:2] == ("02", "02-00")              # "ranks"
+    assert prose("$dw$ and `rank` [x](00_start_here.ipynb#Rank)").split() == ["and", "[x]"]
