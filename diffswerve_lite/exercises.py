@@ -165,6 +165,8 @@ def _number(answer, expected: float, why: str, hint: str, *, unit: str = "", rel
     if refused:
         return refused
     if math.isclose(value, expected, rel_tol=rel, abs_tol=abs_tol):
+        if 0 < abs(expected) < 0.1:  # four significant digits, not four decimals
+            digits = max(digits, 3 - math.floor(math.log10(abs(expected))))
         return Feedback(True, f"Correct: {fmt(expected, digits)}{unit}. {why}")
     shown = _shown(value, digits)
     if _rounded_too_far(value, expected, rel, abs_tol):
@@ -564,8 +566,9 @@ def _input_error_volts(factor: float = 0.9, wheel_speed: float = 200.0):
 @_exercise(_input_error_volts)
 def check_input_error_volts(answer, expected, factor, wheel_speed):
     """The input error [e_top, e_bottom] in volts that a kv off by ``factor`` looks like at speed w."""
-    return _array(answer, expected, "The true back-EMF is factor * kv v, the model's kv v: the difference is "
-                  "the input error, which has the sign of the volts the model gets wrong.",
+    return _array(answer, expected, f"The true back-EMF is {factor:g} kv v, the model's kv v, so e = "
+                  f"-({factor:g} - 1) kv v on each motor: {fmt(abs(factor - 1) * 100, 0)} % of kv v, "
+                  f"{'along' if factor < 1 else 'against'} each motor's motion.",
                   "write eq. 6 with the true kv and move the difference to the input side: x_dot = Ax + B(u + e).",
                   rtol=1e-2, names=("e_top", "e_bottom"))
 
