@@ -392,10 +392,12 @@ def check_faster_theta(x_max, expected, target, max_voltage, dt):
                               f"and the 90 degree step asks for {fmt(asked, 2)} V, within {fmt(max_voltage, 0)} V.")
     if fast:
         return Feedback(False, f"Not yet: fast enough ({fmt(tau, 3)} s), but the 90 degree step asks for "
-                               f"{fmt(asked, 1)} V, more than the motors have. Hint: looser tolerances give "
-                               "smaller gains; the velocity tolerances decide how hard the motors may spin.")
+                               f"{fmt(asked, 1)} V, more than the motors have. Hint: that first input is theta's "
+                               "gain times pi/2; a looser theta tolerance, or tighter velocity tolerances, make the "
+                               "gain smaller.")
     return Feedback(False, f"Not yet: the slowest time constant is {fmt(tau, 3)} s. Hint: theta is slow "
-                           "because Bryson's rule prices motor speed; loosen the velocity tolerances.")
+                           "because Bryson's rule prices motor speed: loosen the velocity tolerances (or tighten "
+                           "theta's).")
 
 
 # 05_kalman -------------------------------------------------------------------------------
