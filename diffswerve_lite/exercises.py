@@ -572,7 +572,11 @@ def check_input_error_volts(answer, expected, factor, wheel_speed):
                   f"-({factor:g} - 1) kv v on each motor: {fmt(abs(factor - 1) * 100, 0)} % of kv v, "
                   f"{'along' if factor < 1 else 'against'} each motor's motion.",
                   "write eq. 6 with the true kv and move the difference to the input side: x_dot = Ax + B(u + e).",
-                  rtol=1e-2, names=("e_top", "e_bottom"))
+                  rtol=1e-2, names=("e_top", "e_bottom"),
+                  wrong=[(-expected, "The signs are the wrong way round. A true kv that is "
+                          f"{'lower' if factor < 1 else 'higher'} than the model's means a "
+                          f"{'smaller' if factor < 1 else 'larger'} back-EMF: does the motor then act as if it "
+                          "got volts along its motion, or against it?")])
 
 
 def _delay_radius(delay_steps: int = 2):
