@@ -275,3 +275,35 @@ def test_every_solution_is_collapsed_behind_a_one_line_marker():
     for notebook, cell in solutions:
         assert cell["metadata"].get("jupyter", {}).get("source_hidden") is True, (notebook, cell["id"])
         assert "".join(cell["source"]).splitlines()[0] == "# solution: click to show", (notebook, cell["id"])
+
+
+PRINTED_LIST = re.compile(r"\[\[?[-\d.,\s\[\]e+]*\]\]?")
+
+
+@pytest.mark.parametrize("notebook, name, parameters, printed", EXERCISES,
+                         ids=[f"{nb}-{name}" for nb, name, _, _ in EXERCISES])
+def test_no_printed_number_passes_its_checker(notebook, name, parameters, printed):
+    # The student's copy-and-paste attack: every number (or list of the right size) printed before the
+    # exercise, tried as the answer. For 04.2's range, the tolerances its table prints.
+    check = getattr(ex, name)
+    expected = check.expected(**parameters)
+    if name == "check_faster_theta":
+        tries = [(v, v, 0.01) for v in (0.1, 0.3, 1.0, 3.0, 10.0)]
+    elif np.ndim(expected) == 0:
+        if float(expected).is_integer() and abs(expected) <= 10:
+            return  # a rank: a small whole number a student can guess, printed everywhere
+        # Only numbers within half the answer's size can pass (every checker's tolerance is far smaller):
+        # the others are not worth a slow checker's time.
+        tries = sorted({float(token) for token in NUMBER.findall(printed)
+                        if abs(float(token) - expected) <= 0.5 * abs(expected)})
+    else:
+        tries = []
+        for match in PRINTED_LIST.finditer(printed):
+            try:
+                array = np.array(ast.literal_eval(match.group()), float)
+            except (ValueError, SyntaxError):
+                continue
+            if array.size == np.size(expected):
+                tries.append(array.reshape(np.shape(expected)))
+    passing = [t for t in tries if check(t, **parameters).correct]
+    assert not passing, f"{notebook}: {name} accepts {passing[:3]}, printed before it"
