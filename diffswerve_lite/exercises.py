@@ -154,7 +154,8 @@ def _as_number(answer):
 
 
 def _shown(value: float, digits: int) -> str:
-    return fmt(value, digits) if float(fmt(value, digits)) == value else f"{value:.6g}"
+    """The student's number as they wrote it (15.5, not 15.5000), at most ``digits`` + 6 significant digits."""
+    return f"{value:.{digits + 6}g}"
 
 
 def _number(answer, expected: float, why: str, hint: str, *, unit: str = "", rel: float = 1e-3,
