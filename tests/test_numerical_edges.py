@@ -75,7 +75,8 @@ def test_uncontrolled_pole_has_infinite_time_constant(plant):
 def test_faster_theta_refuses_a_design_that_ignores_theta():
     feedback = exercises.check_faster_theta((INF, INF, INF))
     assert feedback.correct is False and "never controlled" in feedback.message
-    assert exercises.check_faster_theta((INF, INF, 0.01)).correct is True
+    # Ignoring the velocities makes theta fast but asks for ~200 V on a 90 degree step (issue 22).
+    assert exercises.check_faster_theta((INF, INF, 0.01)).correct is False
 
 
 # 3. latency compensation: see also test_latency.py ----------------------------------------
@@ -139,10 +140,12 @@ def test_checker_arguments_never_raise_either():
 
 @pytest.mark.parametrize("checker", ["check_free_speed", "check_turn_rate", "check_theta_ramp_rate",
                                      "check_time_constant", "check_a_matrix"])
-@pytest.mark.parametrize("constants", ["x", None, 1.0, {"kv": 0.023}])
-def test_a_checkers_constants_argument_is_feedback_too(checker, constants):
-    feedback = getattr(exercises, checker)(1.0, constants=constants)
-    assert feedback.correct is False and "constants must be a ModuleConstants" in feedback.message
+@pytest.mark.parametrize("parameters", [{"constants": "x"}, {"kv": "x"}, {"kv": None}, {"kv": [0.023]}])
+def test_a_checkers_parameters_are_feedback_too(checker, parameters):
+    """An instructor's wrong parameter (unknown, or not a number) is a verdict, never a traceback."""
+    feedback = getattr(exercises, checker)(1.0, **parameters)
+    assert isinstance(feedback, exercises.Feedback) and feedback.correct is False
+    assert "cannot be checked" in feedback.message
 
 
 @pytest.mark.parametrize("kwargs", [{"voltage": NAN}, {"voltage": 1e308}])
