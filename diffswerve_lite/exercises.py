@@ -518,7 +518,8 @@ def check_band_limit(answer, expected, angle_degrees, dt):
     return _number(answer, expected, "Entering the band is easier than arriving exactly.",
                    "the fair bound asks for the band, in the sampled model at this dt.", unit=" s",
                    slips=SECONDS, abs_tol=1e-9,
-                   wrong=[(exact, "That is the exact arrival: a settling time only needs the 2 % band."),
+                   wrong=[(exact, "That is the time to arrive exactly at this angle, at rest: a settling time only "
+                                  "needs the 2 % band."),
                           (smooth, "That is the continuous limit, with no sampling: the loop runs at dt.")])
 
 
@@ -605,7 +606,8 @@ def _delay_radius(delay_steps: int = 2):
 def check_delay_radius(answer, expected, delay_steps):
     """Spectral radius of the improved loop with a measurement ``delay_steps`` loop periods late."""
     one = _delay_radius(1) if delay_steps != 1 else math.nan
-    return _number(answer, expected, "Above 1 means a mode that grows every period.",
+    return _number(answer, expected, "Below 1 the loop is stable at this delay; above 1 a mode would grow every "
+                   "period.",
                    "the delay is given in seconds: this many loop periods times dt.",
                    wrong=[(one, "That is the radius one period late: this measurement is later.")])
 
@@ -641,20 +643,20 @@ def check_friction_speed(answer, expected, voltage, ks, kv):
 
 # 10_where_the_constants_come_from -------------------------------------------------------
 
-def _quasistatic_kv(kv: float = 0.0195):
-    return kv * 2 * math.pi  # V/(rot/s): the log is in rotations, as SysIdRoutine logs
+def _quasistatic_kv(team: str = "another team"):
+    from .sysid import EXAMPLE_TEAMS
+    return EXAMPLE_TEAMS[team]["kv"] * 2 * math.pi  # V/(rot/s): the log is in rotations, as SysIdRoutine logs
 
 
 @_exercise(_quasistatic_kv)
-def check_quasistatic_kv(answer, expected, kv):
-    """K_v in V/(rot/s) fitted from a quasistatic ramp of a module whose true K_v is kv V/(rad/s)
+def check_quasistatic_kv(answer, expected, team):
+    """K_v in V/(rot/s) fitted from a quasistatic ramp of ``ds.sysid.example_recording(team)``
     (within 2 %: a fit of noisy data, not a formula)."""
     return _number(answer, expected, "On a slow ramp the acceleration is almost 0, so V = K_s + K_v v: K_v is "
                    "the slope of V against v.",
                    "on a slow ramp a is almost 0: fit a straight line to V against v (np.polyfit(v, V, 1)); "
                    "which coefficient is the slope?", unit=" V/(rot/s)", rel=0.02,
-                   slips=((1 / (2 * math.pi), "V/(rad/s): the log is in rotations, so K_v per rotation is 2 pi "
-                                               "times larger"),))
+                   slips=((1 / (2 * math.pi), "V/(rad/s), but the log is in rotations"),))
 
 
 def _sysid_mode(v_top: float = -5.0, v_bottom: float = -5.0):

@@ -10,7 +10,7 @@ Why this set (``UncertaintySet`` defaults):
 
 - **each mode's K_a, 0.3 to 3 times the model's.** The paper's single K_a (eqs. 10-11) can be
   either mode's (notebook 09): a module's steering (common) and driving (differential) modes
-  load the motors with different inertias. For a 60 kg robot on four modules, 2-inch wheels, a
+  load the motors with different inertias. For a 60 kg robot on four modules, 4-inch wheels (2-inch radius), a
   7:1 drive and a rotor inertia of 0.5 to 2e-4 kg m^2 the ratio of the two is about 3 to 8
   (notebook 10 computes it). A model identified on one mode is off by up to that ratio on
   the other, so we ask for stability from 0.3 to 3 on each mode independently, a span of 10

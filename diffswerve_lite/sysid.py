@@ -566,6 +566,19 @@ def synthetic_recording(constants, mode: str = "common", **options) -> Recording
     return recording
 
 
+# Modules for exercises: their logs come from example_recording, their constants stay here, so a
+# notebook can ask for a fit without printing the answer beside it.
+EXAMPLE_TEAMS = {"another team": dict(kv=0.0195, ka_common=0.0006, ka_differential=0.0024, ks=0.15)}  # SI, V
+
+
+def example_recording(team: str = "another team", mode: str = "common", *, seed: int = 2, **options) -> Recording:
+    """``synthetic_recording`` of one of ``EXAMPLE_TEAMS``' modules (for exercises)."""
+    if not isinstance(team, str) or team not in EXAMPLE_TEAMS:
+        raise ValueError(f"team must be one of {sorted(EXAMPLE_TEAMS)}, got {team!r}")
+    from .coupled import CoupledConstants
+    return synthetic_recording(CoupledConstants(**EXAMPLE_TEAMS[team]), mode, seed=seed, **options)
+
+
 # Command line --------------------------------------------------------------------------------------
 
 class _Parser(argparse.ArgumentParser):
