@@ -20,6 +20,7 @@ voltages for the differential mode, logged as WPILib's SysIdRoutineLog logs them
 from __future__ import annotations
 
 import math
+import textwrap
 from importlib import resources
 from string import Template
 
@@ -52,6 +53,24 @@ CLAIMS = (
     "- Not verified: a measurement more than one loop period old, or other constants: regenerate",
     "  with your own and check them with diffswerve_lite.robust.robust_stability.",
 )
+
+
+def header_claims(constants: ModuleConstants, design: Design) -> tuple:
+    """What the generated file may promise: CLAIMS for the design and constants the tests verify,
+    else only what the eigenvalue check finds for these (robust_stability over UNCERTAINTY)."""
+    if constants == ModuleConstants() and design == IMPROVED_DESIGN:
+        return CLAIMS
+    from .robust import UNCERTAINTY, robust_stability  # the check, for other designs only
+    report = robust_stability(constants, design, points=5)
+    verdict = ("stable on every plant of it" if report.stable else
+               f"UNSTABLE on {100 * (1 - report.stable_share):.0f} % of its plants: do not deploy it")
+    described = textwrap.wrap(f"Uncertainty set (diffswerve_lite.robust.UNCERTAINTY): {UNCERTAINTY.describe()}.", 96)
+    return ("NOT verified by diffswerve-lite's tests: these are not the constants and design they run.",
+            *described,
+            f"Eigenvalue check at generation, a 5 x 5 x 3 x 3 grid of that set: worst spectral radius "
+            f"{report.worst_radius:.3f},", f"{verdict}.",
+            "Friction, saturation and noise were not simulated: run diffswerve_lite's nonlinear checks",
+            "(notebook 08) on this design before you trust it on a robot.")
 
 
 def _template(name: str) -> Template:
@@ -100,7 +119,7 @@ def _fields(constants: ModuleConstants, design: Design, margin: float, comment: 
     lines += ["  " + row for row in fmt(lqr_k, 6).splitlines()]
     lines.append(f"Expected steady-state Kalman gain ({n} states, filter form):")
     lines += ["  " + row for row in fmt(kalman.K, 6).splitlines()]
-    lines += CLAIMS
+    lines += header_claims(constants, design)
     description = ("the module's 3 states" if n == 3 else
                    "the module's 3 states plus 2 input errors, x' = A x + B (u + e), e' = 0")
 

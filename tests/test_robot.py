@@ -260,3 +260,17 @@ def test_templates_are_package_files():
 def test_refuses_what_it_cannot_generate(design, match):
     with pytest.raises(ValueError, match=match):
         python_code(PAPER, design)
+
+
+@pytest.mark.parametrize("constants, design, stable", [
+    (PAPER, ds.FIRST_IMPROVED_DESIGN, False),
+    (ds.ModuleConstants(kv=0.03, ka=0.0005, turn_ratio=-1 / 15), ds.IMPROVED_DESIGN.replace(dt=0.01), True),
+])
+def test_header_claims_only_what_was_checked_for_this_design(constants, design, stable):
+    """The verified claims are written only for the design and constants the tests run; any other
+    file says it is not verified and gives the eigenvalue check's verdict for its own design."""
+    header = python_code(constants, design).split("import math")[0]
+    assert "Verified by diffswerve-lite" not in header and "NOT verified" in header
+    assert ("UNSTABLE" in header) == (not stable)
+    assert "NOT verified" not in python_code().split("import math")[0]
+    assert "NOT verified" in java_code(constants, design)
