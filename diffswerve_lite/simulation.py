@@ -216,11 +216,39 @@ def turn_settled_mask(result: SimulationResult, angle: float, wheel_speed: float
             & (np.abs(u).max(axis=-1) < limit))
 
 
+GROWTH_RATIO = 1.3  # a mode speed's RMS ripple grows by more than this from quarter to quarter ...
+GROWTH_FLOOR = 0.3  # motor rad/s: ... over the last three quarters of the run, ending above the noise
+
+
+def still_growing(result: SimulationResult, wheel_speed: float = 0.0) -> bool:
+    """True when a mode speed's ripple (RMS about its mean, all trials) grows steadily over the
+    run's last three quarters, by more than GROWTH_RATIO each quarter, and ends above GROWTH_FLOOR:
+    an unstable mode that has not yet left the bands. Friction's stick-slip, which starts and stops,
+    is not steady growth."""
+    x = result.x if result.x.ndim == 3 else result.x[None]
+    quarter = x.shape[1] // 4
+    if quarter < 2:
+        return False
+    for mode in ((x[..., 0] - x[..., 1]) / 2 - wheel_speed, (x[..., 0] + x[..., 1]) / 2):
+        ripples = []
+        for k in (1, 2, 3):
+            part = mode[:, k * quarter:(k + 1) * quarter] if k < 3 else mode[:, -quarter:]
+            ripples.append(float(np.sqrt(np.mean((part - part.mean(axis=1, keepdims=True)) ** 2))))
+        if (ripples[2] > GROWTH_FLOOR and ripples[2] > GROWTH_RATIO * ripples[1]
+                and ripples[1] > GROWTH_RATIO * ripples[0]):
+            return True
+    return False
+
+
 def turn_settling_time(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
                        band: float = 0.02) -> float:
     """The worst trial's first time from which ``turn_settled_mask`` holds to the end of the
     run; inf where a trial is outside at the last sample (a limit cycle, a saturated end, a
-    wheel off its speed). Never a number for a run that has not settled."""
+    wheel off its speed) or a mode is still growing at the end (``still_growing``). Never a
+    number for a run that has not settled; an instability too slow to show within the run is
+    the eigenvalues' to see (``diffswerve_lite.robust.loop_radii``)."""
+    if still_growing(result, wheel_speed):
+        return math.inf
     inside = turn_settled_mask(result, angle, wheel_speed, band=band)
     worst = 0.0
     for trial in inside:

@@ -125,3 +125,16 @@ def test_bad_input():
         robust.loop_radii("paper", ds.IMPROVED_DESIGN)
     with pytest.raises(TypeError, match="uncertainty must be an UncertaintySet"):
         robust.robust_stability(PAPER, ds.IMPROVED_DESIGN, {"kv": (0.8, 1.2)})
+
+
+def test_a_mode_still_growing_inside_the_bands_is_not_settled():
+    """A controls reviewer's case: the first improved design with the differential K_a 24 % low has
+    radius 1.016; in a 3 s run the wheel's period-2 mode is still inside the bands, growing."""
+    truth = robust.true_constants(PAPER, ka_differential=0.76)
+    assert robust.loop_radii(PAPER, ds.FIRST_IMPROVED_DESIGN, ka_differential=0.76) > 1.0
+    run = ds.simulate(PLANT, TURN, ds.FIRST_IMPROVED_DESIGN, true_plant=ds.FrictionPlant(truth), trials=5)
+    assert np.abs((run.x[..., 0] - run.x[..., 1]) / 2).max(axis=0)[-10:].max() < 10.0  # inside the speed band
+    assert ds.simulation.still_growing(run) and not ds.turn_summary(run, ANGLE).settled
+    # ... while the shipped design on the same module, with the same noise, is not flagged
+    shipped = ds.simulate(PLANT, TURN, ds.IMPROVED_DESIGN, true_plant=ds.FrictionPlant(truth), trials=5)
+    assert not ds.simulation.still_growing(shipped) and ds.turn_summary(shipped, ANGLE).settled
