@@ -129,9 +129,11 @@ PAPER_DESIGN = Design()  # sections 4.2-4.3 as the paper gives them, in WPILib's
 
 # Notebooks 07-08: tolerances that weigh theta much more (velocities 10x looser, theta 5x
 # tighter than the paper's), feedback on the current reference, and a slow input-error
-# estimate: the filter is told that the velocity measurements are noisy (1 rad/s, about what
-# a CAN velocity's quantization and age give) and that the input error drifts slowly (0.1 V
-# per sqrt(s)), so it leans on the model and its gains stay low (velocity gain about 0.08).
+# estimate: the filter is told that the velocity measurements are noisy (meas_std 1 rad/s, a
+# continuous density as WPILib takes it: R_d = 1^2 / dt, 7 rad/s per sample at 20 ms; a CAN
+# velocity's quantization and age justify distrust, not that number) and that the input error
+# drifts slowly (0.1 V per sqrt(s)), so it leans on the model and its gains stay low (velocity
+# gain about 0.08). simulate's sensors default to meas_std per sample (pass sensor_std to vary).
 # Checked over diffswerve_lite.robust.UNCERTAINTY: stable on every plant of the grid (eigenvalues),
 # and the 90 degree turn settles at every corner with friction, saturation and noise
 # (tests/test_robust.py). The first version (input_error_std=(5, 5), the paper's meas_std) had a
