@@ -90,10 +90,14 @@ def test_widgets_bench():
 @pytest.mark.browser
 def test_browser_bench(tmp_path):
     """One slider notebook (05) and the swap-only floor, one timed change per slider."""
-    sys.path.insert(0, str(CLONE / "tests" / "browser"))
-    import browser_harness
-    reason = browser_harness.why_no_browser()
-    if reason:
+    # Asked in a fresh process: in this one the browser suite's Playwright may hold the asyncio loop,
+    # where Playwright's sync API refuses to start.
+    asked = subprocess.run([sys.executable, "-c", "import browser_harness; print(browser_harness.why_no_browser())"],
+                           cwd=CLONE / "tests" / "browser", capture_output=True, text=True, timeout=300,
+                           env={**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [
+                               str(CLONE / "tests" / "browser"), str(CLONE), os.environ.get("PYTHONPATH")]))})
+    reason = asked.stdout.strip() if asked.returncode == 0 else asked.stderr.strip().splitlines()[-1]
+    if reason and reason != "None":
         pytest.skip(reason)
     pytest.importorskip("jupyterlab", reason="the browser bench serves the notebooks in JupyterLab")
     shutil.copy(CLONE / "notebooks" / "05_kalman.ipynb", tmp_path)

@@ -146,7 +146,7 @@ def test_index_lists_every_notebook_in_paper_order(exported):
     hrefs = [href for line in re.findall(r'<p class="links">(.*?)</p>', index)
              for href in re.findall(r'<a href="([^"]+)"', line)]
     assert hrefs == [name for p in NOTEBOOKS for name in (f"{p.stem}.html", f"{p.stem}.slides.html")]
-    assert "We build the continuous-time model of one differential swerve module" in text_of(index)
+    assert "We build the continuous-time state-space model of one differential swerve module" in text_of(index)
 
 
 def test_vendored_versions_are_the_recorded_ones():
