@@ -5,6 +5,9 @@
   student OUTDIR   student copies: no cells tagged "solution", no outputs; each runs top to bottom
   html OUTDIR      every notebook, with its stored outputs, as standalone HTML for reading
 
+slides and html show no solution and no checker verdict; with --with-solutions they make the
+instructor's key instead (solutions and verdicts shown, marked).
+
 The notebooks are those in --notebooks DIR; by default ./notebooks when it exists, else the clone's folder.
 """
 
@@ -161,8 +164,10 @@ def prepare_outdir(outdir: pathlib.Path) -> None:
         raise ClassroomError(f"OUTDIR {outdir}: cannot create it ({error.strerror or error})") from error
 
 
-def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
-    """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html"."""
+def export(paths, outdir: pathlib.Path, kind: str, with_solutions: bool = False) -> list[pathlib.Path]:
+    """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html".
+    Decks and pages leave the solutions and verdicts out unless ``with_solutions`` (the instructor's
+    key); decks come with the pages they link to (the glossary)."""
     import nbformat
 
     from . import exports
@@ -174,9 +179,12 @@ def export(paths, outdir: pathlib.Path, kind: str) -> list[pathlib.Path]:
             target = outdir / path.name
             nbformat.write(student_copy(nb), target)
         else:
-            target = exports.write(nb, path, outdir, kind)
+            target = exports.write(nb, path, outdir, kind, with_solutions)
         written.append(target)
         print(f"wrote {target}")
+    if kind == "slides":
+        for target in exports.write_linked_pages(notebooks, outdir, with_solutions):
+            print(f"wrote {target} (linked from the slides)")
     if kind != "student":
         print(f"wrote {exports.finish(outdir, paths)}")
     return written
@@ -200,7 +208,11 @@ def main(argv=None) -> int:
                            help="notebooks to refresh (default: all in the notebooks folder)")
     for kind, text in (("slides", "reveal.js slide decks"), ("student", "student copies without solutions"),
                        ("html", "standalone HTML with outputs")):
-        sub.add_parser(kind, parents=[common], help=text).add_argument("outdir", type=pathlib.Path)
+        command = sub.add_parser(kind, parents=[common], help=text)
+        command.add_argument("outdir", type=pathlib.Path)
+        if kind != "student":
+            command.add_argument("--with-solutions", action="store_true",
+                                 help="the instructor's key: show the solutions and the checkers' verdicts")
     args = parser.parse_args(argv)
     try:
         if args.command == "refresh" and args.paths:
@@ -210,7 +222,7 @@ def main(argv=None) -> int:
         if args.command == "refresh":
             refresh(paths)
         else:
-            export(paths, args.outdir, args.command)
+            export(paths, args.outdir, args.command, getattr(args, "with_solutions", False))
     except ClassroomError as error:
         print(f"{parser.prog}: error: {error}", file=sys.stderr)
         return 1

@@ -7,7 +7,12 @@ README.md) and MathJax 2 from the jupyter-server-mathjax package. The pages need
 nor jQuery (no widget state is stored, and the deck is started without them), nor mermaid.
 
     write(nb, path, outdir, kind)   one notebook as OUTDIR/NN_name.html or OUTDIR/NN_name.slides.html
+    write_linked_pages(...)         the pages a deck links to (the glossary), written beside the decks
     finish(outdir, paths)           copy the assets and write OUTDIR/index.html
+
+For the class (the default) an export shows each exercise's question, its empty answer cell and its
+checker's code, but no solution and no verdict; with ``with_solutions`` (the instructor's key) it shows
+the solutions and the verdicts, each solution marked as such. Prompt numbers count the cells shown.
 """
 
 from __future__ import annotations
@@ -26,6 +31,12 @@ SUFFIX = {"slides": ".slides.html", "html": ".html"}
 # A markdown link to another notebook, e.g. [pseudoinverse](00_start_here.ipynb#Pseudoinverse).
 NOTEBOOK_LINK = re.compile(r"\]\((?!\w+://)([^)\s#]+)\.ipynb(#[^)\s]*)?\)")
 SLIDER_CELL = re.compile(r"\binteractive\.\w+\([^)]*\)\.widget\(\)")
+SOLUTION_TAG = "solution"                # a cell holding an exercise's answer
+# A checker cell (ds.exercises.check_...(answer)): its stored verdict says what the answer is.
+CHECKER_CELL = re.compile(r"\bexercises\.check_\w+\(")
+KEY_BANNER = ("**Instructor's key.** This copy shows the solutions of the \"Try it\" exercises and the "
+              "checkers' verdicts. Do not hand it out: export the class's copy without `--with-solutions`.")
+KEY_MARK = "**Solution (instructor's key):**"
 
 # MathJax 2 as jupyter-server-mathjax ships it: its HTML-CSS output has the STIX web fonts only (no
 # TeX fonts), so it must use those and not look for fonts installed on the machine. The hidden
@@ -42,6 +53,67 @@ window.MathJax = {
 };
 </script>"""
 
+# On a slide, a long code line wraps instead of running off the right edge (nbconvert's <pre> does not
+# scroll on a slide). An instructor's key marks its solutions.
+SLIDE_CSS = """<style>
+.reveal pre { white-space: pre-wrap; overflow-wrap: anywhere; }
+.reveal .jp-Cell { max-width: 100%; }
+</style>"""
+
+# Every slide fits the frame. Once the equations are typeset (their size is known), a slide taller
+# than the frame is split at its cells into sub-slides below it, each filled up to the frame's height;
+# a single cell still taller than the frame (a long cell with its figure) is scaled down to fit. Heights
+# are measured in the browser, as the fonts and equations are only known there. When it is done, the
+# deck's <html> element gets data-slides-fit="done" (the tests wait for it). Written here because
+# reveal.js has no per-slide fit: its own option scales the whole deck, not one slide.
+FIT_SLIDES_JS = """
+function fitSlides() {
+    var frame = Reveal.getConfig().height;
+    function leaves() {
+        return Array.prototype.filter.call(document.querySelectorAll(".reveal .slides section"),
+                                           function (s) { return s.querySelector("section") === null; });
+    }
+    function outer(element) {  // height with the vertical margins, in the slide's own pixels
+        var style = getComputedStyle(element);
+        return element.offsetHeight + parseFloat(style.marginTop) + parseFloat(style.marginBottom);
+    }
+    function room(slide) {
+        var style = getComputedStyle(slide);
+        return frame - parseFloat(style.paddingTop) - parseFloat(style.paddingBottom) - 4;  // 4 px: rounding
+    }
+    leaves().forEach(function (slide) {
+        var limit = room(slide), used = 0, part = slide;
+        Array.prototype.slice.call(slide.children).forEach(function (child) {
+            var height = outer(child);
+            if (used > 0 && used + height > limit) {
+                var next = document.createElement("section");
+                Array.prototype.forEach.call(slide.attributes, function (a) { next.setAttribute(a.name, a.value); });
+                part.after(next);
+                part = next;
+                used = 0;
+            }
+            if (part !== slide) part.appendChild(child);
+            used += height;
+        });
+    });
+    Reveal.sync();
+    leaves().forEach(function (slide) {
+        var limit = room(slide), height = slide.scrollHeight;
+        if (height > limit) {
+            Array.prototype.forEach.call(slide.children, function (child) { child.style.zoom = limit / height; });
+        }
+    });
+    Reveal.layout();
+    document.documentElement.setAttribute("data-slides-fit", "done");
+}
+window.addEventListener("load", function () {
+    if (window.MathJax && MathJax.Hub) {
+        MathJax.Hub.Register.StartupHook("End", function () { MathJax.Hub.Queue(fitSlides); });
+    } else {
+        fitSlides();
+    }
+});"""
+
 # nbconvert's lab and reveal templates with the CDN-only scripts left out. The deck is started as
 # nbconvert starts it, without require.js and jQuery (reveal.js defines the global Reveal).
 TEMPLATES = {
@@ -51,38 +123,21 @@ TEMPLATES = {
 {%- block html_head_js_mathjax -%}""" + MATHJAX_CONFIG + """{{ super() }}{%- endblock html_head_js_mathjax -%}
 """,
     "offline_slides.j2": """{%- extends 'index.html.j2' -%}
-{%- block html_head_js -%}{%- endblock html_head_js -%}
+{%- block html_head_js -%}""" + SLIDE_CSS + """{%- endblock html_head_js -%}
 {%- block html_head_js_mathjax -%}""" + MATHJAX_CONFIG + """{{ super() }}{%- endblock html_head_js_mathjax -%}
 {% block footer_js %}
 <script src="{{ resources.reveal.url_prefix }}/dist/reveal.js"></script>
 <script>
 // "linear": the right arrow (and a presenter's clicker) steps through the sub-slides too, instead of
-// jumping to the next column of the deck.
+// jumping to the next column of the deck. viewDistance: every slide is laid out (none is display:none),
+// so that MathJax typesets each equation at its size and fitSlides can measure every slide.
 Reveal.initialize({
     controls: true, progress: true, history: true, transition: "{{ resources.reveal.transition }}",
-    navigationMode: "linear",
+    navigationMode: "linear", viewDistance: 1000, mobileViewDistance: 1000,
     width: {{ resources.reveal.width | default('960', true) }},
     height: {{ resources.reveal.height | default('700', true) }},
 });
-// MathJax lays out hidden slides with no size: typeset the slide again when it is shown.
-Reveal.on("slidechanged", function (event) {
-    if (window.MathJax && MathJax.Hub && MathJax.Hub.getAllJax(event.currentSlide).length) {
-        MathJax.Hub.Queue(["Rerender", MathJax.Hub, event.currentSlide]);
-    }
-});
-// A slide taller than the screen scrolls (nbconvert's reveal_scroll, without jQuery).
-function scrollTallSlides() {
-    var limit = document.querySelector(".reveal").offsetHeight * 0.95;
-    document.querySelectorAll("section.present section, section.present").forEach(function (s) {
-        if (s.querySelector("section") === null && s.scrollHeight > limit) {
-            s.style.height = "calc(95vh)";
-            s.style.overflowY = "scroll";
-            s.style.marginTop = "20px";
-        }
-    });
-}
-Reveal.on("ready", scrollTallSlides);
-Reveal.on("slidechanged", scrollTallSlides);
+""" + FIT_SLIDES_JS + """
 </script>
 {% endblock footer_js %}
 """,
@@ -116,9 +171,25 @@ def page_name(path: pathlib.Path, kind: str) -> str:
     return path.stem + SUFFIX[kind]
 
 
-def linked_to_pages(source: str) -> str:
-    """Markdown with its links to other notebooks (NN_name.ipynb#Anchor) pointing at their pages."""
-    return NOTEBOOK_LINK.sub(lambda m: f"]({m.group(1)}.html{m.group(2) or ''})", source)
+def linked_to_pages(source: str, kind: str = "html") -> str:
+    """Markdown with its links to other notebooks pointing at their exports: NN_name.ipynb#Anchor at
+    the page NN_name.html#Anchor (a glossary entry, say); on a slide, a link without an anchor at the
+    notebook's deck."""
+    def target(match):
+        stem, anchor = match.group(1), match.group(2) or ""
+        suffix = SUFFIX["slides"] if kind == "slides" and not anchor else SUFFIX["html"]
+        return f"]({stem}{suffix}{anchor})"
+    return NOTEBOOK_LINK.sub(target, source)
+
+
+def linked_pages(nb, kind: str) -> set[str]:
+    """File names of the notebooks (NN_name.ipynb) whose page an export of ``nb`` links to."""
+    names = set()
+    for cell in nb.cells:
+        if cell.cell_type == "markdown":
+            names |= {m.group(1) + ".ipynb" for m in NOTEBOOK_LINK.finditer(cell.source)
+                      if m.group(2) or kind == "html"}
+    return names
 
 
 def slider_pointer(path: pathlib.Path):
@@ -131,32 +202,93 @@ def slider_pointer(path: pathlib.Path):
     return cell
 
 
-def prepared(nb, path: pathlib.Path, kind: str):
-    """The notebook as it is exported: links to pages; a slider cell (its widget runs only in a
-    kernel, so its stored output is empty) replaced on a slide, or followed on a page, by a pointer
-    to the live notebook."""
+def is_solution(cell) -> bool:
+    return SOLUTION_TAG in cell.get("metadata", {}).get("tags", [])
+
+
+def is_checker(cell) -> bool:
+    return cell.cell_type == "code" and bool(CHECKER_CELL.search(cell.source))
+
+
+def marked(text: str):
+    """A markdown cell on the slide of the cell it precedes."""
+    import nbformat
+    cell = nbformat.v4.new_markdown_cell(text)
+    cell.metadata["slideshow"] = {"slide_type": "-"}
+    return cell
+
+
+def renumbered(cells, kind: str) -> None:
+    """Prompt numbers 1, 2, 3... over the code cells shown (a slide skips its "skip" cells), so that
+    no gap in them shows where a cell was left out."""
+    count = 0
+    for cell in cells:
+        if cell.cell_type != "code" or cell.get("execution_count") is None:
+            continue
+        if kind == "slides" and cell.metadata.get("slideshow", {}).get("slide_type") == "skip":
+            cell.execution_count = None
+            continue
+        count += 1
+        cell.execution_count = count
+        for output in cell.outputs:
+            if "execution_count" in output:
+                output["execution_count"] = count
+
+
+def prepared(nb, path: pathlib.Path, kind: str, with_solutions: bool = False):
+    """The notebook as it is exported: links to pages (and decks); a slider cell (its widget runs only
+    in a kernel, so its stored output is empty) replaced on a slide, or followed on a page, by a
+    pointer to the live notebook. For the class: no solution cell and no checker verdict; for the
+    instructor's key (``with_solutions``): a banner, and each solution shown and marked."""
     nb = copy.deepcopy(nb)
     cells = []
     for cell in nb.cells:
         if cell.cell_type == "markdown":
-            cell.source = linked_to_pages(cell.source)
+            cell.source = linked_to_pages(cell.source, kind)
+        if is_solution(cell):
+            if with_solutions:
+                cell.metadata["slideshow"] = {"slide_type": "-"}
+                cells += [marked(KEY_MARK), cell]
+            continue
+        if is_checker(cell) and not with_solutions:
+            cell.outputs = []
         if cell.cell_type == "code" and SLIDER_CELL.search(cell.source) and not cell.outputs:
             if kind == "html":
                 cells.append(cell)
             cells.append(slider_pointer(path))
         else:
             cells.append(cell)
+    if with_solutions:  # on the first slide, below its heading
+        cells.insert(1, marked(KEY_BANNER))
+    renumbered(cells, kind)
     nb.cells = cells
     return nb
 
 
-def write(nb, path: pathlib.Path, outdir: pathlib.Path, kind: str) -> pathlib.Path:
+def write(nb, path: pathlib.Path, outdir: pathlib.Path, kind: str, with_solutions: bool = False) -> pathlib.Path:
     """Export one notebook (read from ``path``) into ``outdir``; returns the file written."""
-    body, _ = exporter(kind).from_notebook_node(prepared(nb, path, kind),
-                                                resources={"metadata": {"name": path.stem}})
+    name = f"{path.stem} (instructor's key)" if with_solutions else path.stem
+    body, _ = exporter(kind).from_notebook_node(prepared(nb, path, kind, with_solutions),
+                                                resources={"metadata": {"name": name}})
     target = outdir / page_name(path, kind)
     target.write_text(body, encoding="utf-8")
     return target
+
+
+def write_linked_pages(notebooks, outdir: pathlib.Path, with_solutions: bool = False) -> list[pathlib.Path]:
+    """The pages the decks of ``notebooks`` ((path, nb) pairs) link to (the glossary in 00, say) and
+    the pages those link to, written beside the decks, so that a deck exported alone has no broken
+    link. A link to a notebook that is not among them stays as it is."""
+    by_name = {path.name: (path, nb) for path, nb in notebooks}
+    wanted = set().union(*(linked_pages(nb, "slides") for _, nb in notebooks)) & set(by_name)
+    done, written = set(), []
+    while wanted - done:
+        name = sorted(wanted - done)[0]
+        done.add(name)
+        path, nb = by_name[name]
+        written.append(write(nb, path, outdir, "html", with_solutions))
+        wanted |= linked_pages(nb, "html") & set(by_name)
+    return written
 
 
 def copy_assets(outdir: pathlib.Path) -> None:

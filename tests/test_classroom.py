@@ -102,11 +102,84 @@ def test_html_has_the_outputs(tmp_path):
     assert "kalman_explorer().widget()" in kalman and "The sliders run in the live notebook" in kalman
 
 
+def checker_verdicts():
+    """(notebook, verdict) for every checker output stored in the notebooks ("Correct: ...")."""
+    import nbformat
+
+    from diffswerve_lite import exports
+    for path in NOTEBOOKS:
+        for cell in nbformat.read(path, as_version=4).cells:
+            if exports.is_checker(cell):
+                for output in cell.outputs:
+                    text = output.get("data", {}).get("text/plain", "") or output.get("text", "")
+                    if text.strip():
+                        yield path, text.strip().strip("'\"").splitlines()[0]
+
+
+def prompt_numbers(page_text):
+    return [int(n) for n in re.findall(r"In\s*\[(\d+)\]:", page_text)]
+
+
+def local_links(page):
+    return {href.split("#")[0] for href in re.findall(r'<a[^>]*\bhref="([^"]+)"', page)
+            if not href.startswith(("#", "http:", "https:", "mailto:"))}
+
+
+@pytest.mark.parametrize("kind", ["slides", "html"])
+def test_the_class_export_shows_no_solution_and_no_verdict(tmp_path, kind):
+    verdicts = list(checker_verdicts())
+    assert len(verdicts) >= 15 and all(v.startswith("Correct") for _, v in verdicts)
+    solutions = list(solution_sources())
+    written = classroom.export(NOTEBOOKS, tmp_path, kind)
+    for target in written:
+        stem = target.name.split(".")[0]
+        page = target.read_text()
+        visible = text_of(page)
+        assert "check_" in visible and "= None" in visible, target.name  # the question and the empty answer
+        for path, verdict in verdicts:
+            if path.stem == stem:
+                assert verdict not in visible, (target.name, verdict)
+        for path, source in solutions:
+            if path.stem == stem:
+                assert source.splitlines()[-1] not in visible, (target.name, source)
+        assert "Instructor's key" not in visible, target.name
+        numbers = prompt_numbers(visible)
+        assert numbers == list(range(1, len(numbers) + 1)), (target.name, numbers)  # no gap, no giveaway
+        # Exported alone, a deck links only to files that are there (the glossary page is written with it).
+        assert [href for href in local_links(page) if not (tmp_path / href).is_file()] == [], target.name
+    if kind == "slides":
+        assert (tmp_path / "00_start_here.html").is_file()
+        glossary = text_of((tmp_path / "00_start_here.html").read_text())
+        assert all(v not in glossary for p, v in verdicts if p.stem == "00_start_here")
+
+
+def test_the_instructors_key_shows_the_solutions_and_verdicts_marked(tmp_path):
+    from diffswerve_lite import exports
+    verdicts = list(checker_verdicts())
+    solutions = list(solution_sources())
+    assert classroom.main(["html", str(tmp_path), "--with-solutions"]) == 0
+    for path in NOTEBOOKS:
+        page = (tmp_path / f"{path.stem}.html").read_text()
+        visible = text_of(page)
+        assert "Instructor's key." in visible and "<title>" + path.stem + " (instructor" in page.replace("&#39;", "'")
+        ours = [source for p, source in solutions if p == path]
+        assert visible.count("Solution (instructor's key):") == len(ours)
+        assert all(source.splitlines()[-1] in visible for source in ours)
+        assert all(v in visible for p, v in verdicts if p == path)
+        numbers = prompt_numbers(visible)
+        assert numbers == list(range(1, len(numbers) + 1))
+    assert "--with-solutions" in exports.KEY_BANNER
+
+
 def test_links_between_notebooks_point_to_the_pages():
     from diffswerve_lite import exports
     source = "the [pseudoinverse](00_start_here.ipynb#Pseudoinverse), [06](06_closed_loop.ipynb), [web](https://x.org/a.ipynb)"
     assert exports.linked_to_pages(source) == ("the [pseudoinverse](00_start_here.html#Pseudoinverse), "
                                                "[06](06_closed_loop.html), [web](https://x.org/a.ipynb)")
+    # On a slide: a glossary entry on its page (written with the decks), a whole notebook as its deck.
+    assert exports.linked_to_pages(source, "slides") == (
+        "the [pseudoinverse](00_start_here.html#Pseudoinverse), [06](06_closed_loop.slides.html), "
+        "[web](https://x.org/a.ipynb)")
 
 
 def test_index_lists_every_notebook_in_paper_order(tmp_path):

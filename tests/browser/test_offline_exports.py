@@ -1,6 +1,7 @@
 """The exported decks and pages, opened from file:// in Chromium with every other request blocked:
-nothing is fetched from another host, every equation renders, every deck moves on the arrow key and
-shows no empty slide, and index.html links every page and deck."""
+nothing is fetched from another host, every equation renders, every deck moves on the arrow key,
+shows no empty slide and fits every slide into the frame at 1280x800, and index.html links every page
+and deck."""
 
 import json
 import pathlib
@@ -82,6 +83,9 @@ class Offline:
     def open(self, name: str) -> None:
         self.page.goto(self.outdir + name)
         self.page.evaluate(MATHJAX_DONE_JS)
+        if name.endswith(".slides.html"):  # the deck has split and scaled its slides to the frame
+            self.page.wait_for_function("() => document.documentElement.dataset.slidesFit === 'done'",
+                                        timeout=TIMEOUT)
 
     def assert_self_contained(self):
         assert self.blocked == [], f"requests to other hosts: {self.blocked}"
@@ -160,3 +164,25 @@ def test_index_lists_and_links_every_notebook_in_order(offline, outdir):
         assert all((outdir / href).is_file() for href in item["links"])
     offline.assert_math_rendered()
     offline.assert_self_contained()
+
+
+# Each slide's content height (as shown, zoom included) against the frame, and every code box whose
+# text is wider than the box (cut off: a <pre> on a slide does not scroll).
+FIT_JS = """() => {
+    const frame = Reveal.getComputedSlideSize().height;
+    const leaves = [...document.querySelectorAll('.reveal .slides section')].filter(s => !s.querySelector('section'));
+    return {frame, slides: leaves.length,
+            tall: leaves.map(s => ({at: Reveal.getIndices(s), height: s.scrollHeight}))
+                        .filter(s => s.height > frame),
+            cut: [...document.querySelectorAll('.reveal .slides pre')].filter(p => p.scrollWidth > p.clientWidth)
+                     .map(p => p.textContent.slice(0, 60))};
+}"""
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_every_slide_fits_the_frame_at_1280x800(offline, path):
+    offline.open(f"{path.stem}.slides.html")  # the page is 1280x800
+    report = offline.page.evaluate(FIT_JS)
+    assert report["tall"] == [], f"slides taller than the {report['frame']} px frame: {report['tall']}"
+    assert report["cut"] == [], f"code lines cut off at the right edge: {report['cut'][:5]}"
+    assert report["slides"] >= 2
