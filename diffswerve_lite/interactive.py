@@ -45,19 +45,27 @@ from .design import Design
 from .loop import desaturate
 from .lqr import LQR
 from .model import plant_model
-from .plots import INPUT_LABELS, STATE_LABELS
+from .plots import ESTIMATE_STYLE, INPUT_LABELS, STATE_LABELS, TRUE_STYLE
 from .printing import fmt
 from .simulation import rmse, simulate
 
 TURN = math.pi / 2  # rad, the 90 degree turn every explorer shows
 THETA_HOME = (-0.25, 2.0)  # rad, theta's axis while the turn stays inside it
 WHEEL_HOME = (-50.0, 350.0)  # motor rad/s, 06's wheel axis: the spin-up to 300 rad/s
+U_HOME = (-0.2, 1.0)  # V, 04's voltage axis: the paper's design asks 0.2-0.7 V for the turn
 DT = 0.02  # s
 MAX_VOLTAGE = 12.0  # V, the battery
 CSS_DPI = 80  # px per inch the figure is shown at (the notebooks' figure.dpi)
 PIXEL_RATIO = 2  # device pixels per shown pixel in the PNG
 PNG_COMPRESSION = 1  # zlib level: fastest, and a plot is mostly flat colour anyway
-SLIDER_LAYOUT = {"width": "480px"}  # one slider a row: a decade spans more than 100 px
+SLIDER_LAYOUT = {"width": "560px"}  # one slider a row: a decade spans more than 100 px
+LABEL_WIDTH = "220px"  # the longest label below, at JupyterLab's 13 px font
+# What each slider is called on the page: the quantity and its unit (the Python name is the
+# callback's argument). Several states share one standard deviation: rad/s for the speeds, rad for θ.
+LABELS = {"velocity_tolerance": "speed tolerance [rad/s]", "theta_tolerance": "angle tolerance θ [rad]",
+          "dt": "loop period dt [s]", "state_std": "model noise σ [rad/s, rad]",
+          "meas_std": "sensor noise σ [rad/s, rad]", "max_voltage": "battery limit [V]",
+          "seed": "noise seed (run number)"}
 
 
 class Explorer:
@@ -108,9 +116,9 @@ class Explorer:
 
     def widget(self):
         import ipywidgets as widgets
-        controls = {name: cls(value=value, min=lo, max=hi, step=step, description=name,
+        controls = {name: cls(value=value, min=lo, max=hi, step=step, description=LABELS.get(name, name),
                               continuous_update=False, readout_format=readout,
-                              style={"description_width": "140px"}, layout=SLIDER_LAYOUT)
+                              style={"description_width": LABEL_WIDTH}, layout=SLIDER_LAYOUT)
                     for name, (cls, value, lo, hi, step, readout) in self.sliders.items()}
         width, height = self.shown_size
         image = widgets.Image(value=self.png, format="png",
@@ -118,13 +126,19 @@ class Explorer:
         text = widgets.HTML(f"<pre>{self.text}</pre>")
 
         def changed(_):
-            self.update(**{name: c.value for name, c in controls.items()})
+            self.update(**{name: as_shown(c.value, self.sliders[name][5]) for name, c in controls.items()})
             text.value = f"<pre>{self.text}</pre>"
             image.value = self.png  # last: the page waits for the picture
 
         for control_ in controls.values():
             control_.observe(changed, names="value")
         return widgets.VBox([*controls.values(), image, text])
+
+
+def as_shown(value, readout_format: str):
+    """The slider's value as its readout shows it (``readout_format``, e.g. ".3g"): the value the
+    figure uses, so that a log slider's 2.24 is 2.24 and not 10**0.35 = 2.2387."""
+    return type(value)(float(format(value, readout_format)))
 
 
 def png_bytes(rgba: np.ndarray) -> bytes:
@@ -219,7 +233,7 @@ def _lqr_figure(fig):
     theta_line, = _animated(*ax_theta.plot([], [], label="θ"))
     ax_theta.axhline(TURN, color="k", ls="--", lw=1, label="reference")
     u_line, = _animated(*ax_u.step([], [], where="post", label="V_top = V_bottom"))
-    _voltage_axes(ax_u)
+    _voltage_axes(ax_u, limit_label=False)  # the y axis follows the signal (redraw): the limit lines may be off it
     ax_theta.set_ylabel(STATE_LABELS[2])
     ax_theta.set_xlim(0.0, 3.0)
     ax_theta.legend(**LEGEND)
@@ -243,6 +257,11 @@ def _lqr_figure(fig):
         theta_line.set_data(t, x[:, 2])
         u_line.set_data(t, u[:, 0])
         fit_ylim(ax_theta, THETA_HOME, x[:, 2])
+        # The paper's design asks 0.2-0.7 V: a +-12 V axis would flatten it. The axis holds the signal
+        # (round limits, fixed while it fits), never beyond the battery's.
+        fit_ylim(ax_u, U_HOME, u[:, 0])
+        low, high = ax_u.get_ylim()
+        ax_u.set_ylim(max(low, -1.15 * MAX_VOLTAGE), min(high, 1.15 * MAX_VOLTAGE))
         title.set_text(f"LQR alone, x_max = [{velocity_tolerance:.3g}, {velocity_tolerance:.3g}, "
                        f"{theta_tolerance:.3g}], dt = {dt:g} s")
         if asked > MAX_VOLTAGE:
@@ -263,8 +282,8 @@ def _kalman_figure(fig):
     # Errors, not values: 0.01 rad/s of noise is invisible on a 0-11 rad/s axis (notebook 05).
     for ax, i in zip(axes, (0, 2)):
         ax.axhline(0.0, color="k", lw=1)
-        lines.append(_animated(ax.plot([], [], ".", ms=3, alpha=0.5, label="measurement - true")[0],
-                               ax.plot([], [], label="estimate - true")[0]))
+        lines.append(_animated(ax.plot([], [], ".", ms=3, alpha=0.5, color="0.45", label="measurement - true")[0],
+                               ax.plot([], [], label="estimate - true", **ESTIMATE_STYLE)[0]))
         ax.set_ylabel(f"{STATE_LABELS[i].split(' ')[0]} error {STATE_LABELS[i].split(' ')[1]}")
     axes[0].legend(**LEGEND)
     axes[1].set_xlabel("time [s]")
@@ -298,9 +317,10 @@ def _loop_figure(fig):
     ax_w, ax_theta, ax_u = fig.subplots(3, 1, sharex=True)
     ax_w.plot(t + DT, (references[:, 0] - references[:, 1]) / 2, "k--", lw=1, label="reference")
     ax_theta.plot(t + DT, references[:, 2], "k--", lw=1, label="reference")
-    wheel, = _animated(*ax_w.plot([], [], label="true"))
-    estimate, = _animated(*ax_theta.plot([], [], lw=1, alpha=0.8, label="estimate"))
-    theta, = _animated(*ax_theta.plot([], [], label="true", color="C0"))
+    wheel, = _animated(*ax_w.plot([], [], label="true", **TRUE_STYLE))
+    # Estimate and truth: two Okabe-Ito colours (told apart with any colour vision) and two widths.
+    theta, = _animated(*ax_theta.plot([], [], label="true", **TRUE_STYLE))
+    estimate, = _animated(*ax_theta.plot([], [], label="estimate", **ESTIMATE_STYLE))
     u_lines = [_animated(ax_u.step([], [], where="post", label=label)[0])[0] for label in INPUT_LABELS]
     limits = _voltage_axes(ax_u)
     limits[0].set_label("±max_voltage")  # its value is in the title: an animated legend costs ~20 ms

@@ -8,6 +8,13 @@ from .model import INPUT_NAMES, STATE_NAMES
 
 STATE_LABELS = ("v_top [rad/s]", "v_bottom [rad/s]", "θ [rad]")
 INPUT_LABELS = ("V_top [V]", "V_bottom [V]")
+# Okabe and Ito's palette (2008), told apart by readers with any common colour-vision deficiency:
+# the true state in blue and wide, the estimate in vermillion and thin, so they differ in colour,
+# lightness and width (and in grey print).
+OKABE_ITO = {"orange": "#E69F00", "sky blue": "#56B4E9", "bluish green": "#009E73", "yellow": "#F0E442",
+             "blue": "#0072B2", "vermillion": "#D55E00", "reddish purple": "#CC79A7"}
+TRUE_STYLE = {"color": OKABE_ITO["blue"], "lw": 2.0}
+ESTIMATE_STYLE = {"color": OKABE_ITO["vermillion"], "lw": 1.0}
 STYLE = {"figure.figsize": (8.0, 5.0), "figure.dpi": 80, "axes.grid": True, "grid.alpha": 0.3,
          "axes.spines.top": False, "axes.spines.right": False, "legend.fontsize": "small",
          "figure.constrained_layout.use": True}
@@ -65,8 +72,8 @@ def plot_states(result, trial: int = 0, axes=None):
     dt = result.t[1] - result.t[0] if len(result.t) > 1 else 0.0
     for i, ax in enumerate(axes):
         ax.plot(result.t + dt, result.r[:, i], "k--", lw=1, label="reference")
-        ax.plot(result.t, x[:, i], label="true state")
-        ax.plot(result.t, xhat[:, i], lw=1, alpha=0.8, label="estimate")
+        ax.plot(result.t, x[:, i], label="true state", **TRUE_STYLE)
+        ax.plot(result.t, xhat[:, i], label="estimate", **ESTIMATE_STYLE)
         ax.set_ylabel(STATE_LABELS[i])
     axes[0].legend(loc="best")
     axes[-1].set_xlabel("time [s]")

@@ -32,11 +32,11 @@ def test_explorers_redraw_on_release(make, values):
     explorer = make()
     box = explorer.widget()
     *sliders, image, text = box.children
-    assert [s.description for s in sliders] == list(values)
+    assert [s.description for s in sliders] == [interactive.LABELS[name] for name in values]
     assert all(s.continuous_update is False for s in sliders)
     before_png, before_text = explorer.png, explorer.text
-    for slider in sliders:
-        slider.value = values[slider.description]
+    for slider, name in zip(sliders, values):
+        slider.value = values[name]
     assert explorer.png != before_png and explorer.text != before_text
     assert image.value == explorer.png and explorer.text in text.value
     assert explorer.png.startswith(b"\x89PNG")
@@ -299,3 +299,51 @@ def test_fit_ylim_refuses_what_is_not_an_axes():
 def test_nice_ceil_refuses_what_has_no_finite_round_ceiling(value):
     with pytest.raises(ValueError, match="value must be at most 1e308"):
         interactive.nice_ceil(value)
+
+
+def test_slider_labels_name_the_quantity_and_its_unit():
+    for make, _ in EXPLORER_CASES:
+        for slider in make().widget().children[:-2]:
+            assert "_" not in slider.description, slider.description  # not a Python name
+            assert re.search(r"\[[^\]]+\]|\(run number\)", slider.description), slider.description
+
+
+def test_a_log_slider_uses_the_value_its_readout_shows():
+    explorer = interactive.lqr_explorer()
+    velocity = explorer.widget().children[0]
+    velocity.value = 10 ** 0.35  # a step of 0.05 decade: 2.2387..., shown as "2.24"
+    assert format(velocity.value, velocity.readout_format) == "2.24"
+    assert "x_max = [2.24, 2.24, 0.01]" in explorer.figure.axes[0].get_title()
+    reference = interactive.lqr_explorer()
+    reference.update(velocity_tolerance=2.24, theta_tolerance=0.01, dt=0.02)
+    assert explorer.text == reference.text  # the numbers of 2.24, not of 2.2387
+    assert interactive.as_shown(7, "d") == 7 and isinstance(interactive.as_shown(7, "d"), int)
+
+
+def test_lqr_explorer_voltage_axis_fits_the_signal():
+    explorer = interactive.lqr_explorer()  # the paper's design: 0.2-0.7 V
+    ax_u = explorer.figure.axes[1]
+    u = ax_u.get_lines()[0].get_ydata()
+    low, high = ax_u.get_ylim()
+    assert low <= u.min() and u.max() <= high
+    assert high - low <= 3 * (u.max() - u.min()), (low, high)  # the signal spans a third of the axis at least
+    explorer.update(velocity_tolerance=1.0, theta_tolerance=0.001, dt=0.02)  # asks more than 12 V
+    u = ax_u.get_lines()[0].get_ydata()
+    assert u.max() == pytest.approx(12.0) and ax_u.get_ylim()[1] == pytest.approx(13.8)  # not 20
+    assert ax_u.get_ylim()[0] <= u.min()
+
+
+def test_estimate_and_truth_differ_in_colour_lightness_and_width():
+    from matplotlib.colors import to_rgb
+
+    from diffswerve_lite import plots
+
+    def lightness(colour):  # relative luminance (sRGB, linearized): the same for every colour vision
+        linear = [c / 12.92 if c <= 0.04045 else ((c + 0.055) / 1.055) ** 2.4 for c in to_rgb(colour)]
+        return 0.2126 * linear[0] + 0.7152 * linear[1] + 0.0722 * linear[2]
+    explorer = interactive.loop_explorer()
+    lines = {line.get_label(): line for line in explorer.figure.axes[1].get_lines()}
+    true, estimate = lines["true"], lines["estimate"]
+    assert {true.get_color(), estimate.get_color()} <= set(plots.OKABE_ITO.values())
+    assert true.get_color() != estimate.get_color() and true.get_linewidth() > estimate.get_linewidth()
+    assert abs(lightness(true.get_color()) - lightness(estimate.get_color())) > 0.05
