@@ -2,7 +2,8 @@
 
   refresh [NB...]  re-execute notebooks in place (stored outputs, counts 1..N), each written atomically
   slides OUTDIR    one reveal.js slide deck (HTML) per notebook; setup and solution cells skipped
-  student OUTDIR   student copies: no cells tagged "solution", no outputs; each runs top to bottom
+  student OUTDIR   student copies: no cells tagged "solution", no outputs; each runs top to bottom;
+                   with the package and a requirements.txt, so that OUTDIR alone is enough
   html OUTDIR      every notebook, with its stored outputs, as standalone HTML for reading
 
 slides and html show no solution and no checker verdict; with --with-solutions they make the
@@ -155,6 +156,67 @@ def student_copy(nb):
     return nb
 
 
+STUDENT_EXTRA = "notebooks"  # pyproject.toml's extra for the notebooks (JupyterLab, sliders), no tests
+STUDENT_README = """# The diffswerve-lite notebooks
+
+Set-up, once, in this folder (Python 3.10 or newer; a virtual environment is recommended):
+
+    python -m pip install -r requirements.txt
+
+then open the notebooks:
+
+    jupyter lab
+
+The package the notebooks import, `diffswerve_lite`, is the folder beside them: nothing else to install.
+requirements.txt lists what it needs from PyPI (numpy, scipy, python-control, matplotlib, JupyterLab and
+the sliders' ipywidgets), with no test tools.
+"""
+
+
+def student_requirements() -> list[str]:
+    """The package's runtime requirements and its notebooks extra, as requirement lines: from the
+    clone's pyproject.toml (the one declaration), else from the installed package's metadata."""
+    pyproject = REPO / "pyproject.toml"
+    try:
+        import tomllib  # Python >= 3.11
+    except ImportError:
+        tomllib = None
+    if tomllib is not None and pyproject.is_file():
+        project = tomllib.loads(pyproject.read_text(encoding="utf-8"))["project"]
+        return list(project["dependencies"]) + list(project["optional-dependencies"][STUDENT_EXTRA])
+    import importlib.metadata
+    import re
+    try:
+        declared = importlib.metadata.requires("diffswerve-lite") or []
+    except importlib.metadata.PackageNotFoundError as error:
+        raise ClassroomError("the student copies need the package's requirements: install it first "
+                             "(python -m pip install -e .)") from error
+    lines = []
+    for line in declared:  # e.g. 'jupyterlab<5,>=4.2; extra == "notebooks"'
+        requirement, _, marker = line.partition(";")
+        if not marker.strip() or re.fullmatch(rf"\s*extra\s*==\s*[\"']{STUDENT_EXTRA}[\"']\s*", marker):
+            lines.append(requirement.strip())
+    return lines
+
+
+def write_student_outfit(outdir: pathlib.Path) -> list[pathlib.Path]:
+    """Beside the student copies: the package (without the exports' vendored reveal.js), a
+    requirements.txt and a README.md saying how to install and open them. A student who gets only
+    OUTDIR installs from PyPI what requirements.txt lists, and the notebooks import the package
+    from their own folder."""
+    import shutil
+    package = pathlib.Path(__file__).resolve().parent
+    target = outdir / package.name
+    shutil.rmtree(target, ignore_errors=True)
+    shutil.copytree(package, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "vendor"))
+    requirements = outdir / "requirements.txt"
+    requirements.write_text("# The student copies' requirements: python -m pip install -r requirements.txt\n"
+                            + "\n".join(student_requirements()) + "\n", encoding="utf-8")
+    readme = outdir / "README.md"
+    readme.write_text(STUDENT_README, encoding="utf-8")
+    return [target, requirements, readme]
+
+
 def prepare_outdir(outdir: pathlib.Path) -> None:
     if outdir.exists() and not outdir.is_dir():
         raise ClassroomError(f"OUTDIR {outdir}: exists and is not a folder")
@@ -185,7 +247,10 @@ def export(paths, outdir: pathlib.Path, kind: str, with_solutions: bool = False)
     if kind == "slides":
         for target in exports.write_linked_pages(notebooks, outdir, with_solutions):
             print(f"wrote {target} (linked from the slides)")
-    if kind != "student":
+    if kind == "student":
+        for target in write_student_outfit(outdir):
+            print(f"wrote {target}")
+    else:
         print(f"wrote {exports.finish(outdir, paths)}")
     return written
 

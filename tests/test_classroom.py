@@ -221,6 +221,28 @@ def test_student_copies_have_no_solutions_and_run(tmp_path):
             assert shown.startswith("Not answered yet"), (copy.name, shown)
 
 
+def test_student_outdir_alone_is_enough(tmp_path, monkeypatch):
+    """The student command writes the package and its requirements beside the copies: a student who
+    gets only OUTDIR installs requirements.txt, and the notebooks import the package from OUTDIR."""
+    import nbformat
+    classroom.export(NOTEBOOKS[:1], tmp_path, "student")
+    requirements = [line for line in (tmp_path / "requirements.txt").read_text().splitlines()
+                    if line and not line.startswith("#")]
+    names = {re.match(r"[A-Za-z0-9._-]+", line).group(0).lower() for line in requirements}
+    assert {"numpy", "scipy", "control", "matplotlib", "jupyterlab", "ipykernel", "ipywidgets"} <= names
+    assert not names & {"pytest", "nbval", "playwright", "hypothesis", "ruff", "robotpy-wpimath", "jupyterlab-rise",
+                        "nbconvert", "diffswerve-lite"}, names
+    assert "pip install -r requirements.txt" in (tmp_path / "README.md").read_text()
+    assert (tmp_path / "diffswerve_lite" / "exercises.py").is_file()
+    assert (tmp_path / "diffswerve_lite" / "templates").is_dir()  # robot.py's templates
+    assert not (tmp_path / "diffswerve_lite" / "vendor").exists()
+    probe = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        "import diffswerve_lite, pathlib; print(pathlib.Path(diffswerve_lite.__file__).resolve().parent.parent)")])
+    monkeypatch.delenv("PYTHONPATH", raising=False)  # as on a student's machine: the kernel's folder comes
+    ran = classroom.execute(probe, tmp_path)          # before site-packages, so OUTDIR's copy is imported
+    assert ran.cells[0].outputs[0]["text"].strip() == str(tmp_path.resolve())
+
+
 def test_refresh_strips_widget_views():
     for path in NOTEBOOKS:
         for cell in json.loads(path.read_text())["cells"]:
