@@ -32,6 +32,7 @@ BROWSER_NAMES = ("chromium", "chromium-browser", "google-chrome", "google-chrome
 CHROMIUM_FLAGS = ("--disable-background-networking", "--disable-component-update", "--disable-sync",
                   "--disable-default-apps", "--no-first-run", "--disable-dev-shm-usage", "--mute-audio")
 PACKAGE_ROOT = pathlib.Path(__file__).resolve().parent.parent
+JUPYTER_CONFIG = PACKAGE_ROOT / "jupyter-config" / "etc" / "jupyter"  # the clone's server configuration
 START_TIMEOUT = 60.0  # s, until JupyterLab answers its API
 # JupyterLab settings for the server under test: render every cell (no windowing, so every
 # equation and figure is in the page), and no news or update checks (no network).
@@ -160,7 +161,11 @@ def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIME
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_text(json.dumps(values))
         port, token = free_port(), secrets.token_hex(16)
+        # The clone's Jupyter server configuration too (jupyter-config/: diffswerve_lite.saving), as
+        # environment.txt installs it, so that the server under test saves as an instructor's does.
         env = dict(os.environ, JUPYTER_RUNTIME_DIR=str(tmp / "runtime"),
+                   JUPYTER_CONFIG_PATH=os.pathsep.join(filter(None, [str(JUPYTER_CONFIG),
+                                                                     os.environ.get("JUPYTER_CONFIG_PATH")])),
                    PYTHONPATH=os.pathsep.join(filter(None, [str(PACKAGE_ROOT), os.environ.get("PYTHONPATH")])))
         command = [sys.executable, "-m", "jupyterlab", "--no-browser", "--ServerApp.ip=127.0.0.1",
                    f"--ServerApp.port={port}", "--ServerApp.port_retries=0", f"--IdentityProvider.token={token}",

@@ -120,3 +120,102 @@ def test_rise_presents_the_notebook(page, lab, path):
         real_browser.run_command(page, "application:close-all")
         page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=TIMEOUT)
     assert elsewhere == [], f"requests that left the machine: {elsewhere}"
+
+
+# --- Presenting a run notebook: its sliders work on the slide, and nothing changes on disk ----------
+
+EXPLORER = ".jp-OutputArea-output .widget-vbox:has(.widget-slider):has(img)"
+EXPLORER_STATE_JS = """(selector) => { const box = document.querySelector(selector); if (!box) return null;
+    const img = box.querySelector('img');
+    return {src: img.src, loaded: img.complete && img.naturalWidth > 0,
+            text: box.querySelector('.widget-html').textContent,
+            readout: box.querySelector('.widget-readout').textContent,
+            on_slide: box.closest('section').classList.contains('present')}; }"""
+# Where the slideshow is: the shown slide and how many of its fragments are visible.
+WHERE_JS = ("() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');"
+            " return [...document.querySelectorAll('.reveal .slides section')].indexOf(s) + ':'"
+            " + s.querySelectorAll('.fragment.visible').length; }")
+
+
+def widget_manager_loads_in_rise() -> str | None:
+    """None when this environment's widget manager renders widgets in RISE's slideshow page, else why not."""
+    from importlib.metadata import version
+    found = version("jupyterlab_widgets")
+    if found != "3.0.10":
+        return (f"jupyterlab_widgets {found}: RISE's slideshow page shows widgets as text from 3.0.11 on "
+                "(jupyterlab-contrib/rise issue 119); the present extra installs 3.0.10")
+    return None
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(page, lab, path):
+    """As the README says: run the notebook, present it (Alt+R saves it first), run the slider cell on
+    its slide and drag the explorer's first slider with the mouse (the arrow keys belong to the
+    slideshow): the figure, the numbers and the readout change. The notebook on disk is then byte for
+    byte the one served, and, reopened in a fresh kernel, shows no broken widget."""
+    relative = f"notebooks/{path.name}"
+    served = lab.root / relative
+    before = served.read_bytes()
+    has_slider = "interactive." in before.decode() and ".widget()" in before.decode()
+    if has_slider and (reason := widget_manager_loads_in_rise()):
+        pytest.skip(reason)
+    real_browser.open_notebook(page, lab, relative)
+    real_browser.restart_and_run_all(page)
+    page.evaluate("() => { window.jupyterapp.shell.currentWidget.content.activeCellIndex = 0; }")
+    try:
+        real_browser.run_command(page, "RISE:preview")  # saves the notebook, then opens the slides
+        iframe = f"iframe[src*='/rise/{relative}']"
+        page.wait_for_selector(iframe, timeout=TIMEOUT)
+        frame = page.locator(iframe).element_handle().content_frame()
+        frame.wait_for_selector(".reveal .slides section.present .jp-Cell", timeout=TIMEOUT)
+        if has_slider:
+            # The slider cell's widget lives in the kernel only (the saved notebook holds no widget view):
+            # on its slide, run it (Ctrl+Enter), as the README says, and its sliders appear there.
+            cells = json.loads(before)["cells"]
+            target = next(i for i, c in enumerate(cells) if c["cell_type"] == "code"
+                          and ".widget()" in "".join(c["source"]))
+            on_slide = (f"() => document.querySelectorAll('.reveal .slides .jp-Cell')[{target}].closest('section')"
+                        ".classList.contains('present')")
+            frame.wait_for_function(f"() => document.querySelectorAll('.reveal .slides .jp-Cell').length === "
+                                    f"{len(cells)}", timeout=TIMEOUT)
+            frame.locator(".reveal").click(position={"x": 5, "y": 5})
+            for _ in range(len(cells)):  # bound: one press per cell at most
+                if frame.evaluate(on_slide):
+                    break
+                shown = frame.evaluate(WHERE_JS)
+                page.keyboard.press("ArrowRight")
+                frame.wait_for_function(f"(shown) => ({WHERE_JS})() !== shown", arg=shown, timeout=TIMEOUT)
+            assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the sliders"
+            frame.locator(".reveal .slides .jp-Cell").nth(target).locator(".jp-InputArea-prompt").click()
+            page.keyboard.press("Control+Enter")
+            frame.wait_for_function(f"(selector) => {{ const s = ({EXPLORER_STATE_JS})(selector);"
+                                    " return !!s && s.on_slide && s.loaded; }", arg=EXPLORER, timeout=TIMEOUT)
+            old = frame.evaluate(EXPLORER_STATE_JS, EXPLORER)
+            handle = frame.locator(EXPLORER).locator(".widget-slider").first.locator(".noUi-handle")
+            track = frame.locator(EXPLORER).locator(".widget-slider").first.locator(".noUi-base").bounding_box()
+            box = handle.bounding_box()
+            page.mouse.move(box["x"] + box["width"] / 2, box["y"] + box["height"] / 2)
+            page.mouse.down()
+            page.mouse.move(track["x"] + 0.8 * track["width"], box["y"] + box["height"] / 2, steps=5)
+            page.mouse.up()  # released: the explorer redraws (continuous_update=False)
+            frame.wait_for_function(f"([old, selector]) => {{ const now = ({EXPLORER_STATE_JS})(selector);"
+                                    " return now.loaded && now.src !== old.src && now.text !== old.text"
+                                    " && now.readout !== old.readout; }", arg=[old, EXPLORER], timeout=TIMEOUT)
+    finally:
+        real_browser.run_command(page, "application:close-all")
+        page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=TIMEOUT)
+    after = served.read_bytes()
+    assert after == before, f"presenting changed {path.name} on disk: " + changed_parts(before, after)
+    real_browser.open_notebook(page, lab, relative)  # a fresh kernel: what the next class sees
+    page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=TIMEOUT)
+    shown = page.locator(".jp-Notebook").inner_text()
+    assert "model not found" not in shown and "Error displaying widget" not in shown
+
+
+def changed_parts(before: bytes, after: bytes) -> str:
+    """Which cells' outputs or which metadata differ, in one line."""
+    old, new = json.loads(before), json.loads(after)
+    parts = [f"metadata.{k}" for k in set(old["metadata"]) | set(new["metadata"])
+             if old["metadata"].get(k) != new["metadata"].get(k)]
+    parts += [f"cell {c.get('id')}" for c, d in zip(old["cells"], new["cells"]) if c != d]
+    return ", ".join(parts) or "formatting only"

@@ -1,0 +1,40 @@
+"""A Jupyter server extension: a notebook is saved without the widget views it cannot show again.
+
+A widget's output in a notebook is only a reference (a model id) to a model that lives in the running
+kernel. Saved without the widgets' state (JupyterLab does not save it by default), that reference
+shows "Error displaying widget: model not found" once the notebook is reopened, and it changes the
+file on every run (a random id): RISE saves the notebook each time a slideshow starts (Alt+R), and
+JupyterLab autosaves. This extension drops such outputs before any notebook is written, as
+``classroom refresh`` does, so that presenting a notebook that was run leaves it as it is stored.
+A notebook that carries its widgets' state (metadata "widgets") is saved untouched.
+
+pip installs ``jupyter-config/jupyter_server_config.d/diffswerve_lite.json`` into the environment's
+``etc/jupyter``, which enables it for every ``jupyter lab`` started from that environment.
+"""
+
+from __future__ import annotations
+
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+
+
+def without_widget_views(model, path=None, contents_manager=None, **kwargs) -> None:
+    """A pre-save hook (jupyter_server's ContentsManager): remove, in place, every widget-view output
+    of a notebook model whose widget state is not saved with it."""
+    if model.get("type") != "notebook" or not isinstance(model.get("content"), dict):
+        return
+    notebook = model["content"]
+    if notebook.get("metadata", {}).get("widgets"):
+        return
+    for cell in notebook.get("cells", []):
+        if cell.get("cell_type") == "code" and cell.get("outputs"):
+            cell["outputs"] = [output for output in cell["outputs"]
+                               if WIDGET_VIEW not in (output.get("data") or {})]
+
+
+def _jupyter_server_extension_points():
+    return [{"module": "diffswerve_lite.saving"}]
+
+
+def _load_jupyter_server_extension(server_app) -> None:
+    server_app.contents_manager.register_pre_save_hook(without_widget_views)
+    server_app.log.info("diffswerve_lite.saving: notebooks are saved without widget views they cannot show")
