@@ -1,0 +1,47 @@
+"""diffswerve_lite.saving: notebooks are saved without the widget views they cannot show again."""
+
+import copy
+import json
+
+import nbformat
+
+from diffswerve_lite import saving
+from diffswerve_lite.browser import JUPYTER_CONFIG
+
+VIEW = {"output_type": "display_data", "metadata": {},
+        "data": {saving.WIDGET_VIEW: {"model_id": "5d9a", "version_major": 2, "version_minor": 0},
+                 "text/plain": "VBox(children=(FloatLogSlider(...),))"}}
+TEXT = {"output_type": "stream", "name": "stdout", "text": "K = 0.04\n"}
+
+
+def model(**metadata):
+    nb = nbformat.v4.new_notebook(metadata=metadata, cells=[
+        nbformat.v4.new_code_cell("ds.interactive.lqr_explorer().widget()", outputs=[copy.deepcopy(VIEW)]),
+        nbformat.v4.new_code_cell("print('K = 0.04')", outputs=[copy.deepcopy(TEXT)])])
+    return {"type": "notebook", "format": "json", "content": nb}
+
+
+def test_a_widget_view_without_its_state_is_not_saved():
+    saved = model()
+    saving.without_widget_views(model=saved, path="notebooks/04.ipynb", contents_manager=None)
+    assert [c["outputs"] for c in saved["content"]["cells"]] == [[], [TEXT]]
+
+
+def test_a_notebook_with_its_widget_state_is_saved_as_it_is():
+    saved = model(widgets={"application/vnd.jupyter.widget-state+json": {"state": {}}})
+    untouched = copy.deepcopy(saved)
+    saving.without_widget_views(model=saved, path="a.ipynb", contents_manager=None)
+    assert saved == untouched
+
+
+def test_other_files_are_saved_as_they_are():
+    for other in ({"type": "file", "format": "text", "content": "x"}, {"type": "notebook", "content": None}):
+        untouched = copy.deepcopy(other)
+        saving.without_widget_views(model=other, path="a.txt", contents_manager=None)
+        assert other == untouched
+
+
+def test_the_shipped_configuration_enables_the_extension():
+    config = json.loads((JUPYTER_CONFIG / "jupyter_server_config.d" / "diffswerve_lite.json").read_text())
+    assert config == {"ServerApp": {"jpserver_extensions": {"diffswerve_lite.saving": True}}}
+    assert saving._jupyter_server_extension_points() == [{"module": "diffswerve_lite.saving"}]
