@@ -281,12 +281,12 @@ def test_cli_uses_dot_notebooks_and_the_notebooks_option(tmp_path):
     write_notebook(tmp_path / "notebooks" / "01_mine.ipynb", "1 + 1")
     done = run_cli("student", "out", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    assert [p.name for p in (tmp_path / "out").iterdir()] == ["01_mine.ipynb"]
+    assert [p.name for p in (tmp_path / "out").glob("*.ipynb")] == ["01_mine.ipynb"]
     (tmp_path / "other").mkdir()
     write_notebook(tmp_path / "other" / "02_theirs.ipynb", "2 + 2")
     done = run_cli("student", "out2", "--notebooks", "other", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    assert [p.name for p in (tmp_path / "out2").iterdir()] == ["02_theirs.ipynb"]
+    assert [p.name for p in (tmp_path / "out2").glob("*.ipynb")] == ["02_theirs.ipynb"]
 
 
 @pytest.mark.parametrize("args, setup, message", [

@@ -29,7 +29,9 @@ def test_jupyter_lab_serves_a_copy_and_stops():
     pytest.importorskip("jupyterlab", reason="pip install jupyterlab to test the JupyterLab fixture")
     with browser.jupyter_lab() as lab:
         served = lab.api("contents/notebooks")
-        assert sorted(item["name"] for item in served["content"]) == [p.name for p in notebook_paths()]
+        assert sorted(item["name"] for item in served["content"] if item["type"] == "notebook") \
+            == [p.name for p in notebook_paths()]
+        assert "rise.css" in {item["name"] for item in served["content"]}  # RISE's style for the slides
         assert not lab.root.is_relative_to(NOTEBOOKS.parent)
         assert lab.api("status")["started"]
         root, process = lab.root, lab.process
