@@ -199,6 +199,23 @@ def student_requirements() -> list[str]:
     return lines
 
 
+REQUIREMENTS_HEADER = "# The student copies' requirements: python -m pip install -r requirements.txt\n"
+
+
+def check_student_outfit(outdir: pathlib.Path) -> None:
+    """Refuse an OUTDIR where the package copy, requirements.txt or README.md would replace a file
+    that is not an earlier student outfit (the clone's own package or README, say)."""
+    package = pathlib.Path(__file__).resolve().parent
+    target = outdir / package.name
+    if target.exists() and (target.resolve() == package or not (target / "exercises.py").is_file()):
+        raise ClassroomError(f"OUTDIR {outdir}: {target} would be replaced; pick another folder")
+    for name, start in (("requirements.txt", REQUIREMENTS_HEADER), ("README.md", STUDENT_README)):
+        existing = outdir / name
+        if existing.exists() and not existing.read_text(encoding="utf-8", errors="replace").startswith(
+                start.splitlines()[0]):
+            raise ClassroomError(f"OUTDIR {outdir}: {existing} exists and is not a student copy's; pick another folder")
+
+
 def write_student_outfit(outdir: pathlib.Path) -> list[pathlib.Path]:
     """Beside the student copies: the package (without the exports' vendored reveal.js), a
     requirements.txt and a README.md saying how to install and open them. A student who gets only
@@ -207,13 +224,15 @@ def write_student_outfit(outdir: pathlib.Path) -> list[pathlib.Path]:
     import shutil
     package = pathlib.Path(__file__).resolve().parent
     target = outdir / package.name
-    shutil.rmtree(target, ignore_errors=True)
-    shutil.copytree(package, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "vendor"))
-    requirements = outdir / "requirements.txt"
-    requirements.write_text("# The student copies' requirements: python -m pip install -r requirements.txt\n"
-                            + "\n".join(student_requirements()) + "\n", encoding="utf-8")
-    readme = outdir / "README.md"
-    readme.write_text(STUDENT_README, encoding="utf-8")
+    requirements, readme = outdir / "requirements.txt", outdir / "README.md"
+    try:
+        shutil.rmtree(target, ignore_errors=True)
+        shutil.copytree(package, target, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "vendor"))
+        requirements.write_text(REQUIREMENTS_HEADER + "\n".join(student_requirements()) + "\n", encoding="utf-8")
+        readme.write_text(STUDENT_README, encoding="utf-8")
+    except OSError as error:
+        raise ClassroomError(f"OUTDIR {outdir}: could not write the package and its requirements "
+                             f"({error.strerror or error})") from error
     return [target, requirements, readme]
 
 
@@ -235,6 +254,8 @@ def export(paths, outdir: pathlib.Path, kind: str, with_solutions: bool = False)
     from . import exports
     prepare_outdir(outdir)
     notebooks = [(path, read(path)) for path in paths]  # every file checked before anything is written
+    if kind == "student":
+        check_student_outfit(outdir)
     written = []
     for path, nb in notebooks:
         if kind == "student":

@@ -243,6 +243,19 @@ def test_student_outdir_alone_is_enough(tmp_path, monkeypatch):
     assert ran.cells[0].outputs[0]["text"].strip() == str(tmp_path.resolve())
 
 
+def test_student_outdir_never_replaces_the_clone_or_foreign_files(tmp_path):
+    from diffswerve_lite.classroom import REPO
+    with pytest.raises(classroom.ClassroomError, match="would be replaced"):
+        classroom.export(NOTEBOOKS[:1], REPO, "student")  # the clone itself: its package and README stay
+    (tmp_path / "README.md").write_text("my own notes\n")
+    with pytest.raises(classroom.ClassroomError, match="is not a student copy's"):
+        classroom.export(NOTEBOOKS[:1], tmp_path, "student")
+    assert (tmp_path / "README.md").read_text() == "my own notes\n" and not list(tmp_path.glob("*.ipynb"))
+    (tmp_path / "README.md").unlink()
+    classroom.export(NOTEBOOKS[:1], tmp_path, "student")
+    classroom.export(NOTEBOOKS[:1], tmp_path, "student")  # again, over its own outfit
+
+
 def test_refresh_strips_widget_views():
     for path in NOTEBOOKS:
         for cell in json.loads(path.read_text())["cells"]:
