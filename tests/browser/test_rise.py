@@ -35,6 +35,12 @@ def skipped(cell) -> bool:
     return bool(SKIPPED_TAGS & set(cell.metadata.get("tags", [])))
 
 
+FITS_JS = """() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');
+    const frame = document.querySelector('.reveal .slides').getBoundingClientRect().height;
+    return {cut: [...s.querySelectorAll('.cm-scroller, .jp-OutputArea-output pre')]
+                     .filter(e => e.scrollWidth > e.clientWidth + 1).map(e => e.textContent.slice(0, 60)),
+            taller: s.getBoundingClientRect().height > frame + 1}; }"""
+
 # The notebook in which a cell is also run on its slide: running is the same for every notebook, and
 # each run costs a restart and a full run of the notebook.
 RUN_IN = "01_model"
@@ -84,6 +90,9 @@ def test_rise_presents_the_notebook(page, lab, path):
                  " return [...document.querySelectorAll('.reveal .slides section')].indexOf(s) + ':'"
                  " + s.querySelectorAll('.fragment.visible').length; }")
         for _ in range(len(nb.cells)):
+            # Every slide shown fits (notebooks/rise.css): no code or printed line cut off at the right
+            # edge, and no slide taller than the frame (a tall one scrolls inside it).
+            assert frame.evaluate(FITS_JS) == {"cut": [], "taller": False}, frame.evaluate(where)
             if frame.evaluate(on_slide):
                 break
             before = frame.evaluate(where)
