@@ -1,14 +1,18 @@
 """diffswerve_lite: the math of "Differential Swerve State Space Controller Design".
 
 ``import diffswerve_lite`` loads only the math (numpy, scipy, python-control). The notebook
-tools, ``exercises``, ``interactive``, ``plots``, ``robot``, ``classroom`` and ``bench``, load
-on first use (``ds.plots.use_style()`` imports matplotlib's pyplot then, not before).
+helpers ``exercises``, ``interactive`` and ``plots``, the robot code generator ``robot``, the SysId fit
+``sysid`` (a command-line module: imported here, ``python -m diffswerve_lite.sysid`` would warn), and the
+instructor's ``classroom`` subpackage load on first use (``ds.plots.use_style()`` imports
+matplotlib's pyplot then, not before). The benchmarks and the browser test harness are not part of
+the package: they live in the clone's ``benchmarks/`` and ``tests/browser/``.
 """
 
 import importlib
 
 __version__ = "0.1.0"
 
+from . import robust
 from .analysis import (
     Stability,
     controllability_matrix,
@@ -21,7 +25,7 @@ from .analysis import (
     stability,
 )
 from .coupled import CoupledConstants, FrictionPlant, coupled_plant_model
-from .design import IMPROVED_DESIGN, PAPER_DESIGN, Design
+from .design import FIRST_IMPROVED_DESIGN, IMPROVED_DESIGN, PAPER_DESIGN, Design
 from .envelope import TurnEnvelope, settling_band, turn_envelope
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r
@@ -39,6 +43,7 @@ from .model import (
 )
 from .printing import fmt, print_versions
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
+from .robust import UNCERTAINTY, RobustStability, UncertaintySet, loop_radii, robust_stability
 from .simulation import TURN_SUMMARY_HEADER, SimulationResult, TurnSummary, rmse, settling_time, simulate, turn_summary
 from .turning import (
     ExponentialProfile,
@@ -50,18 +55,18 @@ from .turning import (
     time_optimal_turn,
 )
 
-NOTEBOOK_TOOLS = ("bench", "classroom", "exercises", "interactive", "plots", "robot")
+LAZY_MODULES = ("classroom", "exercises", "interactive", "plots", "robot", "sysid")
 
 
 def __getattr__(name):
-    # PEP 562: a notebook tool is imported the first time it is asked for.
-    if name in NOTEBOOK_TOOLS:
+    # PEP 562: a helper module is imported the first time it is asked for.
+    if name in LAZY_MODULES:
         return importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def __dir__():
-    return sorted(set(globals()) | set(NOTEBOOK_TOOLS))
+    return sorted(set(globals()) | set(LAZY_MODULES))
 
 
 __all__ = [
@@ -74,5 +79,6 @@ __all__ = [
     "PHASE_ENDS", "plant_model", "PlantInversionFeedforward", "print_versions", "profiled_turn", "rmse",
     "settling_band", "settling_time", "simulate", "SimulationResult", "Stability", "stability", "STATE_NAMES",
     "STATE_UNITS", "StateSpaceLoop", "step_response", "time_optimal_turn", "turn_envelope", "turn_summary",
-    "TURN_SUMMARY_HEADER", "TurnEnvelope", "TurnPlan", "TurnSummary"
+    "TURN_SUMMARY_HEADER", "TurnEnvelope", "TurnPlan", "TurnSummary", "FIRST_IMPROVED_DESIGN", "UNCERTAINTY",
+    "RobustStability", "UncertaintySet", "loop_radii", "robust", "robust_stability"
 ]

@@ -6,7 +6,7 @@ Each explorer keeps one matplotlib Figure. On a slider change (released, or one 
 limit moved), then sends the numbers and a PNG to the page. The PNG has twice the pixels of the
 size it is shown at (HiDPI screens stay sharp) and is written with fast zlib compression.
 
-Where the time from slider to picture went, measured in the browser (``bench browser``), and what
+Where the time from slider to picture went, measured in the browser (``benchmarks/browser.py``), and what
 each explorer does about it:
 - a full redraw of the figure (tick labels, legends) costs 40-60 ms, a blit 10-20 ms. So every
   axis keeps fixed limits while the data fit (``fit_ylim``): moving a slider redraws the lines
@@ -22,8 +22,8 @@ each explorer does about it:
   cycle (a matplotlib figure, say) and is dropped later is never freed. Explorers made after the
   first are not frozen in;
 - the numbers are sent before the picture, so the picture is the last thing the page waits for.
-The benchmarks are ``python -m diffswerve_lite.bench widgets`` (this callback) and ``... bench browser``
-(end to end).
+The benchmarks, in the clone, are ``python benchmarks/widgets.py`` (this callback) and
+``python benchmarks/browser.py`` (end to end).
 """
 
 from __future__ import annotations
@@ -66,6 +66,7 @@ LABELS = {"velocity_tolerance": "speed tolerance [rad/s]", "theta_tolerance": "a
           "dt": "loop period dt [s]", "state_std": "model noise σ [rad/s, rad]",
           "meas_std": "sensor noise σ [rad/s, rad]", "max_voltage": "battery limit [V]",
           "seed": "noise seed (run number)"}
+LQR_STEP_SECONDS = 4e-5  # measured: one sample of the 04 explorer's run (LQR, desaturate, model step)
 
 
 class Explorer:
@@ -241,8 +242,12 @@ def _lqr_figure(fig):
     title, = _animated(ax_theta.set_title(" "))
 
     def redraw(velocity_tolerance, theta_tolerance, dt):
+        dt = _checks.positive_scalar(dt, "dt")
+        samples = 3.0 / dt  # the run ends at or before the axis' 3 s; refused before anything runs if too long
+        _checks.affordable(samples * LQR_STEP_SECONDS, 8.0 * 5 * samples, f"the LQR explorer with dt = {dt} s "
+                           f"({samples:.3g} samples over 3 s)", "use a larger dt (the slider's is at least 0.005 s)")
         lqr = LQR(plant, (velocity_tolerance, velocity_tolerance, theta_tolerance), (12.0, 12.0), dt)
-        steps = math.floor(3.0 / dt + 1e-9)  # the run ends at or before the axis' 3 s
+        steps = math.floor(samples + 1e-9)
         t = np.arange(steps + 1) * dt
         r = np.array([0.0, 0.0, TURN])
         # The loop's rule (WPILib's desaturateInputVector): an input above the battery's 12 V is

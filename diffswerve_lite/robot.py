@@ -9,10 +9,18 @@ optimization. robotpy-wpimath has no 5-state KalmanFilter, so the robotpy code c
 steady-state filter written with numpy (the gain WPILib's filter starts with and keeps); the
 Java code uses KalmanFilter<N5, N2, N3>. The robotpy version is executed by the tests, against
 our loop and against wrong models; the Java version mirrors it line for line.
+
+Both also carry the SysId routine for the two modes (robotpy ``DiffSwerveSysId`` with a pluggable
+log sink, ``WpilibSysIdLog`` on the robot; Java ``DiffSwerveModuleController.SysId``): quasistatic
+ramps and dynamic steps, the same voltage on both motors for the common mode and opposite
+voltages for the differential mode, logged as WPILib's SysIdRoutineLog logs them, for
+``python -m diffswerve_lite.sysid``.
 """
 
 from __future__ import annotations
 
+import math
+import textwrap
 from importlib import resources
 from string import Template
 
@@ -23,28 +31,61 @@ from .design import IMPROVED_DESIGN, Design
 from .model import ModuleConstants, augment_with_input_error, plant_model
 from .printing import fmt
 
-# What the generated code promises, each line asserted by tests/test_robot.py against wrong
-# models (the robotpy code, on the sampled true plant, with the design's sensor noise).
+# What the generated code promises, each line asserted by tests/test_robot.py (the robotpy code,
+# on the sampled true plant, with the design's sensor noise) and tests/test_robust.py.
 CLAIMS = (
-    "Tested (diffswerve-lite tests/test_robot.py): 90 degree turns at 0 and 25 % of free speed,",
-    "paper constants, 20 ms, 10 noisy runs each, the true module different from the model:",
-    "- kv or ka 20 % off, or one motor's kv 20 % off: the wheel speed ends within 0.1 rad/s and",
-    "  theta within 0.005 rad; the turn settles (2 % band) within 2.0x the band limit (wheel free).",
+    "Verified by diffswerve-lite (tests/test_robot.py, tests/test_robust.py) for the paper's",
+    "constants at 20 ms, over this uncertainty set (diffswerve_lite.robust.UNCERTAINTY): each mode's",
+    "K_a 0.3 to 3 times the model's, K_v 0.8 to 1.2 times, K_s 0 to 0.3 V, measurements 0 to 1 loop",
+    "period old.",
+    "- The linear loop is stable on every plant of a 9 x 9 x 3 x 3 grid of that set (eigenvalues).",
+    "- This code, 90 degree turns at 0 and 25 % of free speed, 3 s, with noise, saturation and",
+    "  friction, at every corner of the set: the turn settles (theta in its 2 % band, both mode",
+    "  speeds within 10 rad/s, the input steady and below the limit) within 2.5 s, with no limit",
+    "  cycle, and the wheel ends within 1 rad/s of its speed. Where steering is 3x heavier than",
+    "  the model the reference asks for more than 12 V can give: up to 45 % overshoot there.",
+    "- kv or ka 20 % off, or one motor's kv 20 % off: the turn settles within 1.0 s, the wheel",
+    "  ends within 1 rad/s of its speed and theta within 0.01 rad of the target.",
     "- turn_ratio 20 % off: the input-error estimate cannot fix it (it is not an input error):",
-    "  settling takes 2.5x to 4.5x the band limit, with up to 20 % overshoot.",
+    "  the turn settles within 1.0 s, with up to 20 % overshoot.",
     "- Without the input-error state (input_error_std=None), kv 20 % off leaves the wheel",
     "  15 to 35 rad/s off its speed at 25 % of free speed.",
-    "- Not handled: a measurement delay. With this design even one loop period of delay makes",
-    "  the loop unstable (diffswerve_lite.latency); keep the measurements current.",
+    "- Not verified: a measurement more than one loop period old, or other constants: regenerate",
+    "  with your own and check them with diffswerve_lite.robust.robust_stability.",
 )
+
+
+def header_claims(constants: ModuleConstants, design: Design) -> tuple:
+    """What the generated file may promise: CLAIMS for the design and constants the tests verify,
+    else only what the eigenvalue check finds for these (robust_stability over UNCERTAINTY)."""
+    if constants == ModuleConstants() and design == IMPROVED_DESIGN:
+        return CLAIMS
+    from .robust import UNCERTAINTY, robust_stability  # the check, for other designs only
+    report = robust_stability(constants, design, points=5)
+    verdict = ("stable on every plant of it" if report.stable else
+               f"UNSTABLE on {100 * (1 - report.stable_share):.0f} % of its plants: do not deploy it")
+    described = textwrap.wrap(f"Uncertainty set (diffswerve_lite.robust.UNCERTAINTY): {UNCERTAINTY.describe()}.", 96)
+    return ("NOT verified by diffswerve-lite's tests: these are not the constants and design they run.",
+            *described,
+            f"Eigenvalue check at generation, a 5 x 5 x 3 x 3 grid of that set: worst spectral radius "
+            f"{report.worst_radius:.3f},", f"{verdict}.",
+            "Friction, saturation and noise were not simulated: run diffswerve_lite's nonlinear checks",
+            "(notebook 08) on this design before you trust it on a robot.")
 
 
 def _template(name: str) -> Template:
     return Template(resources.files("diffswerve_lite").joinpath("templates", name).read_text(encoding="utf-8"))
 
 
-def _numbers(values) -> str:
-    return ", ".join(repr(float(v)) for v in np.ravel(values))
+def _literal(value, infinity: str) -> str:
+    """A float as a literal of the target language: repr (which both Python and Java read back
+    exactly), and ``infinity`` (math.inf, Double.POSITIVE_INFINITY) for a "don't care" tolerance."""
+    number = float(value)
+    if math.isinf(number):
+        return infinity if number > 0 else f"-{infinity}"
+    if math.isnan(number):  # a Design cannot hold one; refused rather than written as code that breaks
+        raise ValueError("a NaN cannot be written into the robot code")
+    return repr(number)
 
 
 def _check(constants, design, margin):
@@ -64,7 +105,7 @@ def _check(constants, design, margin):
     return plant_model(constants), margin
 
 
-def _fields(constants: ModuleConstants, design: Design, margin: float, comment: str) -> dict:
+def _fields(constants: ModuleConstants, design: Design, margin: float, comment: str, infinity: str) -> dict:
     plant, margin = _check(constants, design, margin)
     kalman = design.kalman(plant)
     filter_plant = plant if design.input_error_std is None else augment_with_input_error(plant)
@@ -78,21 +119,25 @@ def _fields(constants: ModuleConstants, design: Design, margin: float, comment: 
     lines += ["  " + row for row in fmt(lqr_k, 6).splitlines()]
     lines.append(f"Expected steady-state Kalman gain ({n} states, filter form):")
     lines += ["  " + row for row in fmt(kalman.K, 6).splitlines()]
-    lines += CLAIMS
+    lines += header_claims(constants, design)
     description = ("the module's 3 states" if n == 3 else
                    "the module's 3 states plus 2 input errors, x' = A x + B (u + e), e' = 0")
+
+    def numbers(values) -> str:  # literals of the target language (infinity: "don't care" tolerances)
+        return ", ".join(_literal(v, infinity) for v in np.ravel(values))
+
     return {
         "HEADER": "\n".join(f"{comment}{line}".rstrip() for line in lines),
-        "DT": repr(design.dt), "KV": repr(constants.kv), "KA": repr(constants.ka),
-        "TURN_RATIO": repr(constants.turn_ratio), "MAX_VOLTAGE": repr(float(design.max_voltage)),
-        "MARGIN": repr(margin), "X_MAX": _numbers(design.x_max), "U_MAX": _numbers(design.u_max),
-        "STATE_STD": _numbers(design.state_std), "MEAS_STD": _numbers(design.meas_std),
-        "FILTER_STD": _numbers(design.state_std + (design.input_error_std or ())),
-        "A": _numbers(plant.A), "B": _numbers(plant.B),
+        "DT": numbers(design.dt), "KV": numbers(constants.kv), "KA": numbers(constants.ka),
+        "TURN_RATIO": numbers(constants.turn_ratio), "MAX_VOLTAGE": numbers(design.max_voltage),
+        "MARGIN": numbers(margin), "X_MAX": numbers(design.x_max), "U_MAX": numbers(design.u_max),
+        "STATE_STD": numbers(design.state_std), "MEAS_STD": numbers(design.meas_std),
+        "FILTER_STD": numbers(design.state_std + (design.input_error_std or ())),
+        "A": numbers(plant.A), "B": numbers(plant.B),
         "FILTER_STATES": str(n), "FILTER_N": f"N{n}", "FILTER_PLANT": description,
-        "FILTER_A": _numbers(kalman.A_d), "FILTER_B": _numbers(kalman.B_d), "FILTER_K": _numbers(kalman.K),
-        "FILTER_A_CONTINUOUS": _numbers(filter_plant.A), "FILTER_B_CONTINUOUS": _numbers(filter_plant.B),
-        "FILTER_C": _numbers(filter_plant.C),
+        "FILTER_A": numbers(kalman.A_d), "FILTER_B": numbers(kalman.B_d), "FILTER_K": numbers(kalman.K),
+        "FILTER_A_CONTINUOUS": numbers(filter_plant.A), "FILTER_B_CONTINUOUS": numbers(filter_plant.B),
+        "FILTER_C": numbers(filter_plant.C),
         "INPUT_ERROR": ("kalman.getXhat().block(Nat.N2(), Nat.N1(), 3, 0)" if n == 5
                         else "new Matrix<>(Nat.N2(), Nat.N1())"),
     }
@@ -102,10 +147,11 @@ def python_code(constants: ModuleConstants = ModuleConstants(), design: Design =
                 margin: float = 0.95) -> str:
     """robotpy (wpimath + numpy) source for ``design`` on a module with ``constants``; ``margin``
     is the share of the spare voltage the turn profile may use."""
-    return _template("diff_swerve_controller.py.txt").substitute(_fields(constants, design, margin, "# "))
+    return _template("diff_swerve_controller.py.txt").substitute(_fields(constants, design, margin, "# ", "math.inf"))
 
 
 def java_code(constants: ModuleConstants = ModuleConstants(), design: Design = IMPROVED_DESIGN,
               margin: float = 0.95) -> str:
     """WPILib Java source for ``design``, the same loop as ``python_code``."""
-    return _template("DiffSwerveModuleController.java.txt").substitute(_fields(constants, design, margin, "// "))
+    fields = _fields(constants, design, margin, "// ", "Double.POSITIVE_INFINITY")
+    return _template("DiffSwerveModuleController.java.txt").substitute(fields)

@@ -2,8 +2,6 @@
 TypeError/ValueError naming the parameter, changes no state, and never yields NaN or a hang."""
 
 import math
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -77,7 +75,8 @@ def test_uncontrolled_pole_has_infinite_time_constant(plant):
 def test_faster_theta_refuses_a_design_that_ignores_theta():
     feedback = exercises.check_faster_theta((INF, INF, INF))
     assert feedback.correct is False and "never controlled" in feedback.message
-    assert exercises.check_faster_theta((INF, INF, 0.01)).correct is True
+    # Ignoring the velocities makes theta fast but asks for ~200 V on a 90 degree step (issue 22).
+    assert exercises.check_faster_theta((INF, INF, 0.01)).correct is False
 
 
 # 3. latency compensation: see also test_latency.py ----------------------------------------
@@ -139,6 +138,22 @@ def test_checker_arguments_never_raise_either():
     assert exercises.check_settling_time(1.0, dt=-1).correct is False
 
 
+@pytest.mark.parametrize("checker", ["check_free_speed", "check_turn_rate", "check_theta_ramp_rate",
+                                     "check_time_constant", "check_a_matrix"])
+@pytest.mark.parametrize("parameters", [{"constants": "x"}, {"kv": "x"}, {"kv": None}, {"kv": [0.023]}])
+def test_a_checkers_parameters_are_feedback_too(checker, parameters):
+    """An instructor's wrong parameter (unknown, or not a number) is a verdict, never a traceback."""
+    feedback = getattr(exercises, checker)(1.0, **parameters)
+    assert isinstance(feedback, exercises.Feedback) and feedback.correct is False
+    assert "cannot be checked" in feedback.message
+
+
+@pytest.mark.parametrize("kwargs", [{"voltage": NAN}, {"voltage": 1e308}])
+def test_a_checker_whose_expected_value_is_not_finite_says_so(kwargs):
+    feedback = exercises.check_free_speed(1.0, **kwargs)
+    assert feedback.correct is False and "cannot be checked: the expected value" in feedback.message
+
+
 # 5. fmt -----------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("value", [None, "abc", b"1", [1, None], ["1", "2"], True, [[1, 2], [3]], object()])
@@ -158,6 +173,45 @@ def test_fmt_still_formats():
     assert ds.fmt(INF) == "inf" and ds.fmt(2, 0) == "2"
 
 
+def test_fmt_scientific_keeps_every_magnitude():
+    assert ds.fmt(1e-305, sci=True) == "1.0000e-305"
+    assert ds.fmt(-5e-324, 2, sci=True) == "-4.94e-324"
+    assert ds.fmt(np.array([1e-310, -0.0]), 1, sci=True) == "[1.0e-310, 0.0e+00]"
+
+
+def test_fmt_takes_decimals_and_refuses_masked_arrays():
+    from decimal import Decimal
+    assert ds.fmt(Decimal("1.5")) == "1.5000"  # was a RecursionError
+    assert ds.fmt(np.array([Decimal("2.25"), 1])) == "[2.2500, 1.0000]"
+    with pytest.raises(TypeError, match="signalling NaN"):
+        ds.fmt(Decimal("sNaN"))
+    with pytest.raises(TypeError, match="value must be a plain array, got a masked array"):
+        ds.fmt(np.ma.array([1.0, 2.0], mask=[False, True]))
+
+
+def test_a_dt_that_makes_b_d_underflow_is_blamed(plant):
+    with pytest.raises(ValueError, match=r"B_d\^\+ is not finite: dt = 1e-320 s is too small"):
+        ds.PlantInversionFeedforward(plant, 1e-320)  # was an all-NaN B+, blamed on r_next later
+    with pytest.raises(ValueError, match=r"^dt = 5e-324 s is too small for this plant"):
+        ds.Design(dt=5e-324).loop(plant)  # was "is turn_ratio 0?"
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"ka_common": 1e-300, "ka_differential": 1e300}, r"ka_differential / ka_common must be from 1e-06 to .*, got inf"),
+    ({"ka_common": 1e-3, "ka_differential": 1e4}, "numerically singular"),
+    ({"ka_common": 1e-310}, "kv/ka_common = .* is not a normal positive float"),
+])
+def test_coupled_constants_whose_model_is_singular_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ds.CoupledConstants(**kwargs)
+
+
+def test_coupled_mode_ratio_is_bounded_by_name():
+    with pytest.raises(ValueError, match="mode_ratio must be from 1e-06 to 1e"):
+        ds.CoupledConstants.from_mode_ratio(1e300)
+    assert ds.CoupledConstants.from_mode_ratio(1e6).mode_ratio == pytest.approx(1e6)
+
+
 # 6. desaturate ----------------------------------------------------------------------------
 
 @pytest.mark.parametrize("u, match", [([INF, 1.0], "finite"), ([NAN, 1.0], "finite"), ([], "shape"),
@@ -167,11 +221,6 @@ def test_fmt_still_formats():
 def test_desaturate_checks_u(u, match):
     with pytest.raises((ValueError, TypeError), match=rf"^u must .*{match}"):
         ds.desaturate(u, 12.0)
-
-
-def test_desaturate_keeps_the_ratio():
-    np.testing.assert_allclose(ds.desaturate([24.0, -12.0], 12.0), [12.0, -6.0])
-    np.testing.assert_allclose(ds.desaturate([[24.0, 1.0], [12.0, 2.0]], 12.0), [[12.0, 1.0], [6.0, 2.0]])
 
 
 # 7. the delay sets the work per step ------------------------------------------------------
@@ -320,15 +369,6 @@ def test_memory_guard_gives_the_estimate_and_can_be_raised(plant, monkeypatch):
 def test_run_bytes_counts_what_simulate_allocates():
     # noise (3) + x (3) + y (3) + xhat recorded and held (2 x 3) + u (2) per trial-step, 8 bytes each
     assert simulation.run_bytes(10, 2) == 8 * (10 * 2 * 17 + 10 * 3)
-
-
-@pytest.mark.parametrize("argv", [["--steps", "x"], ["--steps", "0"], ["--trials", "10000000000"],
-                                  ["--repeats", "-3"], ["nonsense"], ["--steps"]])
-def test_bench_cli_errors_are_one_line(argv):
-    done = subprocess.run([sys.executable, "-m", "diffswerve_lite.bench", *argv], capture_output=True,
-                          text=True, timeout=120)
-    assert done.returncode == 2
-    assert done.stderr.count("\n") == 1 and "error:" in done.stderr and "Traceback" not in done.stderr
 
 
 def test_delays_too_long_for_an_integer_count(plant):

@@ -2,11 +2,15 @@
 
 import copy
 import json
+import pathlib
 
 import nbformat
 
 from diffswerve_lite import saving
-from diffswerve_lite.browser import JUPYTER_CONFIG
+
+# The clone's server configuration, as environment.txt installs it (tests/browser/browser_harness.py
+# serves the browser tests' JupyterLab with it too).
+JUPYTER_CONFIG = pathlib.Path(__file__).resolve().parents[1] / "jupyter-config" / "etc" / "jupyter"
 
 VIEW = {"output_type": "display_data", "metadata": {},
         "data": {saving.WIDGET_VIEW: {"model_id": "5d9a", "version_major": 2, "version_minor": 0},

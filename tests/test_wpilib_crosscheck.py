@@ -79,6 +79,40 @@ def test_kalman_covariance_and_steps_match(case):
         assert_close(kf.P, wp_kf.P())
 
 
+def test_kalman_set_p_correct_predict_reset_in_any_order_match(case):
+    """A P that is set (and an estimate) takes effect on the next correct, as WPILib's setP does."""
+    plant, dt, x_max, u_max, state_std, meas_std = case
+    _, _, wp_kf, _ = wpilib_parts(plant, dt, x_max, u_max, state_std, meas_std)
+    kf = ds.KalmanFilter(plant, state_std, meas_std, dt)
+    rng = np.random.default_rng(7)
+    for _ in range(60):
+        action = rng.choice(["set_p", "P", "set_xhat", "correct", "predict", "reset"],
+                            p=[0.1, 0.1, 0.05, 0.35, 0.3, 0.1])
+        u, y = rng.normal(size=2) * 6, rng.normal(size=3) * 10
+        if action in ("set_p", "P"):
+            root = rng.normal(size=(3, 3)) * 10.0 ** rng.uniform(-3, 2)
+            P = root @ root.T
+            kf.set_p(P) if action == "set_p" else setattr(kf, "P", P)
+            P[0, 0] += 1e3  # the caller's array is not the filter's
+            wp_kf.setP(root @ root.T)
+        elif action == "set_xhat":
+            x = rng.normal(size=3) * 5
+            kf.set_xhat(x)
+            wp_kf.setXhat(x.copy())
+            x[:] = 0.0
+        elif action == "correct":
+            kf.correct(u, y)
+            wp_kf.correct(u, y)
+        elif action == "predict":
+            kf.predict(u)
+            wp_kf.predict(u, dt)
+        else:
+            kf.reset()
+            wp_kf.reset()
+        assert_close(kf.xhat, wp_kf.xhat())
+        assert_close(kf.P, wp_kf.P())
+
+
 def test_kalman_steady_gain_is_wpilib_filter_form(case):
     """K moves the estimate by K (y - C x_hat): compare one correction from x_hat = 0."""
     plant, dt, x_max, u_max, state_std, meas_std = case
@@ -183,6 +217,7 @@ def physical_designs(count, seed):
                tuple(10 ** rng.uniform(-2, 0, 3)), tuple(10 ** rng.uniform(-3, -1, 3)))
 
 
+@pytest.mark.slow  # hundreds of designs
 def test_random_physical_designs_match():
     """100 seeded random designs: K, P and the feedforward to 1e-9, the loop's u over 40 noisy
     steps to 1e-8 (measured: 4e-11, 5e-13, 1e-15 and 9e-10 at worst over 200 designs)."""
@@ -229,13 +264,14 @@ def gain_residual(K, A, B, Q, R):
     return float(np.abs(inverse @ (B.T @ S @ A) - K).max() / np.abs(K).max())
 
 
+@pytest.mark.slow  # hundreds of designs
 def test_riccati_residual_shows_which_gain_is_accurate():
     """Wide designs (tolerances 1e-3 to 10, dt to 50 ms): our gain is optimal to 1e-9 in every one,
     and where it differs from WPILib's by more than 1e-8 the difference is WPILib's error.
 
     Measured before LQR refined python-control's gain with one Newton step: scipy's DARE was the
     less accurate one there, off by up to 3e-7; WPILib's worst is about 5e-8 over these designs."""
-    from test_latency_compensation import random_designs
+    from test_lqr import random_designs
     differing = 0
     for plant, dt, x_max, u_max in list(random_designs(200, seed=0)):
         wp_K = LinearQuadraticRegulator_3_2(np.asarray(plant.A), np.asarray(plant.B), x_max, u_max, dt).K()
