@@ -35,6 +35,7 @@ from .files import (
     os_error_line,
     read,
     student_copy,
+    student_requirements,
     write_atomically,
     write_student_outfit,
 )
@@ -91,6 +92,7 @@ def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | Non
     targets += [outdir / exports.page_name(path, "html") for path, _ in linked]
     if kind == "student":
         check_student_outfit(outdir)
+        requirements = student_requirements()  # a missing install is refused before anything is written
     else:
         exports.mathjax_folder()  # raises now, not after the pages, when MathJax is missing
         targets += exports.asset_targets(outdir)
@@ -116,7 +118,7 @@ def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | Non
         for path, nb in linked:
             print(f"wrote {exports.write(nb, path, outdir, 'html', with_solutions)} (linked from the slides)")
         if kind == "student":
-            for target in write_student_outfit(outdir):
+            for target in write_student_outfit(outdir, requirements):
                 print(f"wrote {target}")
         else:
             print(f"wrote {exports.finish(outdir, paths)}")

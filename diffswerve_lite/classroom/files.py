@@ -259,14 +259,14 @@ def check_student_outfit(outdir: pathlib.Path) -> None:
     check_targets([requirements, readme])
 
 
-def write_student_outfit(outdir: pathlib.Path) -> list[pathlib.Path]:
+def write_student_outfit(outdir: pathlib.Path, requirements_lines: list[str]) -> list[pathlib.Path]:
     """Beside the student copies: the package (without the exports' vendored reveal.js), a
     requirements.txt and a README.md saying how to install and open them. A student who gets only
     OUTDIR installs from PyPI what requirements.txt lists, and the notebooks import the package
-    from their own folder. Each is written atomically (an older package copy is swapped out)."""
+    from their own folder. ``requirements_lines``: student_requirements(), found before anything is
+    written. Each is written atomically (an older package copy is swapped out)."""
     package, requirements, readme = student_outfit(outdir)
-    lines = student_requirements()
     replace_folder(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "vendor"))
-    write_text_atomically(REQUIREMENTS_HEADER + "\n".join(lines) + "\n", requirements)
+    write_text_atomically(REQUIREMENTS_HEADER + "\n".join(requirements_lines) + "\n", requirements)
     write_text_atomically(STUDENT_README, readme)
     return [package, requirements, readme]
