@@ -41,6 +41,11 @@ FITS_JS = """() => { const s = document.querySelector('.reveal .slides section.p
                      .filter(e => e.scrollWidth > e.clientWidth + 1).map(e => e.textContent.slice(0, 60)),
             taller: s.getBoundingClientRect().height > frame + 1}; }"""
 
+# Whether the shown slide has a sub-slide below it (a vertical slide in its stack, reached with ↓).
+HAS_SUBSLIDE_BELOW_JS = """() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');
+    return s.parentElement.classList.contains('stack') && !!s.nextElementSibling
+        && s.nextElementSibling.tagName === 'SECTION'; }"""
+
 # The notebook in which a cell is also run on its slide: running is the same for every notebook, and
 # each run costs a restart and a full run of the notebook.
 RUN_IN = "01_model"
@@ -96,9 +101,11 @@ def test_rise_presents_the_notebook(page, lab, path):
             if frame.evaluate(on_slide):
                 break
             before = frame.evaluate(where)
-            page.keyboard.press("ArrowRight")
+            # As a presenter steps: ↓ to a sub-slide below this one (→ goes to the next slide and skips
+            # them, notebook 10's first code cell is on one), else →.
+            page.keyboard.press("ArrowDown" if frame.evaluate(HAS_SUBSLIDE_BELOW_JS) else "ArrowRight")
             frame.wait_for_function(f"(before) => ({where})() !== before", arg=before, timeout=TIMEOUT)
-        assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the first code cell"
+        assert frame.evaluate(on_slide), "the arrows did not reach the slide of the first code cell"
 
         if run_a_cell:
             # Run it on the slide: select it, Ctrl+Enter (Shift+Enter selects the next cell, and RISE follows
@@ -192,7 +199,7 @@ def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk
                 if frame.evaluate(on_slide):
                     break
                 shown = frame.evaluate(WHERE_JS)
-                page.keyboard.press("ArrowRight")
+                page.keyboard.press("ArrowDown" if frame.evaluate(HAS_SUBSLIDE_BELOW_JS) else "ArrowRight")
                 frame.wait_for_function(f"(shown) => ({WHERE_JS})() !== shown", arg=shown, timeout=TIMEOUT)
             assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the sliders"
             frame.locator(".reveal .slides .jp-Cell").nth(target).locator(".jp-InputArea-prompt").click()
