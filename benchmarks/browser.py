@@ -20,6 +20,9 @@ from bench_common import CLONE, bounded_int, notebooks_option, parser
 sys.path.insert(0, str(CLONE / "tests" / "browser"))  # the browser harness is test plumbing, in the clone
 import browser_harness  # noqa: E402
 from diffswerve_lite.classroom import ClassroomError, find_notebooks  # noqa: E402
+from diffswerve_lite.interactive import LABELS  # noqa: E402
+
+ARGUMENT_OF_LABEL = {label: argument for argument, label in LABELS.items()}  # "noise seed (run number)" -> "seed"
 
 # The floor: 06's explorer whose update only swaps two stored pictures and texts.
 FLOOR_NOTEBOOK = "floor_swap_only.ipynb"
@@ -59,7 +62,8 @@ def bench_browser(args) -> dict:
             browser_harness.restart_and_run_all(page)
             for i, sliders in enumerate(browser_harness.explorer_sliders(page)):
                 for j, slider in enumerate(sliders):
-                    if name == FLOOR_NOTEBOOK and slider["name"] != "seed":
+                    argument = ARGUMENT_OF_LABEL.get(slider["name"], slider["name"])  # the page shows the label
+                    if name == FLOOR_NOTEBOOK and argument != "seed":
                         continue
                     # Alternate right and left: the slider stays where the notebook put it.
                     keys = ["ArrowRight", "ArrowLeft"]
@@ -67,7 +71,7 @@ def bench_browser(args) -> dict:
                         keys.reverse()
                     times = [browser_harness.move_slider(page, i, j, keys[k % 2])[0]
                              for k in range(args.changes + 1)][1:]
-                    label = "floor (swap only)" if name == FLOOR_NOTEBOOK else f"{name[:2]} {slider['name']}"
+                    label = "floor (swap only)" if name == FLOOR_NOTEBOOK else f"{name[:2]} {argument}"
                     figures[f"{label} median [ms]"] = statistics.median(times)
                     figures[f"{label} worst [ms]"] = max(times)
                     print(f"  {label:24s} median {statistics.median(times):6.1f} ms, worst {max(times):6.1f} ms")

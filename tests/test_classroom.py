@@ -133,10 +133,81 @@ def test_html_has_the_outputs(exported):
     assert "kalman_explorer().widget()" in kalman and "The sliders run in the live notebook" in kalman
 
 
+def checker_verdicts():
+    """(notebook, verdict) for every checker output stored in the notebooks ("Correct: ...")."""
+    import nbformat
+
+    for path in NOTEBOOKS:
+        for cell in nbformat.read(path, as_version=4).cells:
+            if exports.is_checker(cell):
+                for output in cell.outputs:
+                    text = output.get("data", {}).get("text/plain", "") or output.get("text", "")
+                    if text.strip():
+                        yield path, text.strip().strip("'\"").splitlines()[0]
+
+
+def prompt_numbers(page_text):
+    return [int(n) for n in re.findall(r"In\s*\[(\d+)\]:", page_text)]
+
+
+def local_links(page):
+    return {href.split("#")[0] for href in re.findall(r'<a[^>]*\bhref="([^"]+)"', page)
+            if not href.startswith(("#", "http:", "https:", "mailto:"))}
+
+
+@pytest.mark.parametrize("kind", ["slides", "html"])
+def test_the_class_export_shows_no_solution_and_no_verdict(tmp_path, kind):
+    verdicts = list(checker_verdicts())
+    assert len(verdicts) >= 15 and all(v.startswith("Correct") for _, v in verdicts)
+    solutions = list(solution_sources())
+    written = classroom.export(NOTEBOOKS, tmp_path, kind)
+    for target in written:
+        stem = target.name.split(".")[0]
+        page = target.read_text()
+        visible = text_of(page)
+        assert "check_" in visible and "= None" in visible, target.name  # the question and the empty answer
+        for path, verdict in verdicts:
+            if path.stem == stem:
+                assert verdict not in visible, (target.name, verdict)
+        for path, source in solutions:
+            if path.stem == stem:
+                assert source.splitlines()[-1] not in visible, (target.name, source)
+        assert "Instructor's key" not in visible, target.name
+        numbers = prompt_numbers(visible)
+        assert numbers == list(range(1, len(numbers) + 1)), (target.name, numbers)  # no gap, no giveaway
+        # Exported alone, a deck links only to files that are there (the glossary page is written with it).
+        assert [href for href in local_links(page) if not (tmp_path / href).is_file()] == [], target.name
+    if kind == "slides":
+        assert (tmp_path / "00_start_here.html").is_file()
+        glossary = text_of((tmp_path / "00_start_here.html").read_text())
+        assert all(v not in glossary for p, v in verdicts if p.stem == "00_start_here")
+
+
+def test_the_instructors_key_shows_the_solutions_and_verdicts_marked(tmp_path):
+    verdicts = list(checker_verdicts())
+    solutions = list(solution_sources())
+    assert classroom.main(["html", str(tmp_path), "--with-solutions", "--notebooks", str(CLONE / "notebooks")]) == 0
+    for path in NOTEBOOKS:
+        page = (tmp_path / f"{path.stem}.html").read_text()
+        visible = text_of(page)
+        assert "Instructor's key." in visible and "<title>" + path.stem + " (instructor" in page.replace("&#39;", "'")
+        ours = [source for p, source in solutions if p == path]
+        assert visible.count("Solution (instructor's key):") == len(ours)
+        assert all(source.splitlines()[-1] in visible for source in ours)
+        assert all(v in visible for p, v in verdicts if p == path)
+        numbers = prompt_numbers(visible)
+        assert numbers == list(range(1, len(numbers) + 1))
+    assert "--with-solutions" in exports.KEY_BANNER
+
+
 def test_links_between_notebooks_point_to_the_pages():
     source = "the [pseudoinverse](00_start_here.ipynb#Pseudoinverse), [06](06_closed_loop.ipynb), [web](https://x.org/a.ipynb)"
     assert exports.linked_to_pages(source) == ("the [pseudoinverse](00_start_here.html#Pseudoinverse), "
                                                "[06](06_closed_loop.html), [web](https://x.org/a.ipynb)")
+    # On a slide: a glossary entry on its page (written with the decks), a whole notebook as its deck.
+    assert exports.linked_to_pages(source, "slides") == (
+        "the [pseudoinverse](00_start_here.html#Pseudoinverse), [06](06_closed_loop.slides.html), "
+        "[web](https://x.org/a.ipynb)")
 
 
 def test_index_lists_every_notebook_in_paper_order(exported):
@@ -174,6 +245,61 @@ def test_student_copies_run_and_every_checker_says_not_answered_yet(student_copi
         for cell in checks:
             shown = "".join(o.get("data", {}).get("text/plain", "") for o in cell.outputs)
             assert shown.startswith("Not answered yet"), (copy.name, shown)
+
+
+def test_student_outdir_alone_is_enough(tmp_path, monkeypatch):
+    """The student command writes the package and its requirements beside the copies: a student who
+    gets only OUTDIR installs requirements.txt, and the notebooks import the package from OUTDIR."""
+    import nbformat
+    classroom.export(NOTEBOOKS[:1], tmp_path, "student")
+    requirements = [line for line in (tmp_path / "requirements.txt").read_text().splitlines()
+                    if line and not line.startswith("#")]
+    names = {re.match(r"[A-Za-z0-9._-]+", line).group(0).lower() for line in requirements}
+    assert {"numpy", "scipy", "control", "matplotlib", "jupyterlab", "ipykernel", "ipywidgets"} <= names
+    assert not names & {"pytest", "nbval", "playwright", "hypothesis", "ruff", "robotpy-wpimath", "jupyterlab-rise",
+                        "nbconvert", "diffswerve-lite"}, names
+    assert "pip install -r requirements.txt" in (tmp_path / "README.md").read_text()
+    assert (tmp_path / "diffswerve_lite" / "exercises.py").is_file()
+    assert (tmp_path / "diffswerve_lite" / "templates").is_dir()  # robot.py's templates
+    assert (tmp_path / "diffswerve_lite" / "classroom" / "cli.py").is_file()
+    assert not (tmp_path / "diffswerve_lite" / "classroom" / "vendor").exists()
+    probe = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell(
+        "import diffswerve_lite, pathlib; print(pathlib.Path(diffswerve_lite.__file__).resolve().parent.parent)")])
+    monkeypatch.delenv("PYTHONPATH", raising=False)  # as on a student's machine: the kernel's folder comes
+    ran = classroom.execute(probe, tmp_path)          # before site-packages, so OUTDIR's copy is imported
+    assert ran.cells[0].outputs[0]["text"].strip() == str(tmp_path.resolve())
+
+
+def test_student_outdir_never_replaces_the_clone_or_foreign_files(tmp_path):
+    with pytest.raises(classroom.ClassroomError, match="contains the notebooks folder"):
+        classroom.export(NOTEBOOKS[:1], CLONE, "student")  # the clone itself: its package and README stay
+    (tmp_path / "diffswerve_lite").mkdir()
+    (tmp_path / "diffswerve_lite" / "mine.py").write_text("x = 1\n")  # someone's own package, not a copy
+    with pytest.raises(classroom.ClassroomError, match="would be replaced"):
+        classroom.export(NOTEBOOKS[:1], tmp_path, "student")
+    assert [p.name for p in (tmp_path / "diffswerve_lite").iterdir()] == ["mine.py"]
+    (tmp_path / "diffswerve_lite" / "mine.py").unlink()
+    (tmp_path / "diffswerve_lite").rmdir()
+    (tmp_path / "README.md").write_text("my own notes\n")
+    with pytest.raises(classroom.ClassroomError, match="is not a student copy's"):
+        classroom.export(NOTEBOOKS[:1], tmp_path, "student")
+    assert (tmp_path / "README.md").read_text() == "my own notes\n" and not list(tmp_path.glob("*.ipynb"))
+    (tmp_path / "README.md").unlink()
+    classroom.export(NOTEBOOKS[:1], tmp_path, "student")
+    classroom.export(NOTEBOOKS[:1], tmp_path, "student")  # again, over its own outfit
+    assert (tmp_path / "diffswerve_lite" / "exercises.py").is_file()
+    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left
+
+
+def test_the_package_itself_is_never_replaced(tmp_path, monkeypatch):
+    """An OUTDIR whose diffswerve_lite is the running package (the clone, with the notebooks taken
+    from elsewhere) is refused before anything is written."""
+    monkeypatch.setattr(files, "PACKAGE", tmp_path / "clone" / "diffswerve_lite")
+    (tmp_path / "clone" / "diffswerve_lite").mkdir(parents=True)
+    (tmp_path / "clone" / "diffswerve_lite" / "exercises.py").write_text("")
+    with pytest.raises(classroom.ClassroomError, match="would be replaced"):
+        classroom.export(NOTEBOOKS[:1], tmp_path / "clone", "student")
+    assert [p.name for p in (tmp_path / "clone").iterdir()] == ["diffswerve_lite"]
 
 
 def test_refresh_strips_widget_views_and_keeps_the_rest(tmp_path):
@@ -224,12 +350,12 @@ def test_cli_uses_dot_notebooks_and_the_notebooks_option(tmp_path):
     write_notebook(tmp_path / "notebooks" / "01_mine.ipynb", "1 + 1")
     done = run_cli("student", "out", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    assert [p.name for p in (tmp_path / "out").iterdir()] == ["01_mine.ipynb"]
+    assert [p.name for p in (tmp_path / "out").glob("*.ipynb")] == ["01_mine.ipynb"]
     (tmp_path / "other").mkdir()
     write_notebook(tmp_path / "other" / "02_theirs.ipynb", "2 + 2")
     done = run_cli("student", "out2", "--notebooks", "other", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    assert [p.name for p in (tmp_path / "out2").iterdir()] == ["02_theirs.ipynb"]
+    assert [p.name for p in (tmp_path / "out2").glob("*.ipynb")] == ["02_theirs.ipynb"]
 
 
 @pytest.mark.parametrize("args, setup, message", [

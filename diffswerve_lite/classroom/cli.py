@@ -2,8 +2,13 @@
 
   refresh [NB...]  re-execute notebooks in place (stored outputs, counts 1..N), each written atomically
   slides OUTDIR    one reveal.js slide deck (HTML) per notebook; setup and solution cells skipped
-  student OUTDIR   student copies: no cells tagged "solution", no outputs; each runs top to bottom
+  student OUTDIR   student copies: no cells tagged "solution", no outputs; each runs top to bottom;
+                   with the package and a requirements.txt, so that OUTDIR alone is enough
   html OUTDIR      every notebook, with its stored outputs, as standalone HTML for reading
+
+slides and html show no solution and no checker verdict; with --with-solutions they make the
+instructor's key instead (solutions and verdicts shown, marked). Decks come with the pages they
+link to (the glossary).
 
 The notebooks are those in --notebooks DIR, by default ./notebooks in the working directory. An OUTDIR
 that is, contains or is inside that folder is refused. Every file is written atomically; a refused
@@ -22,6 +27,7 @@ from .files import (
     WIDGET_VIEW,
     ClassroomError,
     check_outdir,
+    check_student_outfit,
     check_targets,
     default_folder,
     execute,
@@ -29,7 +35,9 @@ from .files import (
     os_error_line,
     read,
     student_copy,
+    student_requirements,
     write_atomically,
+    write_student_outfit,
 )
 
 KINDS = ("slides", "student", "html")
@@ -60,8 +68,12 @@ def target_name(path: pathlib.Path, kind: str) -> str:
     return path.name if kind == "student" else exports.page_name(path, kind)
 
 
-def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | None = None) -> list[pathlib.Path]:
+def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | None = None,
+           with_solutions: bool = False) -> list[pathlib.Path]:
     """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html".
+    Decks and pages leave the solutions and verdicts out unless ``with_solutions`` (the instructor's
+    key); decks come with the pages they link to (the glossary); student copies with the package,
+    a requirements.txt and a README.md (never replacing files that are not an earlier outfit's).
 
     Everything is checked before anything is written (the notebooks; OUTDIR against ``notebooks``, and
     against the folders the notebooks are in; no folder in a file's place and no file in a folder's);
@@ -76,7 +88,12 @@ def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | Non
         check_outdir(outdir, folder)
     notebooks_read = [(path, read(path)) for path in paths]
     targets = [outdir / target_name(path, kind) for path in paths]
-    if kind != "student":
+    linked = exports.pages_linked_from_decks(notebooks_read) if kind == "slides" else []
+    targets += [outdir / exports.page_name(path, "html") for path, _ in linked]
+    if kind == "student":
+        check_student_outfit(outdir)
+        requirements = student_requirements()  # a missing install is refused before anything is written
+    else:
         exports.mathjax_folder()  # raises now, not after the pages, when MathJax is missing
         targets += exports.asset_targets(outdir)
         for folder in exports.asset_folders(outdir):
@@ -95,10 +112,15 @@ def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | Non
             if kind == "student":
                 write_atomically(student_copy(nb), target)
             else:
-                exports.write(nb, path, outdir, kind)
+                exports.write(nb, path, outdir, kind, with_solutions)
             written.append(target)
             print(f"wrote {target}")
-        if kind != "student":
+        for path, nb in linked:
+            print(f"wrote {exports.write(nb, path, outdir, 'html', with_solutions)} (linked from the slides)")
+        if kind == "student":
+            for target in write_student_outfit(outdir, requirements):
+                print(f"wrote {target}")
+        else:
             print(f"wrote {exports.finish(outdir, paths)}")
     except BaseException:
         if created is not None:
@@ -125,7 +147,11 @@ def main(argv=None) -> int:
                            help="notebooks to refresh (default: all in the notebooks folder)")
     for kind, text in (("slides", "reveal.js slide decks"), ("student", "student copies without solutions"),
                        ("html", "standalone HTML with outputs")):
-        sub.add_parser(kind, parents=[common], help=text).add_argument("outdir", type=pathlib.Path)
+        command = sub.add_parser(kind, parents=[common], help=text)
+        command.add_argument("outdir", type=pathlib.Path)
+        if kind != "student":
+            command.add_argument("--with-solutions", action="store_true",
+                                 help="the instructor's key: show the solutions and the checkers' verdicts")
     args = parser.parse_args(argv)
     try:
         if args.command == "refresh" and args.paths:
@@ -136,7 +162,8 @@ def main(argv=None) -> int:
         if args.command == "refresh":
             refresh(paths)
         else:
-            export(paths, args.outdir, args.command, notebooks=folder)
+            export(paths, args.outdir, args.command, notebooks=folder,
+                   with_solutions=getattr(args, "with_solutions", False))
     except ClassroomError as error:
         print(f"{parser.prog}: error: {error}", file=sys.stderr)
         return 1

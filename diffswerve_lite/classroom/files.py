@@ -8,6 +8,7 @@ commands: the CLI prints it as one line and exits non-zero.
 from __future__ import annotations
 
 import copy
+import importlib.resources
 import os
 import pathlib
 import shutil
@@ -133,13 +134,14 @@ def write_atomically(nb, path: pathlib.Path) -> None:
     write_text_atomically(text if text.endswith("\n") else text + "\n", path)  # as nbformat.write ends it
 
 
-def replace_folder(source: pathlib.Path, target: pathlib.Path) -> None:
+def replace_folder(source: pathlib.Path, target: pathlib.Path, ignore=None) -> None:
     """Copy the folder ``source`` to ``target`` as one step: copied beside it under a temporary name,
-    then swapped in; an older ``target`` is removed only once the new copy is complete."""
+    then swapped in; an older ``target`` is removed only once the new copy is complete. ``ignore``
+    as for shutil.copytree."""
     staging = pathlib.Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"))
     old = None
     try:
-        shutil.copytree(source, staging, dirs_exist_ok=True)
+        shutil.copytree(source, staging, ignore=ignore, dirs_exist_ok=True)
         if target.is_dir():
             old = pathlib.Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.", suffix=".old"))
             os.replace(target, old)  # onto the empty folder mkdtemp made
@@ -182,3 +184,89 @@ def check_targets(targets) -> None:
     for target in targets:
         if target.is_dir():
             raise ClassroomError(f"{target}: a folder is in the place of the file to write; move it away")
+
+
+# --- The student outfit: what the student command writes beside the copies --------------------------
+
+# The package the notebooks import (this one's parent), copied as it is installed.
+PACKAGE = pathlib.Path(str(importlib.resources.files("diffswerve_lite"))).resolve()
+STUDENT_EXTRA = "notebooks"  # pyproject.toml's extra for the notebooks (JupyterLab, sliders), no tests
+STUDENT_README = """# The diffswerve-lite notebooks
+
+Set-up, once, in this folder (Python 3.10 or newer; a virtual environment is recommended):
+
+    python -m pip install -r requirements.txt
+
+then open the notebooks:
+
+    jupyter lab
+
+The package the notebooks import, `diffswerve_lite`, is the folder beside them: nothing else to install.
+requirements.txt lists what it needs from PyPI (numpy, scipy, python-control, matplotlib, JupyterLab and
+the sliders' ipywidgets), with no test tools.
+"""
+REQUIREMENTS_HEADER = "# The student copies' requirements: python -m pip install -r requirements.txt\n"
+
+
+def student_requirements(cwd: pathlib.Path | None = None) -> list[str]:
+    """The package's runtime requirements and its notebooks extra, as requirement lines: from the
+    clone's pyproject.toml when run in the clone's top folder (the one declaration; an editable
+    install's metadata is only as new as its last pip install), else from the installed package's
+    metadata."""
+    pyproject = (cwd or pathlib.Path.cwd()) / "pyproject.toml"
+    try:
+        import tomllib  # Python >= 3.11
+    except ImportError:
+        tomllib = None
+    if tomllib is not None and pyproject.is_file():
+        try:
+            project = tomllib.loads(pyproject.read_text(encoding="utf-8")).get("project", {})
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+            project = {}
+        if project.get("name") == "diffswerve-lite":
+            return list(project["dependencies"]) + list(project["optional-dependencies"][STUDENT_EXTRA])
+    import importlib.metadata
+    import re
+    try:
+        declared = importlib.metadata.requires("diffswerve-lite") or []
+    except importlib.metadata.PackageNotFoundError as error:
+        raise ClassroomError("the student copies need the package's requirements: install it first "
+                             "(python -m pip install -e .)") from error
+    lines = []
+    for line in declared:  # e.g. 'jupyterlab<5,>=4.2; extra == "notebooks"'
+        requirement, _, marker = line.partition(";")
+        if not marker.strip() or re.fullmatch(rf"\s*extra\s*==\s*[\"']{STUDENT_EXTRA}[\"']\s*", marker):
+            lines.append(requirement.strip())
+    return lines
+
+
+def student_outfit(outdir: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path, pathlib.Path]:
+    """Where the outfit goes in OUTDIR: the package folder, requirements.txt, README.md."""
+    return outdir / PACKAGE.name, outdir / "requirements.txt", outdir / "README.md"
+
+
+def check_student_outfit(outdir: pathlib.Path) -> None:
+    """Refuse an OUTDIR where the package copy, requirements.txt or README.md would replace a file
+    that is not an earlier student outfit's (the clone's own package or README, say)."""
+    package, requirements, readme = student_outfit(outdir)
+    if package.exists() and (package.resolve() == PACKAGE or not (package / "exercises.py").is_file()):
+        raise ClassroomError(f"OUTDIR {outdir}: {package} would be replaced; pick another folder")
+    for existing, start in ((requirements, REQUIREMENTS_HEADER), (readme, STUDENT_README)):
+        if existing.is_file() and not existing.read_text(encoding="utf-8", errors="replace").startswith(
+                start.splitlines()[0]):
+            raise ClassroomError(f"OUTDIR {outdir}: {existing} exists and is not a student copy's; "
+                                 "pick another folder")
+    check_targets([requirements, readme])
+
+
+def write_student_outfit(outdir: pathlib.Path, requirements_lines: list[str]) -> list[pathlib.Path]:
+    """Beside the student copies: the package (without the exports' vendored reveal.js), a
+    requirements.txt and a README.md saying how to install and open them. A student who gets only
+    OUTDIR installs from PyPI what requirements.txt lists, and the notebooks import the package
+    from their own folder. ``requirements_lines``: student_requirements(), found before anything is
+    written. Each is written atomically (an older package copy is swapped out)."""
+    package, requirements, readme = student_outfit(outdir)
+    replace_folder(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "vendor"))
+    write_text_atomically(REQUIREMENTS_HEADER + "\n".join(requirements_lines) + "\n", requirements)
+    write_text_atomically(STUDENT_README, readme)
+    return [package, requirements, readme]

@@ -31,7 +31,9 @@ def test_jupyter_lab_serves_a_copy_and_stops():
     pytest.importorskip("jupyterlab", reason="pip install jupyterlab to test the JupyterLab fixture")
     with browser_harness.jupyter_lab(browser_harness.NOTEBOOKS) as lab:
         served = lab.api("contents/notebooks")
-        assert sorted(item["name"] for item in served["content"]) == [p.name for p in notebook_paths(NOTEBOOKS)]
+        assert sorted(item["name"] for item in served["content"] if item["type"] == "notebook") \
+            == [p.name for p in notebook_paths(NOTEBOOKS)]
+        assert "rise.css" in {item["name"] for item in served["content"]}  # RISE's style for the slides
         assert not lab.root.is_relative_to(NOTEBOOKS.parent)
         assert lab.api("status")["started"]
         root, process = lab.root, lab.process
