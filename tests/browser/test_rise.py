@@ -89,22 +89,13 @@ def test_rise_presents_the_notebook(page, lab, path):
         on_slide = (f"() => document.querySelectorAll('{cells}')[{target}].closest('section')"
                     ".classList.contains('present')")
         frame.locator(".reveal").click(position={"x": 5, "y": 5})  # focus the slideshow, in command mode
-        # Where the slideshow is: the shown slide and how many of its fragments are visible (an arrow
-        # press moves one or the other).
-        where = ("() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');"
-                 " return [...document.querySelectorAll('.reveal .slides section')].indexOf(s) + ':'"
-                 " + s.querySelectorAll('.fragment.visible').length; }")
         for _ in range(len(nb.cells)):
             # Every slide shown fits (notebooks/rise.css): no code or printed line cut off at the right
             # edge, and no slide taller than the frame (a tall one scrolls inside it).
-            assert frame.evaluate(FITS_JS) == {"cut": [], "taller": False}, frame.evaluate(where)
+            assert frame.evaluate(FITS_JS) == {"cut": [], "taller": False}, frame.evaluate(WHERE_JS)
             if frame.evaluate(on_slide):
                 break
-            before = frame.evaluate(where)
-            # As a presenter steps: ↓ to a sub-slide below this one (→ goes to the next slide and skips
-            # them, notebook 10's first code cell is on one), else →.
-            page.keyboard.press("ArrowDown" if frame.evaluate(HAS_SUBSLIDE_BELOW_JS) else "ArrowRight")
-            frame.wait_for_function(f"(before) => ({where})() !== before", arg=before, timeout=TIMEOUT)
+            step_as_a_presenter(page, frame)
         assert frame.evaluate(on_slide), "the arrows did not reach the slide of the first code cell"
 
         if run_a_cell:
@@ -153,6 +144,27 @@ WHERE_JS = ("() => { const s = document.querySelector('.reveal .slides section.p
             " + s.querySelectorAll('.fragment.visible').length; }")
 
 
+def step_as_a_presenter(page, frame) -> None:
+    """One step on, as a presenter steps: ↓ to a sub-slide below this one (→ goes to the next slide and
+    skips them; notebook 10's first code cell is on one), else →; and wait until the slideshow moved.
+
+    When ↓ does not move (a sub-slide below that shows nothing, or a cell the run left active takes the
+    key), → does.
+    """
+    from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
+    shown = frame.evaluate(WHERE_JS)
+    moved = f"(shown) => ({WHERE_JS})() !== shown"
+    if frame.evaluate(HAS_SUBSLIDE_BELOW_JS):
+        page.keyboard.press("ArrowDown")
+        try:
+            frame.wait_for_function(moved, arg=shown, timeout=5000)
+            return
+        except PlaywrightTimeoutError:
+            pass  # a hidden sub-slide: on to the next slide
+    page.keyboard.press("ArrowRight")
+    frame.wait_for_function(moved, arg=shown, timeout=TIMEOUT)
+
+
 def widget_manager_loads_in_rise() -> str | None:
     """None when this environment's widget manager renders widgets in RISE's slideshow page, else why not."""
     from importlib.metadata import version
@@ -198,9 +210,7 @@ def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk
             for _ in range(len(cells)):  # bound: one press per cell at most
                 if frame.evaluate(on_slide):
                     break
-                shown = frame.evaluate(WHERE_JS)
-                page.keyboard.press("ArrowDown" if frame.evaluate(HAS_SUBSLIDE_BELOW_JS) else "ArrowRight")
-                frame.wait_for_function(f"(shown) => ({WHERE_JS})() !== shown", arg=shown, timeout=TIMEOUT)
+                step_as_a_presenter(page, frame)
             assert frame.evaluate(on_slide), "the right arrow did not reach the slide of the sliders"
             frame.locator(".reveal .slides .jp-Cell").nth(target).locator(".jp-InputArea-prompt").click()
             page.keyboard.press("Control+Enter")
