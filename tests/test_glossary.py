@@ -57,10 +57,6 @@ def test_the_link_pattern_finds_links():
 # First use: how each entry's name is written in the prose (words joined by spaces or hyphens, plurals).
 FORMS = {"Bryson rule": r"Bryson'?s?[\s-]+rule", "Van Loan method": r"Van[\s-]+Loan", "dw": r"dw",
          "Spectral density": r"spectral[\s-]+densit(?:y|ies)"}
-# Entries first used in cells the lead engineer is rewriting (07-09, 04's LQR): linked there, then unmarked.
-LEAD_CELLS = {}
-
-
 def glossary_terms():
     cells = markdown(NOTEBOOKS / GLOSSARY)
     start = next(i for i, text in enumerate(cells) if text.startswith("## Glossary"))
@@ -85,15 +81,7 @@ def first_use(term):
     return None
 
 
-def _first_use_cases():
-    for term in glossary_terms():
-        marks = ()
-        if term in LEAD_CELLS:
-            marks = pytest.mark.xfail(strict=True, reason=f"first used in {LEAD_CELLS[term]}, a cell the lead rewrites")
-        yield pytest.param(term, marks=marks, id=term)
-
-
-@pytest.mark.parametrize("term", _first_use_cases())
+@pytest.mark.parametrize("term", glossary_terms())
 def test_each_term_is_linked_where_it_is_first_used(term):
     found = first_use(term)
     if found is None:

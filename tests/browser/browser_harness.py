@@ -224,14 +224,18 @@ def open_notebook(page, lab: JupyterLab, relative_path: str, timeout: float = PA
     wait_for_idle_kernel(page, timeout)
 
 
-def close_notebooks(page) -> None:
-    """Shut down the kernels of the open documents and close them, unsaved (the server's copy)."""
-    page.evaluate("""async () => {
+def close_notebooks(page, timeout: float = PAGE_TIMEOUT) -> None:
+    """Shut down the kernels of the open documents and close them, unsaved (the server's copy).
+
+    page.evaluate has no timeout of its own: a shutdown that never answers fails after ``timeout`` ms."""
+    page.evaluate("""async (timeout) => {
+        const late = new Promise((_, reject) => setTimeout(
+            () => reject(new Error(`a kernel did not shut down within ${timeout} ms`)), timeout));
         for (const widget of Array.from(window.jupyterapp.shell.widgets('main'))) {
-            if (widget.sessionContext) await widget.sessionContext.shutdown();
+            if (widget.sessionContext) await Promise.race([widget.sessionContext.shutdown(), late]);
             widget.dispose();
         }
-    }""")
+    }""", timeout)
 
 
 def wait_for_idle_kernel(page, timeout: float = PAGE_TIMEOUT) -> None:

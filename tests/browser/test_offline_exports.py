@@ -17,6 +17,7 @@ TIMEOUT = 60_000  # ms, for any one state
 # before any request is made. It is not a file and not a host.
 NOT_A_REQUEST = ("about:blank",)
 
+# A promise: wait_for_function waits for it, within its timeout (evaluate would wait for ever).
 MATHJAX_DONE_JS = """() => new Promise(resolve => {
     const wait = () => (window.MathJax && MathJax.Hub && MathJax.isReady)
         ? MathJax.Hub.Queue(() => resolve(true)) : setTimeout(wait, 20);  // polling, not a fixed wait
@@ -83,7 +84,7 @@ class Offline:
 
     def open(self, name: str) -> None:
         self.page.goto(self.outdir + name)
-        self.page.evaluate(MATHJAX_DONE_JS)
+        self.page.wait_for_function(MATHJAX_DONE_JS, timeout=TIMEOUT)
         if name.endswith(".slides.html"):  # the deck has split and scaled its slides to the frame
             self.page.wait_for_function("() => document.documentElement.dataset.slidesFit === 'done'",
                                         timeout=TIMEOUT)
@@ -148,7 +149,7 @@ def test_deck_renders_offline_and_moves_on_the_arrow_key(offline, path):
     assert page.evaluate("Reveal.isLastSlide()"), "ArrowRight did not reach the last slide"
     shown = {json.dumps({"h": s["indices"]["h"], "v": s["indices"]["v"]}, separators=(",", ":")) for s in slides}
     assert shown == visited, f"ArrowRight skipped slides: {sorted(shown - visited)}"
-    offline.page.evaluate(MATHJAX_DONE_JS)  # slides re-typeset when shown
+    offline.page.wait_for_function(MATHJAX_DONE_JS, timeout=TIMEOUT)  # slides re-typeset when shown
     offline.assert_math_rendered()
     offline.assert_self_contained()
 

@@ -3,6 +3,7 @@ its slideshow metadata, the setup and solution cells are skipped, the right arro
 cell run on a slide shows its output on that slide. No request leaves the machine."""
 
 import json
+import re
 import urllib.request
 
 import nbformat
@@ -179,8 +180,9 @@ def widget_manager_loads_in_rise() -> str | None:
 def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(page, lab, path):
     """As the README says: run the notebook, present it (Alt+R saves it first), run the slider cell on
     its slide and drag the explorer's first slider with the mouse (the arrow keys belong to the
-    slideshow): the figure, the numbers and the readout change. The notebook on disk is then byte for
-    byte the one served, and, reopened in a fresh kernel, shows no broken widget."""
+    slideshow): the figure, the numbers and the readout change. The notebook on disk is then the one
+    served in all that nbval compares (byte for byte in the environment it was stored from), and,
+    reopened in a fresh kernel, shows no broken widget."""
     relative = f"notebooks/{path.name}"
     served = lab.root / relative
     before = served.read_bytes()
@@ -231,17 +233,74 @@ def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk
         browser_harness.run_command(page, "application:close-all")
         page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=TIMEOUT)
     after = served.read_bytes()
-    assert after == before, f"presenting changed {path.name} on disk: " + changed_parts(before, after)
+    # What nbval compares is as stored in any environment; in the one the notebooks were stored from
+    # (their setup cell prints it), the file is byte for byte as stored. Elsewhere the figures' bytes and
+    # the version line differ (README, "Modified" on opening).
+    assert not (changes := changed_parts(before, after)), f"presenting changed {path.name} on disk: {changes}"
+    if stored_in_this_environment(before):
+        assert after == before, f"presenting reformatted {path.name} on disk"
     browser_harness.open_notebook(page, lab, relative)  # a fresh kernel: what the next class sees
     page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=TIMEOUT)
     shown = page.locator(".jp-Notebook").inner_text()
     assert "model not found" not in shown and "Error displaying widget" not in shown
 
 
+def printed_versions() -> str:
+    """This environment's version line, as each notebook's setup cell prints it."""
+    import contextlib
+    import io
+
+    from diffswerve_lite import printing
+    with contextlib.redirect_stdout(io.StringIO()) as printed:
+        printing.print_versions()
+    return printed.getvalue()
+
+
+def stored_in_this_environment(stored: bytes) -> bool:
+    """Whether the notebook's stored setup output is this environment's version line."""
+    cells = json.loads(stored)["cells"]
+    setup = next(c for c in cells if "setup" in c["metadata"].get("tags", []))
+    return printed_versions() in "".join("".join(o.get("text", "")) for o in setup["outputs"])
+
+
+def sanitizers():
+    """The project's nbval sanitizers (tests/nbval_sanitize.cfg, read as nbval reads it)."""
+    import configparser
+    config = configparser.ConfigParser()
+    config.read(browser_harness.CLONE / "tests" / "nbval_sanitize.cfg")
+    return [(re.compile(config[s]["regex"]), config[s]["replace"]) for s in config.sections()]
+
+
+SANITIZERS = sanitizers()
+
+
+def compared(output: dict) -> dict:
+    """An output as nbval compares it: text after the project's sanitizers, a figure only by its type."""
+    def text(value):
+        value = "".join(value) if isinstance(value, list) else value
+        for pattern, replacement in SANITIZERS:
+            value = pattern.sub(replacement, value)
+        return value
+    shown = {k: v for k, v in output.items() if k not in ("metadata", "execution_count")}
+    if "text" in shown:
+        shown["text"] = text(shown["text"])
+    if "data" in shown:
+        shown["data"] = {k: ("<figure>" if k.startswith("image/") else text(v)) for k, v in shown["data"].items()}
+    return shown
+
+
 def changed_parts(before: bytes, after: bytes) -> str:
-    """Which cells' outputs or which metadata differ, in one line."""
+    """Which metadata or which cells differ in what nbval compares (outputs of a cell tagged
+    nbval-ignore-output are not), in one line; empty when none does."""
     old, new = json.loads(before), json.loads(after)
     parts = [f"metadata.{k}" for k in set(old["metadata"]) | set(new["metadata"])
              if old["metadata"].get(k) != new["metadata"].get(k)]
-    parts += [f"cell {c.get('id')}" for c, d in zip(old["cells"], new["cells"]) if c != d]
-    return ", ".join(parts) or "formatting only"
+    if len(old["cells"]) != len(new["cells"]):
+        return ", ".join(parts + [f"{len(old['cells'])} cells became {len(new['cells'])}"])
+    for c, d in zip(old["cells"], new["cells"]):
+        outputs = ((lambda cell: None) if "nbval-ignore-output" in c["metadata"].get("tags", [])
+                   else (lambda cell: [compared(o) for o in cell.get("outputs", [])]))
+        if ({k: v for k, v in c.items() if k != "outputs"} != {k: v for k, v in d.items() if k != "outputs"}
+                or outputs(c) != outputs(d)):
+            parts.append(f"cell {c.get('id')}")
+    return ", ".join(parts)
