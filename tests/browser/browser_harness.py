@@ -116,6 +116,15 @@ class JupyterLab:
             body = answer.read()
         return json.loads(body) if body else None
 
+    def shut_down_kernels(self) -> int:
+        """Shut down every kernel of the server (a page closed with notebooks open leaves them
+        running); returns how many there were."""
+        kernels = self.api("kernels")
+        for kernel in kernels:
+            with contextlib.suppress(urllib.error.HTTPError):  # one that is already gone
+                self.api(f"kernels/{kernel['id']}", method="DELETE")
+        return len(kernels)
+
     def _wait_until_up(self, timeout: float) -> None:
         deadline = time.monotonic() + timeout
         while True:

@@ -32,6 +32,14 @@ def lab(jupyter_lab):
     return jupyter_lab
 
 
+@pytest.fixture
+def fresh_kernels(lab):
+    """The session's JupyterLab; after the test, none of the kernels the test started is left
+    running (each test's page is closed with its notebook open: 22 idle kernels would pile up)."""
+    yield lab
+    lab.shut_down_kernels()
+
+
 def skipped(cell) -> bool:
     return bool(SKIPPED_TAGS & set(cell.metadata.get("tags", [])))
 
@@ -53,7 +61,8 @@ RUN_IN = "01_model"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_rise_presents_the_notebook(page, lab, path):
+def test_rise_presents_the_notebook(page, fresh_kernels, path):
+    lab = fresh_kernels
     nb = nbformat.read(path, as_version=4)
     elsewhere = []  # requests to anything but this JupyterLab
     page.route("**/*", lambda route: route.continue_() if route.request.url.startswith((lab.url, "data:", "blob:"))
@@ -177,12 +186,13 @@ def widget_manager_loads_in_rise() -> str | None:
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(page, lab, path):
+def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(page, fresh_kernels, path):
     """As the README says: run the notebook, present it (Alt+R saves it first), run the slider cell on
     its slide and drag the explorer's first slider with the mouse (the arrow keys belong to the
     slideshow): the figure, the numbers and the readout change. The notebook on disk is then the one
     served in all that nbval compares (byte for byte in the environment it was stored from), and,
     reopened in a fresh kernel, shows no broken widget."""
+    lab = fresh_kernels
     relative = f"notebooks/{path.name}"
     served = lab.root / relative
     before = served.read_bytes()
