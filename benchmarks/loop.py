@@ -39,8 +39,8 @@ def bench_loop(args) -> dict:
     references = np.tile([0.0, 0.0, np.pi / 2], (args.steps, 1))
     noise = np.random.default_rng(0).normal(size=(args.steps, 3)) * MEAS_STD
 
-    ours = StateSpaceLoop(plant, LQR(plant, X_MAX, U_MAX, DT), KalmanFilter(plant, STATE_STD, MEAS_STD, DT),
-                          PlantInversionFeedforward(plant, DT))
+    ours = StateSpaceLoop(controller=LQR(plant, X_MAX, U_MAX, DT), feedforward=PlantInversionFeedforward(plant, DT),
+                          observer=KalmanFilter(plant, STATE_STD, MEAS_STD, DT))
 
     def our_step(r, y):
         ours.set_next_r(r)

@@ -30,7 +30,7 @@ from .envelope import TurnEnvelope, settling_band, turn_envelope
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r
 from .latency import delayed_loop_matrix, delayed_loop_radius, max_stable_delay
-from .loop import InputErrorLoop, StateSpaceLoop, desaturate
+from .loop import StateSpaceLoop, delay_in_steps, desaturate
 from .lqr import LQR, bryson
 from .model import (
     INPUT_NAMES,
@@ -44,7 +44,7 @@ from .model import (
 from .printing import fmt, print_versions
 from .responses import FORCED_PHASES, PHASE_ENDS, forced_response, forced_schedule, step_response
 from .robust import UNCERTAINTY, RobustStability, UncertaintySet, loop_radii, robust_stability
-from .simulation import TURN_SUMMARY_HEADER, SimulationResult, TurnSummary, rmse, settling_time, simulate, turn_summary
+from .simulation import SimulationResult, TurnSummary, rmse, settling_time, simulate, turn_summary
 from .turning import (
     ExponentialProfile,
     TurnPlan,
@@ -74,11 +74,11 @@ __all__ = [
     "coupled_plant_model", "CoupledConstants", "delayed_loop_matrix", "delayed_loop_radius", "desaturate", "Design",
     "discretize", "discretize_aq", "discretize_r", "eigenvalues", "exponential_turn", "ExponentialProfile", "fmt",
     "FORCED_PHASES", "forced_response", "forced_schedule", "FrictionPlant", "IMPROVED_DESIGN", "INPUT_NAMES",
-    "InputErrorLoop", "is_detectable", "is_stabilizable", "KalmanFilter", "LQR", "max_stable_delay",
+    "delay_in_steps", "is_detectable", "is_stabilizable", "KalmanFilter", "LQR", "max_stable_delay",
     "ModuleConstants", "observability_matrix", "observability_rank", "optimize_module_state", "PAPER_DESIGN",
     "PHASE_ENDS", "plant_model", "PlantInversionFeedforward", "print_versions", "profiled_turn", "rmse",
     "settling_band", "settling_time", "simulate", "SimulationResult", "Stability", "stability", "STATE_NAMES",
     "STATE_UNITS", "StateSpaceLoop", "step_response", "time_optimal_turn", "turn_envelope", "turn_summary",
-    "TURN_SUMMARY_HEADER", "TurnEnvelope", "TurnPlan", "TurnSummary", "FIRST_IMPROVED_DESIGN", "UNCERTAINTY",
+    "TurnEnvelope", "TurnPlan", "TurnSummary", "FIRST_IMPROVED_DESIGN", "UNCERTAINTY",
     "RobustStability", "UncertaintySet", "loop_radii", "robust", "robust_stability"
 ]

@@ -8,7 +8,6 @@ plant, the start state, noise trials and seed, a measurement delay) is given to 
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -16,22 +15,9 @@ import numpy as np
 from . import _checks
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter
-from .loop import FEEDBACK_REFERENCES, InputErrorLoop, StateSpaceLoop
+from .loop import FEEDBACK_REFERENCES, StateSpaceLoop, delay_in_steps
 from .lqr import LQR
 from .model import augment_with_input_error
-
-
-def delay_in_steps(delay, dt: float, name: str = "measurement_delay") -> int:
-    """A delay in seconds as a whole number of loop periods (it must be a multiple of dt)."""
-    delay = _checks.finite_scalar(delay, name)
-    if delay < 0.0:
-        raise ValueError(f"{name} must be zero or positive, got {delay}")
-    if not delay / dt <= 1e9:
-        raise ValueError(f"{name} must be at most 1e9 loop periods of dt = {dt} s, got {delay} s")
-    steps = round(delay / dt)
-    if not math.isclose(steps * dt, delay, rel_tol=1e-9, abs_tol=1e-12):
-        raise ValueError(f"{name} must be a whole number of loop periods dt = {dt} s, got {delay} s")
-    return int(steps)
 
 
 def _tuple(value, name: str, length: int, what: str, *, allow_inf: bool = False) -> tuple:
@@ -53,7 +39,7 @@ class Design:
     "current" (r_k - x_hat). input_error_std: None, or V per input: the Kalman filter also
     estimates an input error with that process noise, and the loop cancels it.
     latency_compensation: WPILib's LQR latency compensation for the scenario's measurement
-    delay. delay_aware_estimate: the estimator knows that delay (``StateSpaceLoop``).
+    delay. delay_aware_estimate: the estimator knows that delay (``StateSpaceLoop``'s measurement_delay).
     """
 
     dt: float = 0.020
@@ -115,10 +101,9 @@ class Design:
         lqr = self.lqr(plant)
         if self.latency_compensation:
             lqr.latency_compensate(steps * self.dt)
-        loop_class = StateSpaceLoop if self.input_error_std is None else InputErrorLoop
-        return loop_class(plant, lqr, self.kalman(plant), PlantInversionFeedforward(plant, self.dt),
-                          self.max_voltage, feedback_reference=self.feedback_reference,
-                          measurement_delay_steps=steps if self.delay_aware_estimate else 0)
+        return StateSpaceLoop(lqr, PlantInversionFeedforward(plant, self.dt), self.kalman(plant), self.max_voltage,
+                              feedback_reference=self.feedback_reference,
+                              measurement_delay=steps * self.dt if self.delay_aware_estimate else 0.0)
 
     def gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
         """(LQR K, steady-state Kalman K in filter form) of this design on ``plant``."""

@@ -6,6 +6,7 @@ import numpy as np
 
 from . import _checks
 from .model import discretize
+from .printing import matrix_text
 
 
 class PlantInversionFeedforward:
@@ -33,19 +34,24 @@ class PlantInversionFeedforward:
         self.r = r
         self.uff = np.zeros(self.ninputs)
 
-    def calculate(self, r_next, r=None, *, trusted: bool = False) -> np.ndarray:
+    def __repr__(self) -> str:
+        return f"PlantInversionFeedforward(dt={self.dt:g} s, B_d^+ =\n{matrix_text(self.B_pinv)})"
+
+    def calculate(self, r_next, r=None) -> np.ndarray:
         """Feedforward in volts to move from r (default: the stored r_k) to ``r_next``.
 
-        Stores ``r_next`` as the next call's r_k, as WPILib does. ``trusted=True`` skips the
-        input checks: for a caller, such as the loop, whose references are already checked.
+        Stores ``r_next`` as the next call's r_k, as WPILib does.
         """
-        if not trusted:
-            r_next = _checks.vector(r_next, "r_next", self.nstates)
-            r = None if r is None else _checks.vector(r, "r", self.nstates)
-        if r is None:
-            r = self.r
+        r_next = _checks.vector(r_next, "r_next", self.nstates)
+        r = self.r if r is None else _checks.vector(r, "r", self.nstates)
         uff = self.B_pinv.dot(r_next - self.A_d.dot(r))  # .dot: @, faster on tiny arrays
-        if not trusted and not _checks.all_finite(uff):
+        if not _checks.all_finite(uff):
             raise ValueError(f"the feedforward is not finite: r_next = {r_next} and r = {r} are too large")
         self.uff, self.r = uff, r_next
         return uff
+
+    def _calculate(self, r_next: np.ndarray) -> np.ndarray:
+        """``calculate(r_next)`` without its checks, for StateSpaceLoop, which checks r_next where it comes in."""
+        self.uff = self.B_pinv.dot(r_next - self.A_d.dot(self.r))
+        self.r = r_next
+        return self.uff

@@ -9,6 +9,7 @@ import scipy.linalg
 from . import _checks
 from .analysis import is_detectable
 from .model import discretize
+from .printing import matrix_text
 
 
 def _covariance(M: np.ndarray, name: str) -> np.ndarray:
@@ -167,19 +168,41 @@ class KalmanFilter:
         """How many estimates are held side by side (columns of ``xhat``); 1 for a (3,) estimate."""
         return self._xhat.shape[1] if self._xhat.ndim == 2 else 1
 
-    def predict(self, u, *, trusted: bool = False) -> None:
-        """Project the estimate and P one dt forward under input u (volts).
+    def __repr__(self) -> str:
+        state_std, meas_std = (matrix_text(np.sqrt(np.diag(M)), 0) for M in (self.Q_c, self.R_c))
+        return (f"KalmanFilter(dt={self.dt:g} s, {self.A_d.shape[0]} states, {self.C.shape[0]} outputs, "
+                f"state_std {state_std}, meas_std {meas_std},\n  steady-state K =\n{matrix_text(self.K)})")
 
-        ``trusted=True`` skips the input checks: for a caller, such as the loop, whose u is
-        already a checked float array of the right shape.
-        """
-        xhat = self._xhat
-        if not trusted:
-            u = _checks.batch(u, "u", self.B_d.shape[1], _checks.columns_of(xhat))
-        # ndarray.dot is the same product as @, about twice as fast on 3-element arrays.
-        xhat = self.A_d.dot(xhat) + _checks.column_like(self.B_d.dot(u), xhat)
-        if not trusted and not _checks.all_finite(xhat):
+    def predict(self, u) -> None:
+        """Project the estimate and P one dt forward under input u (volts)."""
+        u = _checks.batch(u, "u", self.B_d.shape[1], _checks.columns_of(self._xhat))
+        xhat = self._predicted(u)
+        if not _checks.all_finite(xhat):
             raise ValueError("the predicted estimate is not finite: u or the estimate is too large")
+        self._advance(xhat)
+
+    def correct(self, u, y) -> None:
+        """Fuse measurement y (volts of input u were applied meanwhile)."""
+        columns = _checks.columns_of(self._xhat)
+        u = _checks.batch(u, "u", self.B_d.shape[1], columns)
+        y = _checks.batch(y, "y", self.C.shape[0], columns)
+        xhat, P = self._corrected_estimate(u, y)
+        if not _checks.all_finite(xhat):
+            raise ValueError("the corrected estimate is not finite: y or the estimate is too large")
+        self._fuse(xhat, P)
+
+    # The unchecked steps, for StateSpaceLoop, which checks u and y where they come in.
+    def _predict(self, u: np.ndarray) -> None:
+        self._advance(self._predicted(u))
+
+    def _correct(self, u: np.ndarray, y: np.ndarray) -> None:
+        self._fuse(*self._corrected_estimate(u, y))
+
+    def _predicted(self, u: np.ndarray) -> np.ndarray:
+        # ndarray.dot is the same product as @, about twice as fast on 3-element arrays.
+        return self.A_d.dot(self._xhat) + _checks.column_like(self.B_d.dot(u), self._xhat)
+
+    def _advance(self, xhat: np.ndarray) -> None:
         self._xhat = xhat
         if self._steady == "posterior":
             # At steady state A P+ A' + Q = P_prior (the DARE): skip the arithmetic.
@@ -187,15 +210,7 @@ class KalmanFilter:
         else:
             self._P, self._steady = self.A_d @ self._P @ self.A_d.T + self.Q_d, None
 
-    def correct(self, u, y, *, trusted: bool = False) -> None:
-        """Fuse measurement y (volts of input u were applied meanwhile).
-
-        ``trusted=True`` skips the input checks (see ``predict``).
-        """
-        if not trusted:
-            columns = _checks.columns_of(self._xhat)
-            u = _checks.batch(u, "u", self.B_d.shape[1], columns)
-            y = _checks.batch(y, "y", self.C.shape[0], columns)
+    def _corrected_estimate(self, u: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         if self._steady == "prior":
             K, P = self.K, self.P_posterior  # the same numbers, already computed
         else:  # WPILib's correct: the gain from the current P
@@ -204,9 +219,8 @@ class KalmanFilter:
         innovation = _checks.column_like(y, self._xhat) - self.C.dot(self._xhat)
         if self.has_feedthrough:
             innovation = innovation - _checks.column_like(self.D.dot(u), self._xhat)
-        xhat = self._xhat + K.dot(innovation)
-        if not trusted and not _checks.all_finite(xhat):
-            raise ValueError("the corrected estimate is not finite: y or the estimate is too large")
+        return self._xhat + K.dot(innovation), P
+
+    def _fuse(self, xhat: np.ndarray, P: np.ndarray) -> None:
         self._xhat = xhat
         self._P, self._steady = P, ("posterior" if self._steady == "prior" else None)
-

@@ -15,9 +15,8 @@ import numpy as np
 import scipy.linalg
 
 from . import _checks
-from .design import Design, delay_in_steps
-
-MAX_DELAY_STEPS = 200  # the longest delay line searched by max_stable_delay
+from .design import Design
+from .loop import delay_in_steps
 
 # Measured costs (s) of one delayed_loop_radius: building the design's loop, the matrix (a few
 # products of its blocks, batched), and its eigenvalues (single-thread LAPACK: 3e-9 s per size^3,
@@ -54,8 +53,8 @@ def loop_matrices(loop, A, B, measurement_age) -> np.ndarray:
     since = reach * dt - ages  # s, from that sample to the measurement instant
     aware = loop.measurement_delay_steps
     D = max(int(reach.max()), aware)
-    K, L = loop.lqr.K, loop.kalman.K  # LQR gain, Kalman gain (filter form)
-    A_f, B_f, C_f = loop.kalman.A_d, loop.kalman.B_d, loop.kalman.C
+    K, L = loop.controller.K, loop.observer.K  # LQR gain, Kalman gain (filter form)
+    A_f, B_f, C_f = loop.observer.A_d, loop.observer.B_d, loop.observer.C
     A_m, B_m = loop.feedforward.A_d, loop.feedforward.B_d  # the controller's model
     nf = A_f.shape[0]
     size = n + n * D + m * D + nf
@@ -118,9 +117,7 @@ def delayed_loop_matrix(plant, design: Design, measurement_delay: float = 0.0, *
         raise ValueError(f"true_plant must have the same numbers of states, inputs and outputs as plant "
                          f"({plant.nstates}, {plant.ninputs}, {plant.noutputs}), got ({true_plant.nstates}, "
                          f"{true_plant.ninputs}, {true_plant.noutputs})")
-    d = delay_in_steps(measurement_delay, design.dt)
-    if d > MAX_DELAY_STEPS:
-        raise ValueError(f"measurement_delay must be at most {MAX_DELAY_STEPS} loop periods, got {d}")
+    d = delay_in_steps(measurement_delay, design.dt)  # at most MAX_DELAY_STEPS
     loop = design.loop(plant, measurement_delay)
     A, B = np.asarray(true_plant.A, float)[None], np.asarray(true_plant.B, float)[None]
     return loop_matrices(loop, A, B, [d * design.dt])[0]
@@ -131,30 +128,28 @@ def delayed_loop_radius(plant, design: Design, measurement_delay: float = 0.0, *
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
-    d = delay_in_steps(measurement_delay, design.dt)
-    if d <= MAX_DELAY_STEPS:  # beyond it delayed_loop_matrix refuses, naming the bound
-        _checks.affordable(_radius_cost(plant, design, d), 0.0, f"measurement_delay = {measurement_delay} s "
-                           f"({d} samples)", "use a shorter delay")
+    d = delay_in_steps(measurement_delay, design.dt)  # at most MAX_DELAY_STEPS
+    _checks.affordable(_radius_cost(plant, design, d), 0.0, f"measurement_delay = {measurement_delay} s "
+                       f"({d} samples)", "use a shorter delay")
     matrix = delayed_loop_matrix(plant, design, measurement_delay, true_plant=true_plant)
     return float(np.abs(np.linalg.eigvals(matrix)).max())
 
 
-def max_stable_delay(plant, design: Design, *, true_plant=None, max_steps: int = 40) -> int:
-    """The longest measurement delay, in loop periods, for which the delayed loop is stable
-    (searched d = 0, 1, .. up to ``max_steps``; ``max_steps`` if all are stable, -1 if even
-    d = 0 is not). The design's latency compensation and delay-aware estimate are applied for
-    each d, as ``design.loop(plant, d * dt)`` would apply them."""
-    max_steps = _checks.count(max_steps, "max_steps", 0, "a non-negative integer")
-    if max_steps > MAX_DELAY_STEPS:
-        raise ValueError(f"max_steps must be at most {MAX_DELAY_STEPS}, got {max_steps}")
+def max_stable_delay(plant, design: Design, *, true_plant=None, max_delay: float = 0.2) -> float | None:
+    """The longest measurement delay, in seconds, for which the delayed loop is stable, searched
+    in whole loop periods from 0 up to ``max_delay`` (s, a multiple of design.dt): ``max_delay``
+    if all are stable, None if even an up-to-date measurement (0 s) is not. The design's latency
+    compensation and delay-aware estimate are applied for each delay, as ``design.loop(plant,
+    delay)`` would apply them."""
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
+    max_steps = delay_in_steps(max_delay, design.dt, "max_delay")  # at most MAX_DELAY_STEPS
     aware = " and a delay-aware estimate" if design.delay_aware_estimate else ""
     _checks.affordable(sum(_radius_cost(plant, design, d) for d in range(max_steps + 1)), 0.0,
-                       f"max_steps = {max_steps}{aware} (up to {max_steps + 1} delayed loops)",
-                       "use a smaller max_steps")
+                       f"max_delay = {max_delay} s{aware} (up to {max_steps + 1} delayed loops)",
+                       "use a smaller max_delay")
     for d in range(max_steps + 1):
         if delayed_loop_radius(plant, design, d * design.dt, true_plant=true_plant) >= 1.0:
-            return d - 1
-    return max_steps
+            return None if d == 0 else (d - 1) * design.dt
+    return max_steps * design.dt

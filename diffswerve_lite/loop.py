@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from . import _checks
@@ -35,14 +37,36 @@ def _desaturate(u: np.ndarray, max_voltage: float) -> np.ndarray:
 
 FEEDBACK_REFERENCES = ("next", "current")
 # A delay-aware loop re-predicts through every delayed sample in each correct(): the work per
-# step grows with the delay. Longer delays (5 s at dt = 20 ms) are refused; raise this to allow them.
+# step grows with the delay. The one bound on a delay in loop periods, for the loop and for
+# diffswerve_lite.latency (5 s at dt = 20 ms); raise it to allow longer ones.
 MAX_DELAY_STEPS = 250
 
 
-class StateSpaceLoop:
-    """Feedforward + LQR + Kalman filter + voltage limit, stepped as in WPILib.
+def delay_in_steps(delay, dt: float, name: str = "measurement_delay") -> int:
+    """A delay in seconds as a whole number of loop periods of ``dt`` s (it must be a multiple of
+    dt, and at most ``MAX_DELAY_STEPS`` periods)."""
+    delay = _checks.finite_scalar(delay, name)
+    if delay < 0.0:
+        raise ValueError(f"{name} must be zero or positive, got {delay}")
+    if not delay / dt <= MAX_DELAY_STEPS + 0.5:
+        raise ValueError(f"{name} must be at most MAX_DELAY_STEPS = {MAX_DELAY_STEPS} loop periods of dt = {dt} s "
+                         f"({MAX_DELAY_STEPS * dt:g} s; diffswerve_lite.loop), got {delay} s")
+    steps = round(delay / dt)
+    if not math.isclose(steps * dt, delay, rel_tol=1e-9, abs_tol=1e-12):
+        raise ValueError(f"{name} must be a whole number of loop periods dt = {dt} s, got {delay} s")
+    return int(steps)
 
+
+class StateSpaceLoop:
+    """Feedforward + LQR + Kalman filter + voltage limit, stepped as in WPILib's LinearSystemLoop.
+
+    Built as WPILib builds it, ``StateSpaceLoop(controller, feedforward, observer, max_voltage)``:
+    an ``LQR``, a ``PlantInversionFeedforward`` and a ``KalmanFilter`` of the same plant and dt.
     Each loop period: ``set_next_r(r)``, ``correct(y)``, ``predict()``, then apply ``u``.
+
+    An observer built on ``augment_with_input_error(plant)`` (two more states) also estimates an
+    input error e (volts per motor), and the loop subtracts it from u: that removes the
+    steady-state error a wrong model leaves (``input_error``; None for a plain observer).
 
     feedback_reference="next" (default) is WPILib's LinearSystemLoop: the LQR acts on
     r_{k+1} - x_hat_k. "current" acts on r_k - x_hat_k instead, the reference the state should
@@ -50,85 +74,101 @@ class StateSpaceLoop:
     (notebook 07). In WPILib that is LinearQuadraticRegulator and the feedforward called
     separately.
 
-    measurement_delay_steps=d > 0 makes the estimate delay-aware: each measurement is taken
-    to be of the state d samples ago. The Kalman filter then runs d samples behind, fusing
-    each measurement with the estimate of that older state, and the current estimate is its
-    prediction through the d inputs applied since. d is at most ``MAX_DELAY_STEPS``.
+    measurement_delay (s, a whole number of loop periods, at most ``MAX_DELAY_STEPS`` of them)
+    makes the estimate delay-aware: each measurement is taken to be of the state that long ago.
+    The Kalman filter then runs that many samples behind, fusing each measurement with the
+    estimate of that older state, and the current estimate is its prediction through the inputs
+    applied since.
     """
 
-    extra_states = 0  # states the Kalman filter holds beyond the plant's (InputErrorLoop: 2)
-
-    def __init__(self, plant, lqr: LQR, kalman: KalmanFilter, feedforward: PlantInversionFeedforward,
-                 max_voltage: float = 12.0, feedback_reference: str = "next",
-                 measurement_delay_steps: int = 0):
-        plant = _checks.continuous_plant(plant)
-        self.measurement_delay_steps = _checks.count(
-            measurement_delay_steps, "measurement_delay_steps", 0,
-            f"an integer from 0 to MAX_DELAY_STEPS = {MAX_DELAY_STEPS} (diffswerve_lite.loop)", MAX_DELAY_STEPS)
-        if not isinstance(feedback_reference, str) or feedback_reference not in FEEDBACK_REFERENCES:
-            raise ValueError(f"feedback_reference must be 'next' or 'current', got {feedback_reference!r}")
-        self.feedback_reference = feedback_reference
-        self.plant = plant
-        n, m = plant.nstates, plant.ninputs
-        for name, obj, cls, shape in (("lqr", lqr, LQR, (n, m)),
-                                      ("kalman", kalman, KalmanFilter, (n + self.extra_states, m)),
-                                      ("feedforward", feedforward, PlantInversionFeedforward, (n, m))):
+    def __init__(self, controller: LQR, feedforward: PlantInversionFeedforward, observer: KalmanFilter,
+                 max_voltage: float = 12.0, *, feedback_reference: str = "next", measurement_delay: float = 0.0):
+        for name, obj, cls in (("controller", controller, LQR), ("feedforward", feedforward, PlantInversionFeedforward),
+                               ("observer", observer, KalmanFilter)):
             if not isinstance(obj, cls):
                 raise TypeError(f"{name} must be a {cls.__name__}, got {type(obj).__name__}")
-            if obj.dt != lqr.dt:
-                raise ValueError(f"{name}.dt must equal lqr.dt = {lqr.dt}, got {obj.dt}")
-            if obj.B_d.shape != shape:
-                raise ValueError(f"{name} was designed for a plant with {obj.B_d.shape[0]} states, "
-                                 f"expected {shape[0]}")
-        self.lqr, self.kalman, self.feedforward = lqr, kalman, feedforward
+        n, m = controller.B_d.shape
+        for name, obj in (("feedforward", feedforward), ("observer", observer)):
+            if obj.dt != controller.dt:
+                raise ValueError(f"{name}.dt must equal controller.dt = {controller.dt}, got {obj.dt}")
+        if feedforward.B_d.shape != (n, m):
+            raise ValueError(f"feedforward was designed for a plant with {feedforward.B_d.shape[0]} states, "
+                             f"expected {n} (the controller's)")
+        if observer.B_d.shape not in ((n, m), (n + m, m)):
+            raise ValueError(f"observer was designed for a plant with {observer.B_d.shape[0]} states, expected "
+                             f"{n} (the controller's) or {n + m} (augment_with_input_error of that plant)")
+        if not isinstance(feedback_reference, str) or feedback_reference not in FEEDBACK_REFERENCES:
+            raise ValueError(f"feedback_reference must be 'next' or 'current', got {feedback_reference!r}")
+        self.measurement_delay_steps = delay_in_steps(measurement_delay, controller.dt)
         self.max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
-        self.dt = lqr.dt
-        self.reset(np.zeros(plant.nstates))
+        self.feedback_reference = feedback_reference
+        self.controller, self.feedforward, self.observer = controller, feedforward, observer
+        self.dt = controller.dt
+        self.nstates, self.ninputs = n, m
+        self.reset(np.zeros(n))
+
+    @property
+    def measurement_delay(self) -> float:
+        """How old the loop takes each measurement to be, in seconds (0: up to date)."""
+        return self.measurement_delay_steps * self.dt
+
+    @property
+    def estimates_input_error(self) -> bool:
+        """Whether the observer also estimates an input error (built on augment_with_input_error)."""
+        return self.observer.B_d.shape[0] > self.nstates
+
+    @property
+    def input_error(self) -> np.ndarray | None:
+        """The estimated input error in volts, (2,) or (2, trials); None without that estimate."""
+        return self.observer.xhat[self.nstates:] if self.estimates_input_error else None
 
     @property
     def xhat(self) -> np.ndarray:
         """A copy of the state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
         if self.measurement_delay_steps:
             return self._xhat_now.copy()
-        return self.kalman.xhat[:self.plant.nstates]  # kalman.xhat is a copy already
+        return self.observer.xhat[:self.nstates]  # observer.xhat is a copy already
 
     def reset(self, x0, trials: int | None = None) -> None:
         """Start from state x0: estimate x0, feedforward reference x0, next reference 0.
 
         ``trials=N`` runs N independent estimates side by side, as columns, all from x0.
         """
-        n = self.plant.nstates
+        n, extra = self.nstates, self.observer.B_d.shape[0] - self.nstates
         x0 = _checks.vector(x0, "x0", n)
         if trials is not None:
             trials = _checks.count(trials, "trials", 1, "a positive integer or None")
-            _checks.affordable(0.0, 8.0 * 4 * (n + self.extra_states) * trials, f"trials = {trials}",
+            _checks.affordable(0.0, 8.0 * 4 * (n + extra) * trials, f"trials = {trials}",
                                "use fewer trials")  # the estimate, u and their copies, before tiling
-        xhat0 = np.concatenate([x0, np.zeros(self.extra_states)])
+        xhat0 = np.concatenate([x0, np.zeros(extra)])
         xhat0 = xhat0 if trials is None else np.tile(xhat0[:, None], (1, trials))
-        self.kalman.reset(xhat0)
+        self.observer.reset(xhat0)
         self.feedforward.reset(x0)
-        self.lqr.reset()
+        self.controller.reset()
         self.next_r = np.zeros(n)
-        self.u = np.zeros((self.plant.ninputs,) + xhat0.shape[1:])
+        self.u = np.zeros((self.ninputs,) + xhat0.shape[1:])
         if self.measurement_delay_steps:
             # Before the start the plant sat at x0, held by the input that keeps it there.
             hold = self.feedforward.B_pinv @ (x0 - self.feedforward.A_d @ x0)
             self._recent_u = [hold] * self.measurement_delay_steps  # u_{k-d} .. u_{k-1}
-            self._xhat_now = self.kalman.xhat[:n]
+            self._xhat_now = self.observer.xhat[:n]
 
     def set_next_r(self, r) -> None:
         """The reference the next ``predict`` drives the state towards."""
-        self.next_r = _checks.vector(r, "r", self.plant.nstates)
+        self.next_r = _checks.vector(r, "r", self.nstates)
 
+    # The components' unchecked steps (_calculate, _predict, _correct) are called here only: every
+    # value the loop hands them was checked where it came in (set_next_r, correct, reset), and their
+    # checks would cost as much again as the step (benchmarks/loop.py).
     def correct(self, y) -> None:
         """Kalman correction with measurement y and the last applied input ``u``."""
-        kalman = self.kalman
-        y = _checks.batch(y, "y", kalman.C.shape[0], _checks.columns_of(kalman.xhat))
+        observer = self.observer
+        y = _checks.batch(y, "y", observer.C.shape[0], _checks.columns_of(observer.xhat))
         if not self.measurement_delay_steps:
-            kalman.correct(self.u, y, trusted=True)
+            observer._correct(self.u, y)
             return
-        kalman.correct(self._recent_u[0], y, trusted=True)  # y is of the state d samples ago
-        x = kalman.xhat[:self.plant.nstates]
+        observer._correct(self._recent_u[0], y)  # y is of the state d samples ago
+        x = observer.xhat[:self.nstates]
         for u in self._recent_u:  # bring that estimate up to now
             x = self._model_step(x, u)
         self._xhat_now = x
@@ -138,54 +178,38 @@ class StateSpaceLoop:
 
         With feedback_reference="current" the feedback is K (r - x_hat), r the previous r_next.
         """
-        # trusted=True: every value here was checked when it came in.
-        r_before, uff_before, lqr_u_before = self.feedforward.r, self.feedforward.uff, self.lqr.u
+        r_before, uff_before, lqr_u_before = self.feedforward.r, self.feedforward.uff, self.controller.u
         r_feedback = self.next_r if self.feedback_reference == "next" else self.feedforward.r
-        feedback = self.lqr.calculate(self.xhat, r_feedback, trusted=True)
-        feedforward = self.feedforward.calculate(self.next_r, self.feedforward.r, trusted=True)
+        feedback = self.controller._calculate(self.xhat, r_feedback)
+        feedforward = self.feedforward._calculate(self.next_r)
         u = feedback + _checks.column_like(feedforward, feedback)
-        error = self._input_correction()
+        error = self.input_error
         if error is not None:
             u = u - error
         if not _checks.all_finite(u):
             # Undo what the two calculate() calls stored, so that the rejected step changes no state.
-            self.feedforward.r, self.feedforward.uff, self.lqr.u = r_before, uff_before, lqr_u_before
+            self.feedforward.r, self.feedforward.uff, self.controller.u = r_before, uff_before, lqr_u_before
             raise ValueError("the loop's input is not finite: the reference set by set_next_r or the "
                              "estimate is too large")
         self.u = _desaturate(u, self.max_voltage)
         if not self.measurement_delay_steps:
-            self.kalman.predict(self.u, trusted=True)
+            self.observer._predict(self.u)
             return
-        self.kalman.predict(self._recent_u.pop(0), trusted=True)  # the lagging filter moves one sample on
+        self.observer._predict(self._recent_u.pop(0))  # the lagging filter moves one sample on
         self._recent_u.append(self.u)
         self._xhat_now = self._model_step(self._xhat_now, self.u)
 
     def _model_step(self, x, u):
         """A_d x + B_d (u + e_hat): the model's next state, with the estimated input error."""
-        error = self._input_correction()
+        error = self.input_error
         if error is not None:
             u = _checks.column_like(u, error) + error
         return self.feedforward.A_d.dot(x) + _checks.column_like(self.feedforward.B_d.dot(u), x)
 
-    def _input_correction(self):
-        return None  # InputErrorLoop: the estimated input error
-
-
-class InputErrorLoop(StateSpaceLoop):
-    """StateSpaceLoop whose Kalman filter also estimates an input error e (volts per motor)
-    and subtracts it from u, removing the steady-state error a wrong model leaves.
-
-    ``kalman`` must be built on ``augment_with_input_error(plant)``.
-    """
-
-    @property
-    def extra_states(self) -> int:
-        return self.plant.ninputs
-
-    @property
-    def input_error(self) -> np.ndarray:
-        """The estimated input error in volts: (2,), or (2, trials)."""
-        return self.kalman.xhat[self.plant.nstates:]
-
-    def _input_correction(self):
-        return self.input_error
+    def __repr__(self) -> str:
+        extras = [f"feedback_reference={self.feedback_reference!r}"]
+        if self.measurement_delay_steps:
+            extras.append(f"measurement_delay={self.measurement_delay:g}")
+        return (f"StateSpaceLoop(dt={self.dt:g} s, max_voltage={self.max_voltage:g} V, "
+                f"input_error={'estimated' if self.estimates_input_error else 'no'}, {', '.join(extras)},\n"
+                f"  controller={self.controller!r},\n  observer={self.observer!r})")

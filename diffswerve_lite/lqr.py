@@ -13,6 +13,7 @@ from scipy.linalg import fractional_matrix_power
 from . import _checks
 from .analysis import is_stabilizable
 from .model import discretize
+from .printing import matrix_text
 
 
 def bryson(max_values, name: str = "max_values") -> np.ndarray:
@@ -112,20 +113,24 @@ class LQR:
     def reset(self) -> None:
         self.u = np.zeros(self.K.shape[0])
 
-    def calculate(self, x, r, *, trusted: bool = False) -> np.ndarray:
-        """u = K (r - x) in volts; x is one state (3,) or trials as columns (3, trials).
-
-        ``trusted=True`` skips the input checks: for a caller, such as the loop, whose x and r
-        are already checked float arrays.
-        """
-        if not trusted:
-            x = _checks.batch(x, "x", self.K.shape[1])
-            r = _checks.vector(r, "r", self.K.shape[1])
+    def calculate(self, x, r) -> np.ndarray:
+        """u = K (r - x) in volts; x is one state (3,) or trials as columns (3, trials)."""
+        x = _checks.batch(x, "x", self.K.shape[1])
+        r = _checks.vector(r, "r", self.K.shape[1])
         u = self.K.dot(_checks.column_like(r, x) - x)  # .dot: @, faster on tiny arrays
-        if not trusted and not _checks.all_finite(u):
+        if not _checks.all_finite(u):
             raise ValueError("the LQR input is not finite: x and r are too large")
         self.u = u
         return u
+
+    def _calculate(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """``calculate`` without its checks, for StateSpaceLoop, which checks x and r where they come in."""
+        self.u = self.K.dot(_checks.column_like(r, x) - x)
+        return self.u
+
+    def __repr__(self) -> str:
+        return (f"LQR(dt={self.dt:g} s, Q diagonal {matrix_text(np.diag(self.Q), 0)}, "
+                f"R diagonal {matrix_text(np.diag(self.R), 0)},\n  K =\n{matrix_text(self.K)})")
 
     def latency_compensate(self, delay: float) -> None:
         """WPILib's latency compensation: K <- K (A_d - B_d K)^(delay/dt) for a measurement

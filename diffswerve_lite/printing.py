@@ -72,6 +72,14 @@ def fmt(value, digits: int = 4, sci: bool = False) -> str:
                            formatter={"all": lambda v: fmt(v, digits, sci)})
 
 
+def matrix_text(matrix, indent: int = 4) -> str:
+    """A matrix as indented rows with 4 significant digits, for the objects' reprs."""
+    matrix = np.asarray(matrix, float)
+    matrix = np.where(np.abs(matrix) < 5e-5, 0.0, matrix) + 0.0  # what prints as 0 at 4 decimals: no "-0."
+    text = np.array2string(matrix, precision=4, suppress_small=True, max_line_width=100)
+    return "\n".join(" " * indent + line for line in text.splitlines())
+
+
 def print_versions() -> None:
     """The project's version and the versions of the libraries doing the math."""
     import platform
@@ -86,3 +94,17 @@ def print_versions() -> None:
         except PackageNotFoundError:  # pragma: no cover - every one is a dependency
             parts.append(f"{name} (not installed)")
     print(", ".join(parts))
+
+
+# A turn summary as one table row (notebooks 07 and 08): ``TURN_SUMMARY_HEADER`` above the rows.
+TURN_SUMMARY_HEADER = "  settled at  overshoot    peak |u|  end |u|  end |s|  end |dw|  end |dth|"
+
+
+def turn_summary_row(summary) -> str:
+    """One ``TurnSummary`` (``diffswerve_lite.turn_summary``) as a row under ``TURN_SUMMARY_HEADER``."""
+    if not all(hasattr(summary, name) for name in ("settled", "settling_time", "final_angle_error")):
+        raise TypeError(f"summary must be a TurnSummary (from turn_summary), got {type(summary).__name__}")
+    settle = "not settled" if not summary.settled else f"{summary.settling_time:.3f} s"
+    return (f"{settle:>12s} {summary.overshoot:8.2f} % {summary.peak_voltage:7.2f} V "
+            f"{summary.final_peak_voltage:7.2f} V {summary.final_common_speed:8.2f} "
+            f"{summary.final_wheel_speed_error:8.2f} {summary.final_angle_error:7.4f}")

@@ -9,8 +9,8 @@ import numpy as np
 
 from . import _checks
 from .coupled import FrictionPlant
-from .design import PAPER_DESIGN, Design, delay_in_steps
-from .loop import StateSpaceLoop
+from .design import PAPER_DESIGN, Design
+from .loop import StateSpaceLoop, delay_in_steps
 from .model import discretize
 
 # simulate refuses runs whose arrays would need more memory than this (bytes); raise it
@@ -42,9 +42,19 @@ class SimulationResult:
     r: np.ndarray
     loop: StateSpaceLoop
 
+    @property
+    def trials(self) -> int:
+        """How many trials the run holds (1 for a run whose arrays have no trials axis)."""
+        return self.x.shape[0] if self.x.ndim == 3 else 1
+
+    def __repr__(self) -> str:
+        shapes = ", ".join(f"{name} {getattr(self, name).shape}" for name in ("x", "y", "xhat", "u", "r"))
+        return (f"SimulationResult({len(self.t)} steps of {self.loop.dt:g} s, t = {self.t[0]:g} .. {self.t[-1]:g} s, "
+                f"{self.trials} trial{'s' if self.trials != 1 else ''}; {shapes})")
+
 
 def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=None, x0=None, trials=1,
-             seed=0, measurement_delay=0.0, sensor_std=None) -> SimulationResult:
+             seed=0, measurement_delay=0.0, sensor_std=None, squeeze: bool = True) -> SimulationResult:
     """Run ``design``'s loop on ``plant`` (the controller's model) for len(references) steps.
 
     The scenario: the true state evolves with ``true_plant`` (default: the model itself),
@@ -56,6 +66,9 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
     plant's zero-order hold), but a whole number of periods for a design whose latency
     compensation or delay-aware estimate is built for that delay. With ``trials=N`` the N noisy
     runs are stepped together, as columns of one (3, N) estimate.
+
+    ``squeeze`` (as python-control's): True drops the trials axis of a one-trial run, so that
+    its arrays are (steps, k); False keeps it, (1, steps, k). A run of N > 1 trials keeps it always.
     """
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
@@ -73,6 +86,8 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
         raise ValueError(f"references must have shape (steps, {n}), got shape {references.shape}")
     x0 = np.zeros(n) if x0 is None else _checks.vector(x0, "x0", n)
     trials = _checks.count(trials, "trials", 1, "a positive integer")
+    if not isinstance(squeeze, (bool, np.bool_)):
+        raise TypeError(f"squeeze must be True or False, got {squeeze!r}")
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer, got {type(seed).__name__}")
     if seed < 0:
@@ -138,9 +153,9 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
         us[k] = loop.u
         x = step_true(x, loop.u)  # the true plant moves on
 
-    def arrange(a):  # (steps, k, trials) -> (trials, steps, k), or (steps, k) for one trial
+    def arrange(a):  # (steps, k, trials) -> (trials, steps, k), or (steps, k) for one trial squeezed
         a = a.transpose(2, 0, 1)
-        return a[0] if trials == 1 else a
+        return a[0] if trials == 1 and squeeze else a
 
     return SimulationResult(t=np.arange(steps) * dt, x=arrange(xs), y=arrange(ys),
                             xhat=arrange(xhats), u=arrange(us), r=references.copy(), loop=loop)
@@ -281,16 +296,6 @@ class TurnSummary:
     @property
     def settled(self) -> bool:
         return math.isfinite(self.settling_time)
-
-    def row(self) -> str:
-        settle = "not settled" if not self.settled else f"{self.settling_time:.3f} s"
-        return (f"{settle:>12s} {self.overshoot:8.2f} % {self.peak_voltage:7.2f} V "
-                f"{self.final_peak_voltage:7.2f} V {self.final_common_speed:8.2f} {self.final_wheel_speed_error:8.2f}"
-                f" {self.final_angle_error:7.4f}")
-
-
-TURN_SUMMARY_HEADER = "  settled at  overshoot    peak |u|  end |u|  end |s|  end |dw|  end |dth|"
-
 
 def turn_summary(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
                  band: float = 0.02) -> TurnSummary:

@@ -238,9 +238,9 @@ def test_latency_compensate_rejects_negative_delay(plant):
 
 @pytest.fixture
 def loop(plant):
-    lp = ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
-                           ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT),
-                           ds.PlantInversionFeedforward(plant, DT))
+    lp = ds.StateSpaceLoop(controller=ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
+                           feedforward=ds.PlantInversionFeedforward(plant, DT),
+                           observer=ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT))
     lp.reset([1.0, 1.0, 0.2])
     lp.set_next_r([5.0, 5.0, 0.3])
     lp.correct([1.0, 1.0, 0.2])
@@ -249,7 +249,7 @@ def loop(plant):
 
 
 def snapshot(lp):
-    return (lp.xhat.copy(), lp.kalman.P.copy(), lp.next_r.copy(), lp.u.copy(),
+    return (lp.xhat.copy(), lp.observer.P.copy(), lp.next_r.copy(), lp.u.copy(),
             lp.feedforward.r.copy())
 
 
@@ -280,9 +280,8 @@ def test_loop_reset_rejects_bad_trials(loop):
                                                 (NAN, ValueError), ("12", TypeError)])
 def test_max_voltage(plant, max_voltage, error):
     with pytest.raises(error, match="max_voltage must"):
-        ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
-                          ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT),
-                          ds.PlantInversionFeedforward(plant, DT), max_voltage)
+        ds.StateSpaceLoop(ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT), ds.PlantInversionFeedforward(plant, DT),
+                          ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT), max_voltage)
     with pytest.raises(error, match="max_voltage must"):
         ds.desaturate([1.0, 2.0], max_voltage)
     with pytest.raises(error, match="max_voltage must"):
@@ -291,8 +290,11 @@ def test_max_voltage(plant, max_voltage, error):
 
 def test_loop_component_types(plant):
     lqr = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT)
-    with pytest.raises(TypeError, match="kalman must be a KalmanFilter"):
-        ds.StateSpaceLoop(plant, lqr, lqr, ds.PlantInversionFeedforward(plant, DT))
+    with pytest.raises(TypeError, match="observer must be a KalmanFilter, got LQR"):
+        ds.StateSpaceLoop(controller=lqr, feedforward=ds.PlantInversionFeedforward(plant, DT), observer=lqr)
+    with pytest.raises(TypeError, match="controller must be a LQR, got PlantInversionFeedforward"):
+        ds.StateSpaceLoop(ds.PlantInversionFeedforward(plant, DT), lqr, ds.KalmanFilter(plant, (0.1,) * 3,
+                                                                                          (0.01,) * 3, DT))
 
 
 @pytest.mark.parametrize("kwargs, error, match", [

@@ -117,9 +117,10 @@ def test_desaturate_keeps_the_ratio():
 
 
 def make_loop(plant, max_voltage=12.0):
-    return ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
-                             ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), DT),
-                             ds.PlantInversionFeedforward(plant, DT), max_voltage)
+    return ds.StateSpaceLoop(controller=ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
+                             feedforward=ds.PlantInversionFeedforward(plant, DT),
+                             observer=ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), DT),
+                             max_voltage=max_voltage)
 
 
 def test_loop_reset_and_step(plant):
@@ -137,10 +138,9 @@ def test_loop_reset_and_step(plant):
 
 
 def test_loop_rejects_components_for_another_period(plant):
-    with pytest.raises(ValueError, match="kalman.dt must equal lqr.dt"):
-        ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
-                          ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), 0.01),
-                          ds.PlantInversionFeedforward(plant, DT))
+    with pytest.raises(ValueError, match="observer.dt must equal controller.dt"):
+        ds.StateSpaceLoop(ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT), ds.PlantInversionFeedforward(plant, DT),
+                          ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), 0.01))
 
 
 def test_simulate_tracks_a_reachable_reference(plant):
@@ -196,16 +196,30 @@ def test_current_reference_feedback_tracks_a_consistent_profile_exactly(plant):
     assert np.abs(nxt.x[1:, 0] - r[:-1, 0]).max() > 10.0  # rad/s of overshoot
 
 
-def test_input_error_loop_needs_the_augmented_filter(plant):
+def test_the_loop_estimates_an_input_error_with_an_augmented_observer(plant):
     lqr, ff = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT), ds.PlantInversionFeedforward(plant, DT)
-    with pytest.raises(ValueError, match="kalman was designed for a plant with 3 states, expected 5"):
-        ds.InputErrorLoop(plant, lqr, ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT), ff)
+    plain = ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT))
+    assert not plain.estimates_input_error and plain.input_error is None
     augmented = ds.augment_with_input_error(plant)
     assert augmented.state_labels[3:] == ["V_top_error", "V_bottom_error"]
-    loop = ds.InputErrorLoop(plant, lqr, ds.KalmanFilter(augmented, (0.1,) * 3 + (1.0, 1.0), (0.01,) * 3, DT), ff)
+    loop = ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(augmented, (0.1,) * 3 + (1.0, 1.0), (0.01,) * 3, DT))
+    assert loop.estimates_input_error
     loop.reset([1.0, 2.0, 3.0])
     np.testing.assert_array_equal(loop.xhat, [1.0, 2.0, 3.0])
     np.testing.assert_array_equal(loop.input_error, [0.0, 0.0])
+    # The estimate is subtracted from u: a known input error of 1 V on the top motor lowers its input by 1 V.
+    loop.observer.xhat = [1.0, 2.0, 3.0, 1.0, 0.0]
+    loop.set_next_r([1.0, 2.0, 3.0])
+    loop.predict()
+    without = ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT))
+    without.reset([1.0, 2.0, 3.0])
+    without.set_next_r([1.0, 2.0, 3.0])
+    without.predict()
+    np.testing.assert_allclose(loop.u, without.u - [1.0, 0.0], atol=1e-12)
+    with pytest.raises(ValueError, match=r"observer was designed for a plant with 4 states, expected 3 "
+                                         r"\(the controller's\) or 5"):
+        ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(control.ss(np.eye(4) * -1, np.ones((4, 2)), np.eye(3, 4), 0),
+                                                   (0.1,) * 4, (0.01,) * 3, DT))
 
 
 @pytest.mark.parametrize("x_max, dt", [((20.0, 20.0, 0.001), 0.005), ((100.0, 100.0, 1e-4), 0.005)])

@@ -58,12 +58,18 @@ def test_stability_boundaries():
     # The first improved loop (velocity gain 0.99994) is unstable with any delay, compensated by
     # WPILib or not; the delay-aware estimate keeps it stable over every delay searched; the
     # shipped design (a slow input-error estimate) and the gentle paper loop tolerate delays.
-    assert max_stable_delay(PLANT, VARIANTS["plain"]) == 0
-    assert max_stable_delay(PLANT, VARIANTS["lqr_compensated"]) == 0
-    assert max_stable_delay(PLANT, VARIANTS["delay_aware"], max_steps=20) == 20
-    assert max_stable_delay(PLANT, ds.FIRST_IMPROVED_DESIGN.replace(dt=0.005)) == 0
-    assert max_stable_delay(PLANT, ds.IMPROVED_DESIGN) == 5
-    assert max_stable_delay(PLANT, ds.PAPER_DESIGN, max_steps=10) == 10
+    # In seconds, searched in whole loop periods (up to max_delay = 0.2 s by default).
+    assert max_stable_delay(PLANT, VARIANTS["plain"]) == 0.0
+    assert max_stable_delay(PLANT, VARIANTS["lqr_compensated"]) == 0.0
+    assert max_stable_delay(PLANT, VARIANTS["delay_aware"], max_delay=0.4) == pytest.approx(0.4)
+    assert max_stable_delay(PLANT, ds.FIRST_IMPROVED_DESIGN.replace(dt=0.005)) == 0.0
+    assert max_stable_delay(PLANT, ds.IMPROVED_DESIGN) == pytest.approx(5 * 0.02)
+    assert max_stable_delay(PLANT, ds.PAPER_DESIGN) == pytest.approx(0.2)
+    # None: not even an up-to-date measurement is stable (the first improved design on a module whose
+    # K_a is 30 % below the model's: issue 17).
+    light = ds.plant_model(ds.ModuleConstants(ka=0.0007))
+    assert delayed_loop_radius(PLANT, ds.FIRST_IMPROVED_DESIGN, true_plant=light) >= 1.0
+    assert max_stable_delay(PLANT, ds.FIRST_IMPROVED_DESIGN, true_plant=light) is None
 
 
 @pytest.mark.parametrize("name, delay, unstable", [("plain", 0.02, True), ("lqr_compensated", 0.02, True),
@@ -89,17 +95,19 @@ def test_bad_input():
         delayed_loop_matrix(PLANT, {"dt": 0.02})
     with pytest.raises(ValueError, match="whole number of loop periods"):
         delayed_loop_matrix(PLANT, ds.PAPER_DESIGN, 0.013)
-    with pytest.raises(ValueError, match="max_steps must be at most"):
-        max_stable_delay(PLANT, ds.PAPER_DESIGN, max_steps=10**6)
+    with pytest.raises(ValueError, match=r"max_delay must be at most MAX_DELAY_STEPS = 250 loop periods"):
+        max_stable_delay(PLANT, ds.PAPER_DESIGN, max_delay=10**6)
+    with pytest.raises(ValueError, match="max_delay must be a whole number of loop periods"):
+        max_stable_delay(PLANT, ds.PAPER_DESIGN, max_delay=0.03)
     one_state = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0]], [[0.0, 0.0]])
     with pytest.raises(ValueError, match=r"true_plant must have the same numbers .* got \(1, 2, 1\)"):
         delayed_loop_matrix(PLANT, ds.PAPER_DESIGN, true_plant=one_state)
 
 
 @pytest.mark.parametrize("call, match", [
-    (lambda: max_stable_delay(PLANT, VARIANTS["delay_aware"], max_steps=200),
-     r"max_steps = 200 and a delay-aware estimate \(up to 201 delayed loops\) would take about \d+ s"),
-    (lambda: max_stable_delay(PLANT, ds.PAPER_DESIGN, max_steps=200), r"max_steps = 200 \(up to 201"),
+    (lambda: max_stable_delay(PLANT, VARIANTS["delay_aware"], max_delay=4.0),
+     r"max_delay = 4.0 s and a delay-aware estimate \(up to 201 delayed loops\) would take about \d+ s"),
+    (lambda: max_stable_delay(PLANT, ds.PAPER_DESIGN, max_delay=4.0), r"max_delay = 4.0 s \(up to 201"),
     (lambda: delayed_loop_radius(PLANT, VARIANTS["delay_aware"], 200 * 0.02), r"measurement_delay = 4.0 s \(200"),
 ])
 def test_delay_searches_too_big_are_refused_before_they_start(call, match):

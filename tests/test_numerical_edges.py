@@ -225,12 +225,12 @@ def test_desaturate_checks_u(u, match):
 
 # 7. the delay sets the work per step ------------------------------------------------------
 
-def test_measurement_delay_steps_is_bounded(plant):
+def test_the_loops_measurement_delay_is_bounded(plant):
     design = ds.PAPER_DESIGN
     too_many = loop_module.MAX_DELAY_STEPS + 1
-    with pytest.raises(ValueError, match=r"measurement_delay_steps must be an integer from 0 to MAX_DELAY_STEPS"):
-        ds.StateSpaceLoop(plant, design.lqr(plant), design.kalman(plant),
-                          ds.PlantInversionFeedforward(plant, DT), measurement_delay_steps=10**7)
+    with pytest.raises(ValueError, match=r"measurement_delay must be at most MAX_DELAY_STEPS = 250 loop periods"):
+        ds.StateSpaceLoop(design.lqr(plant), ds.PlantInversionFeedforward(plant, DT), design.kalman(plant),
+                          measurement_delay=10**7 * DT)
     references = np.zeros((too_many + 1, 3))  # a run longer than the delay
     with pytest.raises(ValueError, match="MAX_DELAY_STEPS"):
         ds.simulate(plant, references, design.replace(delay_aware_estimate=True),
@@ -303,12 +303,12 @@ def test_loop_predict_refuses_and_keeps_state(plant):
     lp = paper_loop(plant)
     lp.set_next_r([1e150, -1e150, 1e150])
     lp.correct([-1e150, 1e150, -1e150])
-    before = (lp.xhat.copy(), lp.u.copy(), lp.feedforward.r.copy(), lp.lqr.u.copy())
+    before = (lp.xhat.copy(), lp.u.copy(), lp.feedforward.r.copy(), lp.controller.u.copy())
     try:
         lp.predict()
     except ValueError as error:
         assert "not finite" in str(error)
-        for a, b in zip(before, (lp.xhat, lp.u, lp.feedforward.r, lp.lqr.u)):
+        for a, b in zip(before, (lp.xhat, lp.u, lp.feedforward.r, lp.controller.u)):
             np.testing.assert_array_equal(a, b)
     else:
         assert np.isfinite(lp.u).all() and np.abs(lp.u).max() <= 12.0

@@ -142,9 +142,9 @@ def test_feedforward_matches(case):
 def run_both_loops(plant, dt, x_max, u_max, state_std, meas_std, references, max_voltage=12.0):
     """Step our loop and WPILib's in lockstep on the same true plant and measurements."""
     wp_loop, _ = wpilib_loop(plant, dt, x_max, u_max, state_std, meas_std, max_voltage)
-    loop = ds.StateSpaceLoop(plant, ds.LQR(plant, x_max, u_max, dt),
-                             ds.KalmanFilter(plant, state_std, meas_std, dt),
-                             ds.PlantInversionFeedforward(plant, dt), max_voltage)
+    loop = ds.StateSpaceLoop(controller=ds.LQR(plant, x_max, u_max, dt),
+                             feedforward=ds.PlantInversionFeedforward(plant, dt),
+                             observer=ds.KalmanFilter(plant, state_std, meas_std, dt), max_voltage=max_voltage)
     sampled = ds.discretize(plant, dt)
     x0 = np.array([1.0, -1.0, 0.05])
     loop.reset(x0)
@@ -233,7 +233,7 @@ def test_random_physical_designs_match():
         wp_ff.reset(r0)
         assert_close(ff.calculate(r1), wp_ff.calculate(r1))
         wp_loop, _ = wpilib_loop(plant, dt, x_max, u_max, state_std, meas_std)
-        loop = ds.StateSpaceLoop(plant, lqr, kf, ds.PlantInversionFeedforward(plant, dt))
+        loop = ds.StateSpaceLoop(lqr, ds.PlantInversionFeedforward(plant, dt), kf)
         loop.reset(np.zeros(3))
         wp_loop.reset(np.zeros(3))
         sampled, x, r = ds.discretize(plant, dt), np.zeros(3), np.array([0.0, 0.0, 1.0])
