@@ -96,15 +96,19 @@ def print_versions() -> None:
     print(", ".join(parts))
 
 
-# A turn summary as one table row (notebooks 07 and 08): ``TURN_SUMMARY_HEADER`` above the rows.
-TURN_SUMMARY_HEADER = "  settled at  overshoot    peak |u|  end |u|  end |s|  end |dw|  end |dth|"
+# A turn summary as one table row (notebooks 07 and 08): ``TURN_SUMMARY_HEADER`` above the rows, each
+# label right-aligned over its column.
+TURN_SUMMARY_HEADER = (f"{'settled at':>12s}{'overshoot':>11s}{'peak |u|':>10s}{'end |u|':>10s}{'end |s|':>9s}"
+                       f"{'end |dw|':>9s}{'end |dth|':>10s}")
 
 
 def turn_summary_row(summary) -> str:
-    """One ``TurnSummary`` (``diffswerve_lite.turn_summary``) as a row under ``TURN_SUMMARY_HEADER``."""
+    """One ``TurnSummary`` (``diffswerve_lite.turn_summary``) as a row under ``TURN_SUMMARY_HEADER``:
+    settling time (s), overshoot (%), peak |u| (V), and at the end of the run |u| (V), the common-mode
+    speed |s| and the wheel-speed error |dw| (motor rad/s) and the angle error |dth| (rad)."""
     if not all(hasattr(summary, name) for name in ("settled", "settling_time", "final_angle_error")):
         raise TypeError(f"summary must be a TurnSummary (from turn_summary), got {type(summary).__name__}")
     settle = "not settled" if not summary.settled else f"{summary.settling_time:.3f} s"
     return (f"{settle:>12s} {summary.overshoot:8.2f} % {summary.peak_voltage:7.2f} V "
             f"{summary.final_peak_voltage:7.2f} V {summary.final_common_speed:8.2f} "
-            f"{summary.final_wheel_speed_error:8.2f} {summary.final_angle_error:7.4f}")
+            f"{summary.final_wheel_speed_error:8.2f} {summary.final_angle_error:9.4f}")

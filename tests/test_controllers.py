@@ -229,3 +229,34 @@ def test_gain_refinement_is_silent_and_small_where_its_solve_is_ill_conditioned(
     lqr = ds.LQR(plant, x_max, (12, 12), dt)
     K_dlqr, _, _ = control.dlqr(lqr.A_d, lqr.B_d, lqr.Q, lqr.R)
     np.testing.assert_allclose(lqr.K, K_dlqr, rtol=0, atol=1e-5 * np.abs(K_dlqr).max())
+
+
+def test_reprs_show_the_matrices(plant):
+    loop = ds.IMPROVED_DESIGN.loop(plant)
+    text = repr(loop)
+    assert text.startswith("StateSpaceLoop(dt=0.02 s, max_voltage=12 V, input_error=estimated")
+    for row in loop.controller.K:  # the LQR's K, row by row, at 4 decimals
+        assert " ".join(f"{v:.4f}" for v in row) in " ".join(repr(loop.controller).split())
+    assert "steady-state K =" in repr(loop.observer) and "5 states" in repr(loop.observer)
+    assert "-0." not in repr(loop.feedforward).replace("-0.0", "")  # no "-0." for what prints as zero
+    result = ds.simulate(plant, np.zeros((10, 3)), trials=3)
+    assert repr(result) == ("SimulationResult(10 steps of 0.02 s, t = 0 .. 0.18 s, 3 trials; x (3, 10, 3), "
+                            "y (3, 10, 3), xhat (3, 10, 3), u (3, 10, 2), r (10, 3))")
+
+
+def test_simulate_squeeze_keeps_or_drops_the_trials_axis_as_python_control(plant):
+    refs = np.tile([0.0, 0.0, 0.5], (20, 1))
+    squeezed, kept = ds.simulate(plant, refs), ds.simulate(plant, refs, squeeze=False)
+    assert squeezed.x.shape == (20, 3) and kept.x.shape == (1, 20, 3) and kept.u.shape == (1, 20, 2)
+    np.testing.assert_array_equal(kept.x[0], squeezed.x)
+    assert ds.simulate(plant, refs, trials=2, squeeze=True).x.shape == (2, 20, 3)  # N > 1 keeps it always
+    with pytest.raises(TypeError, match="squeeze must be True or False"):
+        ds.simulate(plant, refs, squeeze="no")
+
+
+def test_turn_summary_row_lines_up_under_its_header(plant):
+    run = ds.simulate(plant, ds.profiled_turn(ds.ModuleConstants(), 0.02, math.pi / 2), ds.IMPROVED_DESIGN)
+    row = ds.printing.turn_summary_row(ds.turn_summary(run, math.pi / 2))
+    assert len(row) == len(ds.printing.TURN_SUMMARY_HEADER)
+    with pytest.raises(TypeError, match="summary must be a TurnSummary"):
+        ds.printing.turn_summary_row(run)
