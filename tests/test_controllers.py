@@ -117,9 +117,10 @@ def test_desaturate_keeps_the_ratio():
 
 
 def make_loop(plant, max_voltage=12.0):
-    return ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
-                             ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), DT),
-                             ds.PlantInversionFeedforward(plant, DT), max_voltage)
+    return ds.StateSpaceLoop(controller=ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
+                             feedforward=ds.PlantInversionFeedforward(plant, DT),
+                             observer=ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), DT),
+                             max_voltage=max_voltage)
 
 
 def test_loop_reset_and_step(plant):
@@ -137,10 +138,9 @@ def test_loop_reset_and_step(plant):
 
 
 def test_loop_rejects_components_for_another_period(plant):
-    with pytest.raises(ValueError, match="kalman.dt must equal lqr.dt"):
-        ds.StateSpaceLoop(plant, ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT),
-                          ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), 0.01),
-                          ds.PlantInversionFeedforward(plant, DT))
+    with pytest.raises(ValueError, match="observer.dt must equal controller.dt"):
+        ds.StateSpaceLoop(ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT), ds.PlantInversionFeedforward(plant, DT),
+                          ds.KalmanFilter(plant, (0.1, 0.1, 0.1), (0.01, 0.01, 0.01), 0.01))
 
 
 def test_simulate_tracks_a_reachable_reference(plant):
@@ -196,16 +196,30 @@ def test_current_reference_feedback_tracks_a_consistent_profile_exactly(plant):
     assert np.abs(nxt.x[1:, 0] - r[:-1, 0]).max() > 10.0  # rad/s of overshoot
 
 
-def test_input_error_loop_needs_the_augmented_filter(plant):
+def test_the_loop_estimates_an_input_error_with_an_augmented_observer(plant):
     lqr, ff = ds.LQR(plant, (0.1, 0.1, 0.01), (12, 12), DT), ds.PlantInversionFeedforward(plant, DT)
-    with pytest.raises(ValueError, match="kalman was designed for a plant with 3 states, expected 5"):
-        ds.InputErrorLoop(plant, lqr, ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT), ff)
+    plain = ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT))
+    assert not plain.estimates_input_error and plain.input_error is None
     augmented = ds.augment_with_input_error(plant)
     assert augmented.state_labels[3:] == ["V_top_error", "V_bottom_error"]
-    loop = ds.InputErrorLoop(plant, lqr, ds.KalmanFilter(augmented, (0.1,) * 3 + (1.0, 1.0), (0.01,) * 3, DT), ff)
+    loop = ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(augmented, (0.1,) * 3 + (1.0, 1.0), (0.01,) * 3, DT))
+    assert loop.estimates_input_error
     loop.reset([1.0, 2.0, 3.0])
     np.testing.assert_array_equal(loop.xhat, [1.0, 2.0, 3.0])
     np.testing.assert_array_equal(loop.input_error, [0.0, 0.0])
+    # The estimate is subtracted from u: a known input error of 1 V on the top motor lowers its input by 1 V.
+    loop.observer.xhat = [1.0, 2.0, 3.0, 1.0, 0.0]
+    loop.set_next_r([1.0, 2.0, 3.0])
+    loop.predict()
+    without = ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(plant, (0.1,) * 3, (0.01,) * 3, DT))
+    without.reset([1.0, 2.0, 3.0])
+    without.set_next_r([1.0, 2.0, 3.0])
+    without.predict()
+    np.testing.assert_allclose(loop.u, without.u - [1.0, 0.0], atol=1e-12)
+    with pytest.raises(ValueError, match=r"observer was designed for a plant with 4 states, expected 3 "
+                                         r"\(the controller's\) or 5"):
+        ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(control.ss(np.eye(4) * -1, np.ones((4, 2)), np.eye(3, 4), 0),
+                                                   (0.1,) * 4, (0.01,) * 3, DT))
 
 
 @pytest.mark.parametrize("x_max, dt", [((20.0, 20.0, 0.001), 0.005), ((100.0, 100.0, 1e-4), 0.005)])
@@ -215,3 +229,34 @@ def test_gain_refinement_is_silent_and_small_where_its_solve_is_ill_conditioned(
     lqr = ds.LQR(plant, x_max, (12, 12), dt)
     K_dlqr, _, _ = control.dlqr(lqr.A_d, lqr.B_d, lqr.Q, lqr.R)
     np.testing.assert_allclose(lqr.K, K_dlqr, rtol=0, atol=1e-5 * np.abs(K_dlqr).max())
+
+
+def test_reprs_show_the_matrices(plant):
+    loop = ds.IMPROVED_DESIGN.loop(plant)
+    text = repr(loop)
+    assert text.startswith("StateSpaceLoop(dt=0.02 s, max_voltage=12 V, input_error=estimated")
+    for row in loop.controller.K:  # the LQR's K, row by row, at 4 decimals
+        assert " ".join(f"{v:.4f}" for v in row) in " ".join(repr(loop.controller).split())
+    assert "steady-state K =" in repr(loop.observer) and "5 states" in repr(loop.observer)
+    assert "-0." not in repr(loop.feedforward).replace("-0.0", "")  # no "-0." for what prints as zero
+    result = ds.simulate(plant, np.zeros((10, 3)), trials=3)
+    assert repr(result) == ("SimulationResult(10 steps of 0.02 s, t = 0 .. 0.18 s, 3 trials; x (3, 10, 3), "
+                            "y (3, 10, 3), xhat (3, 10, 3), u (3, 10, 2), r (10, 3))")
+
+
+def test_simulate_squeeze_keeps_or_drops_the_trials_axis_as_python_control(plant):
+    refs = np.tile([0.0, 0.0, 0.5], (20, 1))
+    squeezed, kept = ds.simulate(plant, refs), ds.simulate(plant, refs, squeeze=False)
+    assert squeezed.x.shape == (20, 3) and kept.x.shape == (1, 20, 3) and kept.u.shape == (1, 20, 2)
+    np.testing.assert_array_equal(kept.x[0], squeezed.x)
+    assert ds.simulate(plant, refs, trials=2, squeeze=True).x.shape == (2, 20, 3)  # N > 1 keeps it always
+    with pytest.raises(TypeError, match="squeeze must be True or False"):
+        ds.simulate(plant, refs, squeeze="no")
+
+
+def test_turn_summary_row_lines_up_under_its_header(plant):
+    run = ds.simulate(plant, ds.profiled_turn(ds.ModuleConstants(), 0.02, math.pi / 2), ds.IMPROVED_DESIGN)
+    row = ds.printing.turn_summary_row(ds.turn_summary(run, math.pi / 2))
+    assert len(row) == len(ds.printing.TURN_SUMMARY_HEADER)
+    with pytest.raises(TypeError, match="summary must be a TurnSummary"):
+        ds.printing.turn_summary_row(run)
