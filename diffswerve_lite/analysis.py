@@ -6,11 +6,14 @@ from enum import Enum
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks
 
 
 class Stability(str, Enum):
+    """The three answers of ``stability``; ``str()`` gives the words, e.g. "marginally stable"."""
+
     ASYMPTOTICALLY_STABLE = "asymptotically stable"
     MARGINALLY_STABLE = "marginally stable"
     UNSTABLE = "unstable"
@@ -37,42 +40,114 @@ def _pair(A, B, discrete, names=("A", "B")):
     return A, B
 
 
-def controllability_matrix(plant) -> np.ndarray:
-    """R = [B, AB, ..., A^(n-1) B] (eq. 25), from python-control's ctrb."""
+def controllability_matrix(plant: control.StateSpace) -> np.ndarray:
+    """R = [B, AB, ..., A^(n-1) B] (eq. 25), from python-control's ctrb.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The plant (continuous or sampled).
+
+    Returns
+    -------
+    numpy.ndarray
+        R, shape (n, n m).
+    """
     A, B, _ = _matrices(plant)
     return control.ctrb(A, B)
 
 
-def observability_matrix(plant) -> np.ndarray:
-    """O = [C; CA; ...; CA^(n-1)] (eq. 27), from python-control's obsv."""
+def observability_matrix(plant: control.StateSpace) -> np.ndarray:
+    """O = [C; CA; ...; CA^(n-1)] (eq. 27), from python-control's obsv.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The plant (continuous or sampled).
+
+    Returns
+    -------
+    numpy.ndarray
+        O, shape (n p, n).
+    """
     A, _, C = _matrices(plant)
     return control.obsv(A, C)
 
 
-def controllability_rank(plant) -> int:
-    """rank(R); the plant is controllable when it equals the number of states (eq. 26)."""
+def controllability_rank(plant: control.StateSpace) -> int:
+    """rank(R); the plant is controllable when it equals the number of states (eq. 26).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The plant (continuous or sampled).
+
+    Returns
+    -------
+    int
+        The rank of the controllability matrix.
+    """
     return int(np.linalg.matrix_rank(controllability_matrix(plant)))
 
 
-def observability_rank(plant) -> int:
-    """rank(O); the plant is observable when it equals the number of states (eq. 28)."""
+def observability_rank(plant: control.StateSpace) -> int:
+    """rank(O); the plant is observable when it equals the number of states (eq. 28).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The plant (continuous or sampled).
+
+    Returns
+    -------
+    int
+        The rank of the observability matrix.
+    """
     return int(np.linalg.matrix_rank(observability_matrix(plant)))
 
 
-def eigenvalues(plant) -> np.ndarray:
-    """Eigenvalues of A (the poles), sorted by real part, largest first."""
+def eigenvalues(plant: control.StateSpace) -> np.ndarray:
+    """Eigenvalues of A (the poles), sorted by real part, largest first.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The plant (continuous or sampled).
+
+    Returns
+    -------
+    numpy.ndarray
+        The n eigenvalues (complex), 1/s for a continuous plant.
+    """
     A, _, _ = _matrices(plant)
     eig = np.linalg.eigvals(A)
     return eig[np.argsort(-eig.real, kind="stable")]
 
 
-def stability(plant, *, tol: float = 1e-9) -> Stability:
+def stability(plant: control.StateSpace, *, tol: float = 1e-9) -> Stability:
     """Classify a plant's stability; discrete plants (dt > 0) use the unit circle.
 
     Continuous: asymptotically stable when every Re(lambda) < 0. Discrete: every |z| < 1.
     Marginally stable when the eigenvalues on the boundary are semisimple (as many
     independent eigenvectors as repeats, so no t*e^(lambda t) growth) and the rest are
     inside. Anything else is unstable.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The plant (continuous, or discrete when its dt > 0).
+    tol : float
+        The margin on Re(s) = 0 or |z| = 1 within which an eigenvalue is on the boundary.
+
+    Returns
+    -------
+    Stability
+        ASYMPTOTICALLY_STABLE, MARGINALLY_STABLE or UNSTABLE.
+
+    Raises
+    ------
+    ValueError
+        If tol is not positive or not below 0.5.
     """
     A, _, _ = _matrices(plant)
     tol = _checks.positive_scalar(tol, "tol")
@@ -94,11 +169,32 @@ def stability(plant, *, tol: float = 1e-9) -> Stability:
     return Stability.MARGINALLY_STABLE
 
 
-def is_stabilizable(A, B, *, discrete: bool = True) -> bool:
+def is_stabilizable(A: ArrayLike, B: ArrayLike, *, discrete: bool = True) -> bool:
     """True when every mode of A outside the stable region is controllable through B.
 
     The PBH test: rank [lambda I - A, B] = n for each such eigenvalue lambda. python-control
     has no stabilizability test, so it is written out; WPILib's IsStabilizable is the same.
+
+    Parameters
+    ----------
+    A : array_like
+        The system matrix, shape (n, n).
+    B : array_like
+        The input matrix, shape (n, m).
+    discrete : bool
+        True: A is sampled (the stable region is |z| < 1); False: continuous (Re(s) < 0).
+
+    Returns
+    -------
+    bool
+        True when (A, B) is stabilizable.
+
+    Raises
+    ------
+    ValueError
+        If the shapes do not match or B holds a non-finite number.
+    TypeError
+        If discrete is not True or False.
     """
     A, B = _pair(A, B, discrete)
     n = A.shape[0]
@@ -109,8 +205,28 @@ def is_stabilizable(A, B, *, discrete: bool = True) -> bool:
     return True
 
 
-def is_detectable(A, C, *, discrete: bool = True) -> bool:
-    """True when every mode of A outside the stable region shows in the output C x."""
+def is_detectable(A: ArrayLike, C: ArrayLike, *, discrete: bool = True) -> bool:
+    """True when every mode of A outside the stable region shows in the output C x.
+
+    Parameters
+    ----------
+    A : array_like
+        The system matrix, shape (n, n).
+    C : array_like
+        The output matrix, shape (p, n).
+    discrete : bool
+        True: A is sampled (the stable region is |z| < 1); False: continuous (Re(s) < 0).
+
+    Returns
+    -------
+    bool
+        True when (A, C) is detectable (the dual of ``is_stabilizable``).
+
+    Raises
+    ------
+    ValueError
+        If the shapes do not match.
+    """
     A = _checks.square_matrix(A, "A")
     C = _checks.float_array(C, "C")
     if C.ndim != 2 or C.shape[1] != A.shape[0] or C.shape[0] == 0:

@@ -33,6 +33,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks
 from .model import INPUT_NAMES, STATE_NAMES, ModuleConstants, discretize
@@ -44,11 +45,24 @@ MAX_MODE_RATIO = 1e6  # ka_differential / ka_common (or its inverse): M^-1 keeps
 class CoupledConstants:
     """Physical constants of one module with coupled modes and static friction.
 
-    kv: V per (rad/s) of motor speed, both motors, both modes (eq. 22).
-    ka_common: V per (rad/s^2) of common-mode (steering) motor acceleration.
-    ka_differential: V per (rad/s^2) of differential-mode (driving) motor acceleration.
-    turn_ratio: module rad per motor rad of the common mode (eq. 24).
-    ks: static-friction voltage per motor, V (0: no friction, the plant is linear).
+    Parameters
+    ----------
+    kv : float
+        V per (rad/s) of motor speed, both motors, both modes (eq. 22).
+    ka_common : float
+        V per (rad/s^2) of common-mode (steering) motor acceleration.
+    ka_differential : float
+        V per (rad/s^2) of differential-mode (driving) motor acceleration.
+    turn_ratio : float
+        Module rad per motor rad of the common mode (eq. 24).
+    ks : float
+        Static-friction voltage per motor, V (0: no friction, the plant is linear).
+
+    Raises
+    ------
+    ValueError
+        If a constant is out of range, or ka_differential / ka_common is outside
+        1/MAX_MODE_RATIO to MAX_MODE_RATIO (the model would be numerically singular).
     """
 
     kv: float = 0.023
@@ -57,7 +71,7 @@ class CoupledConstants:
     turn_ratio: float = 1 / 28
     ks: float = 0.0
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("kv", "ka_common", "ka_differential"):
             object.__setattr__(self, name, _checks.positive_scalar(getattr(self, name), name))
         object.__setattr__(self, "turn_ratio", _checks.finite_scalar(self.turn_ratio, "turn_ratio"))
@@ -83,10 +97,33 @@ class CoupledConstants:
 
     @classmethod
     def from_mode_ratio(cls, mode_ratio: float, base: ModuleConstants | None = None,
-                        ks: float = 0.0) -> "CoupledConstants":
-        """Constants whose ka_differential / ka_common is ``mode_ratio``, around ``base``'s K_a:
-        ka_common = ka / sqrt(ratio), ka_differential = ka * sqrt(ratio) (their geometric mean
-        stays the paper's ka, so neither mode is favoured)."""
+                        ks: float = 0.0) -> CoupledConstants:
+        """Constants whose ka_differential / ka_common is ``mode_ratio``, around ``base``'s K_a.
+
+        ka_common = ka / sqrt(ratio), ka_differential = ka * sqrt(ratio): their geometric mean
+        stays the paper's ka, so neither mode is favoured.
+
+        Parameters
+        ----------
+        mode_ratio : float
+            ka_differential / ka_common, 1/MAX_MODE_RATIO to MAX_MODE_RATIO.
+        base : ModuleConstants, optional
+            Where kv, ka and turn_ratio come from; ``ModuleConstants()`` when None.
+        ks : float
+            Static-friction voltage per motor, V.
+
+        Returns
+        -------
+        CoupledConstants
+            The coupled constants.
+
+        Raises
+        ------
+        TypeError
+            If base is not a ModuleConstants.
+        ValueError
+            If mode_ratio is not positive or out of range.
+        """
         base = ModuleConstants() if base is None else base
         if not isinstance(base, ModuleConstants):
             raise TypeError(f"base must be a ModuleConstants, got {type(base).__name__}")
@@ -110,8 +147,13 @@ class CoupledConstants:
         return np.array([[a + b, a - b], [a - b, a + b]]) / 2
 
     def paper_constants(self) -> ModuleConstants:
-        """The paper's uncoupled model closest to this one: one K_a for both modes, equal to
-        ka_common (the mode that steers)."""
+        """The paper's uncoupled model closest to this one.
+
+        Returns
+        -------
+        ModuleConstants
+            One K_a for both modes, equal to ka_common (the mode that steers).
+        """
         return ModuleConstants(kv=self.kv, ka=self.ka_common, turn_ratio=self.turn_ratio)
 
 
@@ -121,6 +163,21 @@ def coupled_plant_model(constants: CoupledConstants | None = None) -> control.St
     v_dot = M^-1 (V - K_v v) and theta_dot = turn_ratio (v_top + v_bottom) / 2 (eq. 12); K_s is
     left out (it is not linear; ``FrictionPlant`` adds it). Still a 3-state, 2-input, 3-output
     model with C = I, D = 0, so every WPILib tool takes it as a LinearSystem_3_2_3.
+
+    Parameters
+    ----------
+    constants : CoupledConstants, optional
+        The module's constants; ``CoupledConstants()`` when None (the paper's model).
+
+    Returns
+    -------
+    control.StateSpace
+        The continuous plant, named like ``plant_model``'s.
+
+    Raises
+    ------
+    TypeError
+        If constants is not a CoupledConstants.
     """
     constants = CoupledConstants() if constants is None else constants
     if not isinstance(constants, CoupledConstants):
@@ -139,18 +196,33 @@ class FrictionPlant:
 
     ``simulate(..., true_plant=FrictionPlant(constants))`` steps it with ``sampled(dt).step``.
 
-    ks_feedforward (V per motor, default 0): friction compensation below the loop: it adds
-    ks_feedforward volts in the direction the motor turns (the direction it is commanded, while
-    it is at rest), clipped to +-max_voltage. The loop neither sees nor models it, so its Kalman
-    filter still predicts with the loop's own input. (A TalonFX's kS is not this: Phoenix 6
-    applies it only in its own closed-loop modes, not to a plain voltage request.)
-
     Limitation: K_s acts per motor. While the wheel spins the two motors turn opposite ways, so
     their friction is purely differential and steering (the common mode) sees none; a real
     wheel's scrub on the floor, which resists steering, is not modelled (notebook 09).
+
+    Parameters
+    ----------
+    constants : CoupledConstants
+        The true module's constants, ks included.
+    ks_feedforward : float
+        Friction compensation below the loop, V per motor (default 0): it adds ks_feedforward
+        volts in the direction the motor turns (the direction it is commanded, while it is at
+        rest), clipped to +-max_voltage. The loop neither sees nor models it, so its Kalman
+        filter still predicts with the loop's own input. (A TalonFX's kS is not this: Phoenix 6
+        applies it only in its own closed-loop modes, not to a plain voltage request.)
+    max_voltage : float
+        The clip on the compensated voltage, V.
+
+    Raises
+    ------
+    TypeError
+        If constants is not a CoupledConstants.
+    ValueError
+        If ks_feedforward is negative or max_voltage is not positive.
     """
 
-    def __init__(self, constants: CoupledConstants, ks_feedforward: float = 0.0, max_voltage: float = 12.0):
+    def __init__(self, constants: CoupledConstants, ks_feedforward: float = 0.0,
+                 max_voltage: float = 12.0) -> None:
         if not isinstance(constants, CoupledConstants):
             raise TypeError(f"constants must be a CoupledConstants, got {type(constants).__name__}")
         ks_feedforward = _checks.finite_scalar(ks_feedforward, "ks_feedforward")
@@ -163,7 +235,19 @@ class FrictionPlant:
         self.nstates, self.ninputs, self.noutputs = 3, 2, 3
         self.C, self.D = np.eye(3), np.zeros((3, 2))
 
-    def sampled(self, dt: float) -> "SampledFrictionPlant":
+    def sampled(self, dt: float) -> SampledFrictionPlant:
+        """The plant stepped one loop period at a time.
+
+        Parameters
+        ----------
+        dt : float
+            The loop period, s.
+
+        Returns
+        -------
+        SampledFrictionPlant
+            Its ``step(x, u)`` gives the state dt later.
+        """
         return SampledFrictionPlant(self, dt)
 
     def __repr__(self) -> str:
@@ -187,11 +271,25 @@ class SampledFrictionPlant:
     With the two motors coupled, that is a box-constrained problem in f (the 2x2 B_d block is
     symmetric positive definite, so it has one solution); it is solved exactly by trying the
     nine combinations of (+K_s, -K_s, held at 0) per motor.
+
+    Parameters
+    ----------
+    plant : FrictionPlant
+        The continuous friction plant.
+    dt : float
+        The loop period, s.
+
+    Raises
+    ------
+    TypeError
+        If plant is not a FrictionPlant.
+    ValueError
+        If dt is not positive.
     """
 
     _CASES = [(a, b) for a in (1.0, -1.0, 0.0) for b in (1.0, -1.0, 0.0)]  # +ks, -ks, held at 0
 
-    def __init__(self, plant: FrictionPlant, dt: float):
+    def __init__(self, plant: FrictionPlant, dt: float) -> None:
         if not isinstance(plant, FrictionPlant):
             raise TypeError(f"plant must be a FrictionPlant, got {type(plant).__name__}")
         self.dt = _checks.positive_scalar(dt, "dt")
@@ -215,8 +313,21 @@ class SampledFrictionPlant:
         u = _checks.batch(u, "u", 2, _checks.columns_of(x))
         return x, np.broadcast_to(_checks.column_like(u, x), (2,) + x.shape[1:]).copy()
 
-    def compensated(self, x, u) -> np.ndarray:
-        """The voltage the motors get: u plus the motor controller's ks_feedforward."""
+    def compensated(self, x: ArrayLike, u: ArrayLike) -> np.ndarray:
+        """The voltage the motors get: u plus the motor controller's ks_feedforward.
+
+        Parameters
+        ----------
+        x : array_like
+            The state (rad/s, rad/s, rad), shape (3,) or (3, trials).
+        u : array_like
+            The loop's voltage per motor, V, shape (2,) or (2, trials) (a (2,) u is shared by every trial).
+
+        Returns
+        -------
+        numpy.ndarray
+            The motors' voltages, V, shaped like u's columns.
+        """
         return self._compensated(*self._checked(x, u))
 
     def _compensated(self, x, u) -> np.ndarray:
@@ -226,8 +337,21 @@ class SampledFrictionPlant:
         direction = np.where(v != 0.0, np.sign(v), np.sign(u))
         return np.clip(u + self.ks_feedforward * direction, -self.max_voltage, self.max_voltage)
 
-    def friction(self, x, u) -> np.ndarray:
-        """The friction voltage per motor held over the next sample, shaped like u."""
+    def friction(self, x: ArrayLike, u: ArrayLike) -> np.ndarray:
+        """The friction voltage per motor held over the next sample.
+
+        Parameters
+        ----------
+        x : array_like
+            The state (rad/s, rad/s, rad), shape (3,) or (3, trials).
+        u : array_like
+            The loop's voltage per motor, V, shape (2,) or (2, trials) (a (2,) u is shared by every trial).
+
+        Returns
+        -------
+        numpy.ndarray
+            The friction voltage, V, each within +-ks, shaped like u's columns.
+        """
         return self._friction(*self._checked(x, u))
 
     def _friction(self, x, u) -> np.ndarray:
@@ -258,8 +382,21 @@ class SampledFrictionPlant:
             raise RuntimeError("friction step: no consistent friction voltage (please report)")
         return np.clip(chosen, -ks, ks)
 
-    def step(self, x, u) -> np.ndarray:
-        """The state one dt later, from x (3,) or (3, trials) under u (2,) or (2, trials) volts."""
+    def step(self, x: ArrayLike, u: ArrayLike) -> np.ndarray:
+        """The state one dt later, from x under u.
+
+        Parameters
+        ----------
+        x : array_like
+            The state (rad/s, rad/s, rad), shape (3,) or (3, trials).
+        u : array_like
+            The loop's voltage per motor, V, shape (2,) or (2, trials) (a (2,) u is shared by every trial).
+
+        Returns
+        -------
+        numpy.ndarray
+            The next state, shaped like x.
+        """
         x, u = self._checked(x, u)
         u = self._compensated(x, u)
         if self.ks == 0.0:

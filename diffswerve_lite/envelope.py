@@ -14,6 +14,7 @@ turn is 0.0017 rad, well inside the estimate's noise, and no controller settles 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +29,27 @@ MAX_POINTS = 2000  # a bigger sweep is refused: each point is a simulation and t
 
 
 def settling_band(angle: float, band: float = 0.02, floor: float = 0.01) -> float:
-    """The settling band as a fraction of |angle|: max(band, floor / |angle|)."""
+    """The settling band as a fraction of |angle|: max(band, floor / |angle|).
+
+    Parameters
+    ----------
+    angle : float
+        The turn, rad (nonzero).
+    band : float
+        The band as a fraction of |angle|.
+    floor : float
+        The band's absolute floor, rad (zero or positive).
+
+    Returns
+    -------
+    float
+        The fraction of |angle|, below 1.
+
+    Raises
+    ------
+    ValueError
+        If angle is zero, floor is negative, or the band would not be less than the turn.
+    """
     angle = _checks.finite_scalar(angle, "angle")
     band = _checks.positive_scalar(band, "band")
     floor = _checks.finite_scalar(floor, "floor")
@@ -44,10 +65,23 @@ def settling_band(angle: float, band: float = 0.02, floor: float = 0.01) -> floa
 class TurnEnvelope:
     """A sweep; every array is indexed [constants, dt, angle, wheel speed fraction].
 
-    settle: worst settling time over the trials, s, every band (theta, both mode speeds, the
-    input: ``turn_settling_time``; inf: not settled in the run).
-    band_limit: least time to enter the band and stay (wheel free), s.
-    held_limit: the same with (v_top - v_bottom)/2 held at the wheel speed, s.
+    Parameters
+    ----------
+    constants : tuple of ModuleConstants
+        The constant sets swept.
+    dts : tuple of float
+        The loop periods swept, s.
+    angles : tuple of float
+        The turn angles swept, rad.
+    fractions : tuple of float
+        The wheel speeds swept, fractions of each set's free speed.
+    settle : numpy.ndarray
+        Worst settling time over the trials, s, every band (theta, both mode speeds, the
+        input: ``turn_settling_time``; inf: not settled in the run).
+    band_limit : numpy.ndarray
+        Least time to enter the band and stay (wheel free), s.
+    held_limit : numpy.ndarray
+        The same with (v_top - v_bottom)/2 held at the wheel speed, s.
     """
 
     constants: tuple
@@ -69,11 +103,50 @@ class TurnEnvelope:
         return self.settle / self.held_limit
 
 
-def turn_envelope(constants=(ModuleConstants(),), dts=(0.02,), angles=(math.pi / 2,), fractions=(0.0,), *,
+def turn_envelope(constants: Sequence[ModuleConstants] = (ModuleConstants(),), dts: Sequence[float] = (0.02,),
+                  angles: Sequence[float] = (math.pi / 2,), fractions: Sequence[float] = (0.0,), *,
                   design: Design = IMPROVED_DESIGN, trials: int = 3, seed: int = 0, band: float = 0.02,
                   floor: float = 0.01, hold: float = 0.5) -> TurnEnvelope:
-    """Sweep ``design`` over constant sets, loop periods ``dts`` (s), turn ``angles`` (rad) and
-    wheel speeds (``fractions`` of each set's free speed); see the module docstring."""
+    """Sweep ``design`` over constant sets, loop periods, turn angles and wheel speeds.
+
+    At each point: the worst settling time of a few noisy trials on ``profiled_turn``, and the
+    two least times the sampled model allows (see the module docstring).
+
+    Parameters
+    ----------
+    constants : sequence of ModuleConstants
+        The constant sets.
+    dts : sequence of float
+        The loop periods, s.
+    angles : sequence of float
+        The turn angles, rad.
+    fractions : sequence of float
+        The wheel speeds, fractions of each set's free speed, in [0, 1).
+    design : Design
+        The design simulated at each point.
+    trials : int
+        Noisy trials per point (the worst counts).
+    seed : int
+        The noise's seed.
+    band : float
+        The settling band, a fraction of |angle| (``settling_band``).
+    floor : float
+        The band's absolute floor, rad.
+    hold : float
+        How long the profiled turn holds its end, s (``profiled_turn``).
+
+    Returns
+    -------
+    TurnEnvelope
+        The sweep.
+
+    Raises
+    ------
+    TypeError
+        If constants holds something else than ModuleConstants, or design is not a Design.
+    ValueError
+        If a value is out of range or the sweep has more than ``MAX_POINTS`` points.
+    """
     constants, dts, angles, fractions = (_checks.sequence(v, name) for v, name in (
         (constants, "constants"), (dts, "dts"), (angles, "angles"), (fractions, "fractions")))
     for c in constants:

@@ -23,17 +23,28 @@ STATE_UNITS = ("rad/s", "rad/s", "rad")
 class ModuleConstants:
     """Motor and gearing constants of one differential swerve module (eqs. 22-24).
 
-    kv: motor velocity constant, V per (rad/s) of motor speed (eq. 22).
-    ka: motor acceleration constant, V per (rad/s^2) of motor acceleration (eq. 23).
-    turn_ratio: module rad per motor rad of the common mode, theta_dot = turn_ratio *
+    Parameters
+    ----------
+    kv : float
+        Motor velocity constant, V per (rad/s) of motor speed (eq. 22).
+    ka : float
+        Motor acceleration constant, V per (rad/s^2) of motor acceleration (eq. 23).
+    turn_ratio : float
+        Module rad per motor rad of the common mode, theta_dot = turn_ratio *
         (v_top + v_bottom) / 2 (eq. 24). Any finite value; 0 makes theta uncontrollable.
+
+    Raises
+    ------
+    ValueError
+        If kv or ka is not a positive finite number, turn_ratio is not finite, or kv/ka,
+        1/ka or ka/kv leaves the float range.
     """
 
     kv: float = 0.023
     ka: float = 0.001
     turn_ratio: float = 1 / 28
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         # Frozen dataclass: store the checked float values with object.__setattr__.
         object.__setattr__(self, "kv", _checks.positive_scalar(self.kv, "kv"))
         object.__setattr__(self, "ka", _checks.positive_scalar(self.ka, "ka"))
@@ -52,7 +63,23 @@ class ModuleConstants:
         return self.ka / self.kv
 
     def free_speed(self, voltage: float = 12.0) -> float:
-        """Steady motor speed in rad/s under a constant ``voltage`` (eq. 7 with v_dot = 0)."""
+        """Steady motor speed under a constant voltage (eq. 7 with v_dot = 0).
+
+        Parameters
+        ----------
+        voltage : float
+            The constant motor voltage, V.
+
+        Returns
+        -------
+        float
+            The motor speed, rad/s (voltage / kv).
+
+        Raises
+        ------
+        ValueError
+            If voltage is not finite, or voltage / kv overflows.
+        """
         speed = _checks.finite_scalar(voltage, "voltage") / self.kv
         if not math.isfinite(speed):
             raise ValueError(f"voltage / kv overflows: voltage = {voltage} is too large")
@@ -60,7 +87,23 @@ class ModuleConstants:
 
 
 def plant_model(constants: ModuleConstants | None = None) -> control.StateSpace:
-    """The continuous plant of eqs. 16-21 as a python-control StateSpace."""
+    """The continuous plant of eqs. 16-21 as a python-control StateSpace.
+
+    Parameters
+    ----------
+    constants : ModuleConstants, optional
+        The module's constants; ``ModuleConstants()`` (the paper's) when None.
+
+    Returns
+    -------
+    control.StateSpace
+        The plant, states ``STATE_NAMES`` (eq. 3), inputs ``INPUT_NAMES`` (eq. 4), y = x.
+
+    Raises
+    ------
+    TypeError
+        If constants is not a ModuleConstants.
+    """
     if constants is None:
         constants = ModuleConstants()
     if not isinstance(constants, ModuleConstants):
@@ -79,7 +122,25 @@ def plant_model(constants: ModuleConstants | None = None) -> control.StateSpace:
 
 
 def discretize(plant: control.StateSpace, dt: float) -> control.StateSpace:
-    """Zero-order-hold discretization, as WPILib's DiscretizeAB (A_d = e^(A dt))."""
+    """Zero-order-hold discretization, as WPILib's DiscretizeAB (A_d = e^(A dt)).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A continuous plant.
+    dt : float
+        The sample period, s.
+
+    Returns
+    -------
+    control.StateSpace
+        The sampled plant (its ``dt`` is the sample period).
+
+    Raises
+    ------
+    ValueError
+        If dt is not positive, or so large that e^(A dt) overflows.
+    """
     plant = _checks.continuous_plant(plant)
     dt = _checks.positive_scalar(dt, "dt")
     with np.errstate(all="ignore"):  # an overflow is refused just below, with its cause
@@ -96,6 +157,17 @@ def augment_with_input_error(plant: control.StateSpace) -> control.StateSpace:
     x_dot = A x + B (u + e), e_dot = 0, y = C x + D u. A Kalman filter on this plant estimates
     e, and the loop subtracts it (WPILib's input-error estimation): a 20 % error in kv, say,
     becomes an input error the loop cancels instead of a steady-state error.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A continuous plant with n states and m inputs.
+
+    Returns
+    -------
+    control.StateSpace
+        The augmented plant, n + m states (the last m named ``<input>_error``), the same inputs
+        and outputs.
     """
     plant = _checks.continuous_plant(plant)
     n, m = plant.nstates, plant.ninputs

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks
 from .model import discretize
@@ -15,11 +16,30 @@ PHASE_ENDS = tuple(int(n) for n in np.cumsum([n for n, _, _ in FORCED_PHASES]))
 MAX_SAMPLES = 1_000_000  # step_response's limit on samples (each one is a simulated time step)
 
 
-def step_response(plant, t_final: float = 0.5, samples: int = 501) -> control.TimeResponseData:
+def step_response(plant: control.StateSpace, t_final: float = 0.5, samples: int = 501) -> control.TimeResponseData:
     """Unit (1 V) step on each input in turn, from rest, through python-control.
 
     ``outputs`` has shape (3 outputs, 2 inputs, samples). Scale by a voltage for a
     bigger step: the plant is linear.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A continuous plant.
+    t_final : float
+        The length of the response, s.
+    samples : int
+        The number of time points, 2 to ``MAX_SAMPLES``.
+
+    Returns
+    -------
+    control.TimeResponseData
+        The response: ``time`` (s), ``outputs`` and ``states``, one trace per input.
+
+    Raises
+    ------
+    ValueError
+        If t_final is not positive, samples is out of range, or the response overflows.
     """
     plant = _checks.continuous_plant(plant)
     t_final = _checks.positive_scalar(t_final, "t_final")
@@ -32,10 +52,25 @@ def step_response(plant, t_final: float = 0.5, samples: int = 501) -> control.Ti
     return response
 
 
-def forced_schedule(dt: float):
+def forced_schedule(dt: float) -> tuple[np.ndarray, np.ndarray]:
     """The section 3.5 input: 5 samples of 12 V on both motors, 495 of +12/-12 V, 500 of 0 V.
 
-    Returns (t, U): t in seconds, shape (1000,); U in volts, shape (2, 1000).
+    Parameters
+    ----------
+    dt : float
+        The sample period, s.
+
+    Returns
+    -------
+    t : numpy.ndarray
+        The sample times, s, shape (1000,).
+    U : numpy.ndarray
+        The inputs, V, shape (2, 1000).
+
+    Raises
+    ------
+    ValueError
+        If dt is not positive or so large that the times overflow.
     """
     dt = _checks.positive_scalar(dt, "dt")
     if dt * (PHASE_ENDS[-1] + 1) > np.finfo(float).max:
@@ -44,11 +79,30 @@ def forced_schedule(dt: float):
     return np.arange(U.shape[1]) * dt, U
 
 
-def forced_response(plant, dt: float, x0=None) -> control.TimeResponseData:
+def forced_response(plant: control.StateSpace, dt: float, x0: ArrayLike | None = None) -> control.TimeResponseData:
     """Response of the sampled plant (zero-order hold at ``dt``) to ``forced_schedule(dt)``.
 
     ``states[:, k]`` is the state after k input samples, k = 0..1000, so the response has
     one sample more than the schedule: the state once the last 0 V sample has acted.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A continuous plant.
+    dt : float
+        The sample period of the zero-order hold, s.
+    x0 : array_like, optional
+        The initial state (rad/s, rad/s, rad); rest when None.
+
+    Returns
+    -------
+    control.TimeResponseData
+        The response: ``time`` (s), ``inputs`` (V), ``states`` and ``outputs``, 1001 samples.
+
+    Raises
+    ------
+    ValueError
+        If dt is not positive, x0 has the wrong length, or the response overflows.
     """
     plant = _checks.continuous_plant(plant)
     t, U = forced_schedule(dt)

@@ -28,7 +28,9 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
+import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks
 from .coupled import CoupledConstants, coupled_plant_model
@@ -50,10 +52,23 @@ def _interval(value, name: str, *, minimum: float, positive: bool = False) -> tu
 class UncertaintySet:
     """How far the true module may be from the model a design was built on.
 
-    ka_common, ka_differential, kv: (low, high) factors, true / model, for each mode's
-    acceleration constant and for the back-EMF constant. ks: (low, high) static friction of the
-    true motors, V (simulation only). measurement_age: (low, high), in loop periods: how old
-    a measurement is when the loop reads it (fractions included).
+    Parameters
+    ----------
+    ka_common, ka_differential : tuple of float
+        (low, high) factors, true / model, for each mode's acceleration constant.
+    kv : tuple of float
+        (low, high) factors, true / model, for the back-EMF constant.
+    ks : tuple of float
+        (low, high) static friction of the true motors, V (simulation only).
+    measurement_age : tuple of float
+        (low, high), in loop periods: how old a measurement is when the loop reads it
+        (fractions included).
+
+    Raises
+    ------
+    ValueError
+        If an interval is not (low, high) with low <= high in its range (factors positive,
+        ks and ages at least 0).
     """
 
     ka_common: tuple = (0.3, 3.0)
@@ -62,23 +77,40 @@ class UncertaintySet:
     ks: tuple = (0.0, 0.3)
     measurement_age: tuple = (0.0, 1.0)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("ka_common", "ka_differential", "kv"):
             object.__setattr__(self, name, _interval(getattr(self, name), name, minimum=0.0, positive=True))
         object.__setattr__(self, "ks", _interval(self.ks, "ks", minimum=0.0))
         object.__setattr__(self, "measurement_age", _interval(self.measurement_age, "measurement_age", minimum=0.0))
 
     def describe(self) -> str:
-        """One line, for a notebook or a generated file's header."""
+        """One line, for a notebook or a generated file's header.
+
+        Returns
+        -------
+        str
+            The set in words.
+        """
         def span(pair, unit=""):
             return f"{pair[0]:g} to {pair[1]:g}{unit}"
         return (f"each mode's K_a {span(self.ka_common)} (common) and {span(self.ka_differential)} (differential) "
                 f"times the model's, K_v {span(self.kv)} times, K_s {span(self.ks, ' V')}, "
                 f"measurements {span(self.measurement_age)} loop periods old")
 
-    def grid(self, points: int = 5) -> dict:
-        """The linear parameters on a grid: ``points`` per K_a axis (log-spaced), 3 for K_v and
-        for the measurement age (low, middle, high), as flat arrays of equal length."""
+    def grid(self, points: int = 5) -> dict[str, np.ndarray]:
+        """The linear parameters on a grid, as flat arrays of equal length.
+
+        Parameters
+        ----------
+        points : int
+            Points per K_a axis (log-spaced), 2 to 50; K_v and the measurement age get 3 each
+            (low, middle, high).
+
+        Returns
+        -------
+        dict of str to numpy.ndarray
+            ka_common, ka_differential, kv and measurement_age: ``loop_radii``'s keywords.
+        """
         points = _checks.count(points, "points", 2, "an integer from 2 to 50", 50)
         axes = {
             "ka_common": np.geomspace(*self.ka_common, points),
@@ -89,8 +121,14 @@ class UncertaintySet:
         mesh = np.meshgrid(*axes.values(), indexing="ij")
         return {name: values.ravel() for name, values in zip(axes, mesh)}
 
-    def corners(self) -> list[dict]:
-        """Every corner of the set, K_s included: the extremes a nonlinear check runs."""
+    def corners(self) -> list[dict[str, float]]:
+        """Every corner of the set, K_s included: the extremes a nonlinear check runs.
+
+        Returns
+        -------
+        list of dict
+            32 corners, each {ka_common, ka_differential, kv, ks, measurement_age: value}.
+        """
         names = ("ka_common", "ka_differential", "kv", "ks", "measurement_age")
         return [dict(zip(names, values)) for values in itertools.product(*(getattr(self, n) for n in names))]
 
@@ -98,8 +136,24 @@ class UncertaintySet:
 UNCERTAINTY = UncertaintySet()
 
 
-def as_coupled(model) -> CoupledConstants:
-    """The model's constants as a CoupledConstants (the paper's ModuleConstants: both modes ka)."""
+def as_coupled(model: ModuleConstants | CoupledConstants) -> CoupledConstants:
+    """The model's constants as a CoupledConstants (the paper's ModuleConstants: both modes ka).
+
+    Parameters
+    ----------
+    model : ModuleConstants or CoupledConstants
+        The constants the design is built on.
+
+    Returns
+    -------
+    CoupledConstants
+        The same module; a CoupledConstants is returned as it is.
+
+    Raises
+    ------
+    TypeError
+        If model is neither.
+    """
     if isinstance(model, CoupledConstants):
         return model
     if isinstance(model, ModuleConstants):
@@ -108,30 +162,81 @@ def as_coupled(model) -> CoupledConstants:
     raise TypeError(f"model must be a ModuleConstants or a CoupledConstants, got {type(model).__name__}")
 
 
-def model_plant(model):
-    """The linear plant a design on ``model`` is built on."""
+def model_plant(model: ModuleConstants | CoupledConstants) -> control.StateSpace:
+    """The linear plant a design on ``model`` is built on.
+
+    Parameters
+    ----------
+    model : ModuleConstants or CoupledConstants
+        The constants the design is built on.
+
+    Returns
+    -------
+    control.StateSpace
+        ``plant_model`` or ``coupled_plant_model`` of it.
+    """
     if isinstance(model, ModuleConstants):
         return plant_model(model)
     return coupled_plant_model(as_coupled(model))
 
 
-def true_constants(model, *, ka_common: float = 1.0, ka_differential: float = 1.0, kv: float = 1.0,
-                   ks: float = 0.0) -> CoupledConstants:
-    """One true module of the family: the model's constants scaled by the factors, with K_s."""
+def true_constants(model: ModuleConstants | CoupledConstants, *, ka_common: float = 1.0,
+                   ka_differential: float = 1.0, kv: float = 1.0, ks: float = 0.0) -> CoupledConstants:
+    """One true module of the family: the model's constants scaled by the factors, with K_s.
+
+    Parameters
+    ----------
+    model : ModuleConstants or CoupledConstants
+        The constants the design is built on.
+    ka_common, ka_differential, kv : float
+        Factors, true / model.
+    ks : float
+        The true motors' static friction, V.
+
+    Returns
+    -------
+    CoupledConstants
+        The true module.
+    """
     base = as_coupled(model)
     return CoupledConstants(kv=base.kv * kv, ka_common=base.ka_common * ka_common,
                             ka_differential=base.ka_differential * ka_differential,
                             turn_ratio=base.turn_ratio, ks=ks)
 
 
-def loop_radii(model, design: Design, *, ka_common=1.0, ka_differential=1.0, kv=1.0, measurement_age=0.0,
+def loop_radii(model: ModuleConstants | CoupledConstants, design: Design, *, ka_common: ArrayLike = 1.0,
+               ka_differential: ArrayLike = 1.0, kv: ArrayLike = 1.0, measurement_age: ArrayLike = 0.0,
                assumed_delay: float = 0.0) -> np.ndarray:
     """Spectral radius of ``design``'s loop, built on ``model``, on each true plant.
 
-    ka_common, ka_differential, kv: factors (true / model), arrays that broadcast together with
-    measurement_age (in loop periods, any real from 0). assumed_delay (s, whole periods): the
-    delay the design's loop is built for (its latency compensation or delay-aware estimate).
-    Returns the radii in the broadcast shape: below 1 stable.
+    The linear closed loop: reference held, no saturation, no noise, no friction.
+
+    Parameters
+    ----------
+    model : ModuleConstants or CoupledConstants
+        The constants the design is built on.
+    design : Design
+        The design whose loop is checked.
+    ka_common, ka_differential, kv : array_like
+        Factors (true / model), arrays that broadcast together with measurement_age.
+    measurement_age : array_like
+        How old each measurement is, in loop periods (any real from 0 to 100).
+    assumed_delay : float
+        The delay the design's loop is built for (its latency compensation or delay-aware
+        estimate), s, whole loop periods.
+
+    Returns
+    -------
+    numpy.ndarray
+        The radii in the broadcast shape: below 1 stable.
+
+    Raises
+    ------
+    TypeError
+        If design is not a Design.
+    ValueError
+        If a factor is not positive and finite, an age is out of range, the arrays do not
+        broadcast, or assumed_delay is not a whole number of loop periods.
     """
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
@@ -176,7 +281,19 @@ def loop_radii(model, design: Design, *, ka_common=1.0, ka_differential=1.0, kv=
 
 @dataclass(frozen=True)
 class RobustStability:
-    """The worst case of a design over an uncertainty set's grid (``robust_stability``)."""
+    """The worst case of a design over an uncertainty set's grid (``robust_stability``).
+
+    Parameters
+    ----------
+    worst_radius : float
+        The largest spectral radius on the grid: below 1 stable everywhere.
+    worst_case : dict
+        The factors (and age in periods) where it occurs.
+    stable_share : float
+        Share of the grid's plants with radius < 1.
+    nominal_radius : float
+        On the model itself, measured on time.
+    """
 
     worst_radius: float  # the largest spectral radius on the grid: below 1 stable everywhere
     worst_case: dict  # the factors (and age in periods) where it occurs
@@ -185,12 +302,35 @@ class RobustStability:
 
     @property
     def stable(self) -> bool:
+        """True when the loop is stable on every plant of the grid (worst_radius < 1)."""
         return self.worst_radius < 1.0
 
 
-def robust_stability(model, design: Design, uncertainty: UncertaintySet = UNCERTAINTY, *,
-                     points: int = 5) -> RobustStability:
-    """``loop_radii`` over ``uncertainty.grid(points)``: the worst radius and where."""
+def robust_stability(model: ModuleConstants | CoupledConstants, design: Design,
+                     uncertainty: UncertaintySet = UNCERTAINTY, *, points: int = 5) -> RobustStability:
+    """``loop_radii`` over ``uncertainty.grid(points)``: the worst radius and where.
+
+    Parameters
+    ----------
+    model : ModuleConstants or CoupledConstants
+        The constants the design is built on.
+    design : Design
+        The design whose loop is checked.
+    uncertainty : UncertaintySet
+        The family of true modules.
+    points : int
+        Points per K_a axis of the grid (``UncertaintySet.grid``).
+
+    Returns
+    -------
+    RobustStability
+        The worst radius, where it occurs, the stable share and the nominal radius.
+
+    Raises
+    ------
+    TypeError
+        If uncertainty is not an UncertaintySet or design is not a Design.
+    """
     if not isinstance(uncertainty, UncertaintySet):
         raise TypeError(f"uncertainty must be an UncertaintySet, got {type(uncertainty).__name__}")
     grid = uncertainty.grid(points)

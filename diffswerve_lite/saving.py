@@ -17,9 +17,24 @@ from __future__ import annotations
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 
 
-def without_widget_views(model, path=None, contents_manager=None, **kwargs) -> None:
-    """A pre-save hook (jupyter_server's ContentsManager): remove, in place, every widget-view output
-    of a notebook model whose widget state is not saved with it."""
+def without_widget_views(model: dict, path: str | None = None, contents_manager: object = None,
+                         **kwargs: object) -> None:
+    """A pre-save hook (jupyter_server's ContentsManager): drop the widget views a notebook cannot show.
+
+    Every widget-view output of a notebook model whose widget state is not saved with it is
+    removed, in place; any other model is left alone.
+
+    Parameters
+    ----------
+    model : dict
+        The contents model being saved (jupyter_server's: "type", "content", ...).
+    path : str, optional
+        Its path (unused: the hook's signature).
+    contents_manager : object, optional
+        The ContentsManager saving it (unused).
+    **kwargs : object
+        Whatever else jupyter_server passes (unused).
+    """
     if model.get("type") != "notebook" or not isinstance(model.get("content"), dict):
         return
     notebook = model["content"]
