@@ -29,9 +29,20 @@ MAX_STEPS = 100_000  # a turn that needs longer than this is treated as unreacha
 
 @dataclass(frozen=True)
 class TurnPlan:
-    """A planned turn: ``steps`` samples of input ``u`` (steps, 2) volts, states ``x`` (steps + 1, 3).
+    """A planned turn: ``steps`` samples of input ``u``, and the states ``x`` they give.
 
     float(plan) is its duration in seconds.
+
+    Parameters
+    ----------
+    time : float
+        The duration, s.
+    steps : int
+        The number of input samples.
+    u : numpy.ndarray
+        The inputs, V, shape (steps, 2).
+    x : numpy.ndarray
+        The states (rad/s, rad/s, rad), shape (steps + 1, 3).
     """
 
     time: float
@@ -274,8 +285,10 @@ def _floor_steps(constants, dt, angle, wheel_speed, max_voltage, hold_wheel_spee
 def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_speed: float = 0.0,
                       max_voltage: float = 12.0, band: float = 0.0,
                       hold_wheel_speed: bool = False) -> TurnPlan:
-    """The least time (s) in which the sampled model turns from [w, -w, 0] by ``angle``,
-    w = wheel_speed (motor rad/s), with |V_top|, |V_bottom| <= max_voltage at every sample.
+    """The least time in which the sampled model turns by ``angle`` within the voltage limit.
+
+    The turn starts from [w, -w, 0], w = wheel_speed (motor rad/s), with |V_top|, |V_bottom|
+    <= max_voltage at every sample.
 
     band = 0 (default): exact arrival at rest, x_N = [w, -w, angle]; the shortest N whose LP
     is feasible (bisection: a reachable target can be held).
@@ -289,6 +302,35 @@ def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wh
 
     hold_wheel_speed=True: (v_top - v_bottom)/2 = w at every sample, as a reference that keeps
     the robot driving must; the turn then has max_voltage - kv*|w| volts of common mode.
+
+    Parameters
+    ----------
+    constants : ModuleConstants
+        The module's constants.
+    dt : float
+        The loop period, s.
+    angle : float
+        The turn, rad.
+    wheel_speed : float
+        w, the wheel's motor speed, rad/s: the turn starts from [w, -w, 0].
+    max_voltage : float
+        The limit on |V_top| and |V_bottom|, V.
+    band : float
+        0 for an exact arrival, else the settling band as a fraction of |angle|, in [0, 1).
+    hold_wheel_speed : bool
+        True: (v_top - v_bottom)/2 stays at w at every sample.
+
+    Returns
+    -------
+    TurnPlan
+        The plan: its time (s), steps, inputs u and states x.
+
+    Raises
+    ------
+    ValueError
+        If a value is out of range, or the turn cannot be reached in ``MAX_STEPS`` samples.
+    TypeError
+        If hold_wheel_speed is not True or False.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     band = _checks.finite_scalar(band, "band")
@@ -323,8 +365,9 @@ def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wh
 
 def continuous_turn_limit(constants: ModuleConstants, angle: float, *, wheel_speed: float = 0.0,
                           max_voltage: float = 12.0, hold_wheel_speed: bool = False) -> float:
-    """The least time (s) in which the continuous model turns by ``angle`` from [w, -w, 0] to
-    [w, -w, angle] with |V_top|, |V_bottom| <= max_voltage: the limit with no sampling at all.
+    """The least time in which the continuous model turns by ``angle``: the limit with no sampling.
+
+    From [w, -w, 0] to [w, -w, angle] with |V_top|, |V_bottom| <= max_voltage.
 
     Solved, not simulated. The voltage limits are per motor, so each motor is its own problem:
     move as far as possible in time T, starting and ending at its own speed v0. By Pontryagin's
@@ -339,6 +382,31 @@ def continuous_turn_limit(constants: ModuleConstants, angle: float, *, wheel_spe
     At rest (p = 1/4) this is WPILib's ExponentialProfile time for the common mode.
     hold_wheel_speed=True keeps (v_top - v_bottom)/2 = w throughout: the common mode alone,
     with max_voltage - kv*|w| volts, which is the at-rest formula with a smaller s.
+
+    Parameters
+    ----------
+    constants : ModuleConstants
+        The module's constants.
+    angle : float
+        The turn, rad.
+    wheel_speed : float
+        w, the wheel's motor speed, rad/s.
+    max_voltage : float
+        The limit on |V_top| and |V_bottom|, V.
+    hold_wheel_speed : bool
+        True: (v_top - v_bottom)/2 stays at w throughout.
+
+    Returns
+    -------
+    float
+        The least time, s (0 for a zero angle).
+
+    Raises
+    ------
+    ValueError
+        If turn_ratio is 0, a value is out of range, or no voltage is left after holding w.
+    TypeError
+        If hold_wheel_speed is not True or False.
     """
     _, angle, wheel_speed, max_voltage = _check_turn(constants, 1.0, angle, wheel_speed, max_voltage)
     if not isinstance(hold_wheel_speed, bool):
@@ -425,6 +493,33 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     then the other, for a first-order velocity system. Of the many minimum-time plans the LP
     admits, it is the one that pushes earliest (``_front_loaded``): full common-mode voltage
     from the first sample, one switch, at most two samples off the limit.
+
+    Parameters
+    ----------
+    constants : ModuleConstants
+        The module's constants.
+    dt : float
+        The loop period, s.
+    angle : float
+        The turn, rad.
+    wheel_speed : float
+        w, the wheel's motor speed, rad/s: the turn starts from [w, -w, 0].
+    max_voltage : float
+        The limit on |V_top| and |V_bottom|, V.
+    margin : float
+        The share of the voltage left after holding the wheel speed that the turn uses, in (0, 1].
+    hold : float
+        Seconds of the final state after the turn, to watch it settle.
+
+    Returns
+    -------
+    numpy.ndarray
+        The reference states (rad/s, rad/s, rad), shape (steps, 3).
+
+    Raises
+    ------
+    ValueError
+        If a value is out of range, or the turn needs more than ``MAX_STEPS`` samples.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     margin, hold = _check_profile(margin, hold, dt)
@@ -459,19 +554,54 @@ class ExponentialProfile:
     one way, then the other. Written here so that no notebook needs robotpy-wpimath; the tests
     compare it with wpimath's ExponentialProfileMeterVolts where that is installed. States are
     (position, velocity) tuples. Each method follows the C++ line by line.
+
+    Parameters
+    ----------
+    max_input : float
+        The input limit, V.
+    kv : float
+        V per unit of velocity.
+    ka : float
+        V per unit of acceleration.
+
+    Raises
+    ------
+    ValueError
+        If one of them is not positive and finite.
     """
 
-    def __init__(self, max_input: float, kv: float, ka: float):
+    def __init__(self, max_input: float, kv: float, ka: float) -> None:
         self.max_input = _checks.positive_scalar(max_input, "max_input")
         kv, ka = _checks.positive_scalar(kv, "kv"), _checks.positive_scalar(ka, "ka")
         self.A, self.B = -kv / ka, 1.0 / ka  # Constraints.fromCharacteristics
 
     @property
     def max_velocity(self) -> float:
+        """The top speed at max_input, in position units per second (max_input / kv)."""
         return -self.max_input * self.B / self.A
 
-    def calculate(self, t: float, current, goal) -> tuple[float, float]:
-        """The (position, velocity) of the profile ``t`` seconds after ``current``."""
+    def calculate(self, t: float, current: tuple[float, float], goal: tuple[float, float]) -> tuple[float, float]:
+        """The (position, velocity) of the profile ``t`` seconds after ``current``.
+
+        Parameters
+        ----------
+        t : float
+            The time since current, s.
+        current : tuple of float
+            (position, velocity) now.
+        goal : tuple of float
+            (position, velocity) at the end.
+
+        Returns
+        -------
+        tuple of float
+            (position, velocity) at t.
+
+        Raises
+        ------
+        ValueError
+            If the profile has no solution (a velocity beyond max_velocity, say).
+        """
         current, goal = self._state(current, "current"), self._state(goal, "goal")
         t = _checks.finite_scalar(t, "t")
         u = (-1.0 if self._should_flip_input(current, goal) else 1.0) * self.max_input
@@ -488,8 +618,26 @@ class ExponentialProfile:
             state = goal
         return self._finite(state, current, goal)
 
-    def timing(self, current, goal) -> tuple[float, float]:
-        """(inflection time, total time) in seconds: CalculateProfileTiming."""
+    def timing(self, current: tuple[float, float], goal: tuple[float, float]) -> tuple[float, float]:
+        """(inflection time, total time) in seconds: CalculateProfileTiming.
+
+        Parameters
+        ----------
+        current : tuple of float
+            (position, velocity) now.
+        goal : tuple of float
+            (position, velocity) at the end.
+
+        Returns
+        -------
+        tuple of float
+            The time of the switch and the total time, s.
+
+        Raises
+        ------
+        ValueError
+            If the profile has no solution.
+        """
         current, goal = self._state(current, "current"), self._state(goal, "goal")
         u = (-1.0 if self._should_flip_input(current, goal) else 1.0) * self.max_input
         return self._finite(self._timing(current, self._inflection_point(current, goal, u), goal, u),
@@ -575,13 +723,41 @@ class ExponentialProfile:
 
 def exponential_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_speed: float = 0.0,
                      max_voltage: float = 12.0, margin: float = 0.95, hold: float = 0.5) -> np.ndarray:
-    """The reference the robot code draws from WPILib's ExponentialProfile, as ``profiled_turn``'s
-    (steps, 3) array: row k is r_{k+1}, from x0 = [w, -w, 0].
+    """The reference the robot code draws from WPILib's ExponentialProfile, as ``profiled_turn``'s.
+
+    Row k of the (steps, 3) array is r_{k+1}, from x0 = [w, -w, 0].
 
     The profile plans theta for the common-mode voltage c = (kv/|r|) theta' + (ka/|r|) theta''
     (r = turn_ratio) with ``margin`` times the voltage left after holding the wheel speed, and is
     stepped as a robot steps it: state = calculate(dt, state, goal) once per loop period.
     It is continuous, so it does not obey the sampled model exactly (unlike profiled_turn).
+
+    Parameters
+    ----------
+    constants : ModuleConstants
+        The module's constants.
+    dt : float
+        The loop period, s.
+    angle : float
+        The turn, rad.
+    wheel_speed : float
+        w, the wheel's motor speed, rad/s: the turn starts from [w, -w, 0].
+    max_voltage : float
+        The limit on |V_top| and |V_bottom|, V.
+    margin : float
+        The share of the voltage left after holding the wheel speed that the turn uses, in (0, 1].
+    hold : float
+        Seconds of the final state after the turn, to watch it settle.
+
+    Returns
+    -------
+    numpy.ndarray
+        The reference states (rad/s, rad/s, rad), shape (steps, 3).
+
+    Raises
+    ------
+    ValueError
+        If a value is out of range, or the turn needs more than ``MAX_STEPS`` samples.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     margin, hold = _check_profile(margin, hold, dt)
@@ -618,10 +794,25 @@ def exponential_turn(constants: ModuleConstants, dt: float, angle: float, *, whe
 def optimize_module_state(angle: float, speed: float, current_angle: float) -> tuple[float, float]:
     """WPILib's SwerveModuleState.optimize, for a continuous module angle.
 
-    Returns (angle, speed) to command: the target angle moved by a whole number of turns to
-    lie within pi of ``current_angle`` (so the reference never jumps at +-pi), and if that
-    still means turning more than 90 degrees, the angle moved by half a turn and the wheel
-    speed reversed instead.
+    The target angle is moved by a whole number of turns to lie within pi of
+    ``current_angle`` (so the reference never jumps at +-pi), and if that still means turning
+    more than 90 degrees, the angle is moved by half a turn and the wheel speed reversed instead.
+
+    Parameters
+    ----------
+    angle : float
+        The target module angle, rad.
+    speed : float
+        The target wheel speed (any unit).
+    current_angle : float
+        The module's angle now, rad (continuous, not wrapped).
+
+    Returns
+    -------
+    angle : float
+        The angle to command, rad.
+    speed : float
+        The speed to command, the same unit.
     """
     angle = _checks.finite_scalar(angle, "angle")
     speed = _checks.finite_scalar(speed, "speed")
