@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import control
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
 from . import _checks
 from .model import INPUT_NAMES, STATE_NAMES
@@ -29,7 +32,8 @@ def use_style() -> None:
     """Apply the notebooks' plot style (fixed size, so the figure text nbval sees is stable).
 
     In a notebook with the inline backend, figures are also sent at twice their pixels and shown
-    at their size ("retina"), so they stay sharp on HiDPI screens."""
+    at their size ("retina"), so they stay sharp on HiDPI screens.
+    """
     plt.rcParams.update(STYLE)
     if "inline" in plt.get_backend():
         from matplotlib_inline.backend_inline import set_matplotlib_formats
@@ -55,8 +59,26 @@ def _check_response(response, name: str, field: str, ndim: int):
                         f", got {type(response).__name__}")
 
 
-def plot_step_response(response, voltage: float = 1.0):
-    """Fig. 1: each output (rows) for a ``voltage`` step on each input (columns)."""
+def plot_step_response(response: control.TimeResponseData, voltage: float = 1.0) -> Figure:
+    """Fig. 1: each output (rows) for a ``voltage`` step on each input (columns).
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        The unit step response of ``step_response``.
+    voltage : float
+        The step's size, V (the plant is linear: the response is scaled).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    TypeError
+        If response is not a step response.
+    """
     _check_response(response, "response", "outputs", 3)
     voltage = _checks.finite_scalar(voltage, "voltage")
     fig, axes = plt.subplots(3, 2, sharex=True, figsize=(8.0, 6.0))
@@ -69,8 +91,24 @@ def plot_step_response(response, voltage: float = 1.0):
     return fig
 
 
-def plot_forced_response(response):
-    """Fig. 2: motor speeds, module angle and the input schedule against time."""
+def plot_forced_response(response: control.TimeResponseData) -> Figure:
+    """Fig. 2: motor speeds, module angle and the input schedule against time.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        The response of ``forced_response``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    TypeError
+        If response is not a forced response.
+    """
     _check_response(response, "response", "states", 2)
     fig, (ax_v, ax_theta, ax_u) = plt.subplots(3, 1, sharex=True, figsize=(8.0, 6.0))
     for i in range(2):
@@ -86,8 +124,30 @@ def plot_forced_response(response):
     return fig
 
 
-def plot_states(result, trial: int = 0, axes=None):
-    """Each state: the true value, the Kalman estimate and the reference, against time."""
+def plot_states(result: SimulationResult, trial: int = 0, axes: Sequence[Axes] | None = None) -> Figure:
+    """Each state: the true value, the Kalman estimate and the reference, against time.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of ``simulate``.
+    trial : int
+        Which trial of a batch run to draw (0 for a one-trial run).
+    axes : sequence of matplotlib.axes.Axes, optional
+        Three axes to draw in; a new figure when None.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    TypeError
+        If result is not a SimulationResult or axes is not None or 3 Axes.
+    ValueError
+        If trial is not one of the run's trials.
+    """
     trial = _check_result(result, trial)
     if axes is not None and (not isinstance(axes, (list, tuple, np.ndarray)) or len(axes) != 3
                              or not all(isinstance(ax, Axes) for ax in axes)):
@@ -107,8 +167,33 @@ def plot_states(result, trial: int = 0, axes=None):
     return axes[0].figure
 
 
-def plot_inputs(result, max_voltage: float = 12.0, trial: int = 0, ax=None):
-    """Both motor voltages with the ±max_voltage limits."""
+def plot_inputs(result: SimulationResult, max_voltage: float = 12.0, trial: int = 0,
+                ax: Axes | None = None) -> Figure:
+    """Both motor voltages with the ±max_voltage limits.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of ``simulate``.
+    max_voltage : float
+        The limit drawn, V.
+    trial : int
+        Which trial of a batch run to draw (0 for a one-trial run).
+    ax : matplotlib.axes.Axes, optional
+        The axes to draw in; a new figure when None.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    TypeError
+        If result is not a SimulationResult or ax is not None or an Axes.
+    ValueError
+        If max_voltage is not positive or trial is not one of the run's trials.
+    """
     trial = _check_result(result, trial)
     max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
     if ax is not None and not isinstance(ax, Axes):
@@ -127,8 +212,30 @@ def plot_inputs(result, max_voltage: float = 12.0, trial: int = 0, ax=None):
     return ax.figure
 
 
-def plot_closed_loop(result, max_voltage: float = 12.0, trial: int = 0):
-    """States (with reference and estimate) above the voltages, sharing the time axis."""
+def plot_closed_loop(result: SimulationResult, max_voltage: float = 12.0, trial: int = 0) -> Figure:
+    """States (with reference and estimate) above the voltages, sharing the time axis.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of ``simulate``.
+    max_voltage : float
+        The voltage limit drawn, V.
+    trial : int
+        Which trial of a batch run to draw (0 for a one-trial run).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure.
+
+    Raises
+    ------
+    TypeError
+        If result is not a SimulationResult.
+    ValueError
+        If max_voltage is not positive or trial is not one of the run's trials.
+    """
     trial = _check_result(result, trial)
     max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
     fig, axes = plt.subplots(4, 1, sharex=True, figsize=(8.0, 8.0),

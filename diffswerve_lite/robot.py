@@ -55,9 +55,24 @@ CLAIMS = (
 )
 
 
-def header_claims(constants: ModuleConstants, design: Design) -> tuple:
-    """What the generated file may promise: CLAIMS for the design and constants the tests verify,
-    else only what the eigenvalue check finds for these (robust_stability over UNCERTAINTY)."""
+def header_claims(constants: ModuleConstants, design: Design) -> tuple[str, ...]:
+    """What the generated file may promise about ``design`` on ``constants``.
+
+    CLAIMS for the design and constants the tests verify, else only what the eigenvalue check
+    finds for these (robust_stability over UNCERTAINTY).
+
+    Parameters
+    ----------
+    constants : ModuleConstants
+        The module's constants.
+    design : Design
+        The design.
+
+    Returns
+    -------
+    tuple of str
+        The header's lines.
+    """
     if constants == ModuleConstants() and design == IMPROVED_DESIGN:
         return CLAIMS
     from .robust import UNCERTAINTY, robust_stability  # the check, for other designs only
@@ -145,13 +160,58 @@ def _fields(constants: ModuleConstants, design: Design, margin: float, comment: 
 
 def python_code(constants: ModuleConstants = ModuleConstants(), design: Design = IMPROVED_DESIGN,
                 margin: float = 0.95) -> str:
-    """robotpy (wpimath + numpy) source for ``design`` on a module with ``constants``; ``margin``
-    is the share of the spare voltage the turn profile may use."""
+    """robotpy (wpimath + numpy) source for ``design`` on a module with ``constants``.
+
+    Parameters
+    ----------
+    constants : ModuleConstants
+        The module's constants.
+    design : Design
+        The design (``feedback_reference="current"``, no latency compensation or delay-aware
+        estimate).
+    margin : float
+        The share of the spare voltage the turn profile may use, in (0, 1].
+
+    Returns
+    -------
+    str
+        The Python source.
+
+    Raises
+    ------
+    TypeError
+        If constants or design has the wrong type.
+    ValueError
+        If the design uses what the robot code does not implement, or margin is out of range.
+    """
     return _template("diff_swerve_controller.py.txt").substitute(_fields(constants, design, margin, "# ", "math.inf"))
 
 
 def java_code(constants: ModuleConstants = ModuleConstants(), design: Design = IMPROVED_DESIGN,
               margin: float = 0.95) -> str:
-    """WPILib Java source for ``design``, the same loop as ``python_code``."""
+    """WPILib Java source for ``design``, the same loop as ``python_code``.
+
+    Parameters
+    ----------
+    constants : ModuleConstants
+        The module's constants.
+    design : Design
+        The design (``feedback_reference="current"``, no latency compensation or delay-aware
+        estimate).
+    margin : float
+        The share of the spare voltage the turn profile may use, in (0, 1].
+
+    Returns
+    -------
+    str
+        The Java source.
+
+    Raises
+    ------
+    TypeError
+        If constants or design has the wrong type.
+    ValueError
+        If the design uses what the robot code does not implement, or margin is out of range.
+    """
     fields = _fields(constants, design, margin, "// ", "Double.POSITIVE_INFINITY")
     return _template("DiffSwerveModuleController.java.txt").substitute(fields)
