@@ -33,11 +33,14 @@ import gc
 import math
 import struct
 import zlib
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
 from threadpoolctl import ThreadpoolController
 
 from . import _checks
@@ -48,6 +51,9 @@ from .model import plant_model
 from .plots import ESTIMATE_STYLE, INPUT_LABELS, STATE_LABELS, TRUE_STYLE
 from .printing import fmt
 from .simulation import rmse, simulate
+
+if TYPE_CHECKING:  # for the annotations only: ipywidgets loads when a widget is made
+    import ipywidgets
 
 TURN = math.pi / 2  # rad, the 90 degree turn every explorer shows
 THETA_HOME = (-0.25, 2.0)  # rad, theta's axis while the turn stays inside it
@@ -70,12 +76,28 @@ LQR_STEP_SECONDS = 4e-5  # measured: one sample of the 04 explorer's run (LQR, d
 
 
 class Explorer:
-    """One figure, some sliders, a text panel. ``draw(fig)`` lays out the axes once and
-    returns ``redraw(**values) -> str``, which moves the lines, sets the y limits of every axis
-    whose data move (``fit_ylim``) and returns the numbers. Artists that ``redraw`` changes are
-    marked ``set_animated(True)`` by ``draw``."""
+    """One figure, some sliders, a text panel.
 
-    def __init__(self, draw, sliders: dict, figsize=(9.0, 4.5), layout_at: dict | None = None):
+    ``draw(fig)`` lays out the axes once and returns ``redraw(**values) -> str``, which moves the
+    lines, sets the y limits of every axis whose data move (``fit_ylim``) and returns the numbers.
+    Artists that ``redraw`` changes are marked ``set_animated(True)`` by ``draw``.
+
+    Parameters
+    ----------
+    draw : callable
+        ``draw(fig)`` -> ``redraw``, as above.
+    sliders : dict
+        {name: (ipywidgets slider class, default, min, max, step, readout format)}; each name
+        is one of ``redraw``'s keywords.
+    figsize : tuple of float
+        The figure's (width, height), inches.
+    layout_at : dict, optional
+        Slider values with the widest tick labels, to lay the figure out at once (else the
+        defaults).
+    """
+
+    def __init__(self, draw: Callable[[Figure], Callable[..., str]], sliders: dict[str, tuple],
+                 figsize: tuple[float, float] = (9.0, 4.5), layout_at: dict[str, float] | None = None) -> None:
         self.figure = Figure(figsize=figsize, dpi=CSS_DPI * PIXEL_RATIO, layout="constrained")
         self.canvas = FigureCanvasAgg(self.figure)
         self.blas = ThreadpoolController()
@@ -100,7 +122,14 @@ class Explorer:
         width, height = self.figure.get_size_inches() * CSS_DPI
         return int(round(width)), int(round(height))
 
-    def update(self, **values) -> None:
+    def update(self, **values: float) -> None:
+        """Redraw for new slider values: the lines (blitted while no axis limit moves), text and PNG.
+
+        Parameters
+        ----------
+        **values : float
+            One value per slider, by name (``redraw``'s keywords).
+        """
         with self.blas.limit(limits=1, user_api="blas"):  # see the module docstring
             self.text = self.redraw(**values)  # sets every axis' limits (fit_ylim)
             limits = [(ax.get_xlim(), ax.get_ylim()) for ax in self.figure.axes]
@@ -115,7 +144,14 @@ class Explorer:
                     self.figure.draw_artist(artist)
             self.png = png_bytes(np.asarray(self.canvas.buffer_rgba()))
 
-    def widget(self):
+    def widget(self) -> ipywidgets.VBox:
+        """The sliders, the figure's PNG and the numbers, as an ipywidgets box for a notebook cell.
+
+        Returns
+        -------
+        ipywidgets.VBox
+            The sliders, then the image, then the text; a released slider calls ``update``.
+        """
         import ipywidgets as widgets
         controls = {name: cls(value=value, min=lo, max=hi, step=step, description=LABELS.get(name, name),
                               continuous_update=False, readout_format=readout,
@@ -136,18 +172,43 @@ class Explorer:
         return widgets.VBox([*controls.values(), image, text])
 
 
-def as_shown(value, readout_format: str):
-    """The slider's value as its readout shows it (``readout_format``, e.g. ".3g"): the value the
-    figure uses, so that a log slider's 2.24 is 2.24 and not 10**0.35 = 2.2387."""
+def as_shown(value: float, readout_format: str) -> float:
+    """The slider's value as its readout shows it: the value the figure uses.
+
+    So a log slider's 2.24 is 2.24 and not 10**0.35 = 2.2387.
+
+    Parameters
+    ----------
+    value : float or int
+        The slider's value.
+    readout_format : str
+        Its readout's format, e.g. ".3g".
+
+    Returns
+    -------
+    float or int
+        The value rounded as shown, of value's type.
+    """
     return type(value)(float(format(value, readout_format)))
 
 
 def png_bytes(rgba: np.ndarray) -> bytes:
-    """A PNG of an (height, width, 4) uint8 RGBA array, rows unfiltered, zlib level 1.
+    """A PNG of an RGBA image, rows unfiltered, zlib level 1.
 
     Written here because Pillow (what matplotlib's savefig uses) always chooses a filter for
     every row, which makes encoding a 1440 x 720 figure about 3x slower than the zlib pass
-    itself; on a plot, unfiltered rows compress about as well."""
+    itself; on a plot, unfiltered rows compress about as well.
+
+    Parameters
+    ----------
+    rgba : numpy.ndarray
+        The image, uint8, shape (height, width, 4).
+
+    Returns
+    -------
+    bytes
+        The PNG file's bytes.
+    """
     height, width, _ = rgba.shape
     rows = np.zeros((height, 1 + 4 * width), np.uint8)  # each row: filter type 0 (None), pixels
     rows[:, 1:] = rgba.reshape(height, -1)
@@ -161,16 +222,34 @@ def png_bytes(rgba: np.ndarray) -> bytes:
 
 @functools.cache  # once per process: see the module docstring
 def freeze_the_heap() -> None:
-    """Collect garbage once, then move every object alive into the collector's permanent
-    generation (``gc.freeze``): no later full collection scans the libraries during a slider move."""
+    """Collect garbage once, then move every object alive into the collector's permanent generation.
+
+    With ``gc.freeze``, no later full collection scans the libraries during a slider move.
+    """
     gc.collect()
     gc.freeze()
 
 
 def nice_ceil(value: float) -> float:
-    """The smallest 1, 2 or 5 x 10^k at or above ``value`` (> 0, at most 1e308): round axis limits.
+    """The smallest 1, 2 or 5 x 10^k at or above ``value``: round axis limits.
 
-    Read from the decimal string ("2e-5"), so the result is the float nearest that number."""
+    Read from the decimal string ("2e-5"), so the result is the float nearest that number.
+
+    Parameters
+    ----------
+    value : float
+        Positive, at most 1e308.
+
+    Returns
+    -------
+    float
+        The round ceiling.
+
+    Raises
+    ------
+    ValueError
+        If value is not positive or above 1e308.
+    """
     value = _checks.positive_scalar(value, "value")
     if value > 1e308:
         raise ValueError(f"value must be at most 1e308 (its round ceiling must be a float), got {value}")
@@ -179,12 +258,29 @@ def nice_ceil(value: float) -> float:
                if c >= value)
 
 
-def fit_ylim(ax, home: tuple[float, float], *series) -> None:
-    """Keep ``ax``'s y limits at ``home`` while every array of ``series`` fits inside; beyond that,
-    widen the side that overflows to a round number (``nice_ceil``) holding the data.
+def fit_ylim(ax: Axes, home: tuple[float, float], *series: ArrayLike) -> None:
+    """Keep ``ax``'s y limits at ``home`` while the data fit inside; beyond, widen to a round number.
 
-    Limits that stay put let ``Explorer.update`` blit (redraw the lines only) instead of
-    redrawing the whole figure."""
+    The side that overflows moves to a round number (``nice_ceil``) holding the data. Limits
+    that stay put let ``Explorer.update`` blit (redraw the lines only) instead of redrawing the
+    whole figure.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The axes.
+    home : tuple of float
+        The (low, high) limits kept while the data fit.
+    *series : array_like
+        One or more non-empty arrays of the data drawn.
+
+    Raises
+    ------
+    TypeError
+        If ax is not an Axes or home is not a (low, high) tuple.
+    ValueError
+        If home is not low < high, no series is given, or the limits are too close for matplotlib.
+    """
     if not isinstance(ax, Axes):
         raise TypeError(f"ax must be a matplotlib Axes, got {type(ax).__name__}")
     if not isinstance(home, tuple) or len(home) != 2:
@@ -364,14 +460,26 @@ def _log(value, lo, hi):
 
 
 def lqr_explorer() -> Explorer:
-    """Notebook 04: Bryson tolerances and dt -> K, poles, time constants and the LQR's turn."""
+    """Notebook 04: Bryson tolerances and dt -> K, poles, time constants and the LQR's turn.
+
+    Returns
+    -------
+    Explorer
+        Its ``widget()`` is the cell's output.
+    """
     import ipywidgets as widgets
     return Explorer(_lqr_figure, {"velocity_tolerance": _log(0.1, -2, 2), "theta_tolerance": _log(0.01, -3, 0),
                                   "dt": (widgets.FloatSlider, 0.02, 0.005, 0.05, 0.005, ".3f")})
 
 
 def kalman_explorer() -> Explorer:
-    """Notebook 05: state and measurement std -> estimate against measurement, both RMSEs."""
+    """Notebook 05: state and measurement std -> estimate against measurement, both RMSEs.
+
+    Returns
+    -------
+    Explorer
+        Its ``widget()`` is the cell's output.
+    """
     import ipywidgets as widgets
     return Explorer(_kalman_figure, {"state_std": _log(0.1, -3, 1), "meas_std": _log(0.01, -3, 0),
                                      "seed": (widgets.IntSlider, 0, 0, 9, 1, "d")},
@@ -379,7 +487,13 @@ def kalman_explorer() -> Explorer:
 
 
 def loop_explorer() -> Explorer:
-    """Notebook 06: sensor noise and max voltage -> the closed loop's spin-up and turn."""
+    """Notebook 06: sensor noise and max voltage -> the closed loop's spin-up and turn.
+
+    Returns
+    -------
+    Explorer
+        Its ``widget()`` is the cell's output.
+    """
     import ipywidgets as widgets
     return Explorer(_loop_figure, {"meas_std": _log(0.01, -3, 0),
                                    "max_voltage": (widgets.FloatSlider, 12.0, 2.0, 12.0, 0.5, ".1f"),
