@@ -67,11 +67,17 @@ import math
 import os
 import pathlib
 import sys
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks
+
+if TYPE_CHECKING:  # for the annotations only: coupled is imported where a synthetic log is made
+    from .coupled import CoupledConstants
 
 TESTS = ("quasistatic-forward", "quasistatic-reverse", "dynamic-forward", "dynamic-reverse")
 JSON_TESTS = {"slow-forward": "quasistatic-forward", "slow-backward": "quasistatic-reverse",
@@ -93,7 +99,21 @@ class SysIdError(ValueError):
 
 @dataclass(frozen=True)
 class Run:
-    """One pass of one test: t (n,) in s; voltage, position, velocity (n, motors) in the log's units."""
+    """One pass of one test, in the log's units.
+
+    Parameters
+    ----------
+    test : str
+        One of ``TESTS``.
+    t : numpy.ndarray
+        The rows' times, s, shape (n,).
+    voltage : numpy.ndarray
+        The logged voltages, V, shape (n, motors).
+    position : numpy.ndarray
+        The positions, log units, shape (n, motors).
+    velocity : numpy.ndarray
+        The velocities, log units per s, shape (n, motors).
+    """
 
     test: str
     t: np.ndarray
@@ -104,7 +124,19 @@ class Run:
 
 @dataclass(frozen=True)
 class Recording:
-    """One SysId routine: its motors, the units of position, and its runs."""
+    """One SysId routine: its motors, the units of position, and its runs.
+
+    Parameters
+    ----------
+    name : str
+        The routine's name ("" for a JSON file).
+    motors : tuple of str
+        The motors' names, one per column of a run.
+    units : str
+        The unit of position (e.g. "rotations"); velocity is per s.
+    runs : list of Run
+        The passes of the tests.
+    """
 
     name: str
     motors: tuple
@@ -114,9 +146,29 @@ class Recording:
 
 @dataclass(frozen=True)
 class Fit:
-    """One fit of V = ks sgn(v) + kv v + ka a. ka is None when the log cannot determine it
-    (``note`` says why). r2: of SysId's acceleration regression (of V on sgn v and v when
-    ka is None); rms: the voltage residual's RMS, V; units: of position (velocity is per s)."""
+    """One fit of V = ks sgn(v) + kv v + ka a.
+
+    Parameters
+    ----------
+    name : str
+        The channel: a motor or a mode.
+    ks : float
+        Static friction, V.
+    kv : float
+        V per (unit/s).
+    ka : float or None
+        V per (unit/s^2); None when the log cannot determine it (``note`` says why).
+    r2 : float
+        R^2 of SysId's acceleration regression (of V on sgn v and v when ka is None).
+    rms : float
+        The voltage residual's RMS, V.
+    units : str
+        The unit of position (velocity is per s).
+    samples : int
+        The rows fitted.
+    note : str
+        Why ka is None, else "".
+    """
 
     name: str
     ks: float
@@ -128,15 +180,33 @@ class Fit:
     samples: int
     note: str = ""
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, object]:
+        """The fit as a dict for JSON (``note`` only when there is one).
+
+        Returns
+        -------
+        dict
+            name, ks, kv, ka, r2, rms, units, samples (and note).
+        """
         out = {"name": self.name, "ks": self.ks, "kv": self.kv, "ka": self.ka, "r2": self.r2, "rms": self.rms,
                "units": self.units, "samples": self.samples}
         if self.note:
             out["note"] = self.note
         return out
 
-    def per_radian(self) -> "Fit":
-        """The same fit with position in radians (kv in V/(rad/s), ka in V/(rad/s^2))."""
+    def per_radian(self) -> Fit:
+        """The same fit with position in radians (kv in V/(rad/s), ka in V/(rad/s^2)).
+
+        Returns
+        -------
+        Fit
+            The converted fit, units "radians".
+
+        Raises
+        ------
+        ValueError
+            If the units are not rotations, radians or degrees.
+        """
         per_unit = {"rotations": 2 * math.pi, "rotation": 2 * math.pi, "radians": 1.0, "radian": 1.0,
                     "degrees": math.pi / 180, "degree": math.pi / 180}.get(self.units.strip().lower())
         if per_unit is None:
@@ -147,8 +217,21 @@ class Fit:
 
 # The fit ------------------------------------------------------------------------------------
 
-def noise_floor(velocity, window: int = NOISE_WINDOW) -> float:
-    """SysId's GetNoiseFloor: RMS of v[i - window // 2] minus the moving average ending at i."""
+def noise_floor(velocity: ArrayLike, window: int = NOISE_WINDOW) -> float:
+    """SysId's GetNoiseFloor: RMS of v[i - window // 2] minus the moving average ending at i.
+
+    Parameters
+    ----------
+    velocity : array_like
+        One channel's velocities, log units per s.
+    window : int
+        The moving average's samples.
+
+    Returns
+    -------
+    float
+        The noise floor, log units per s (0 for a run no longer than the window).
+    """
     v = np.asarray(velocity, float)
     if v.size <= window:
         return 0.0
@@ -157,9 +240,30 @@ def noise_floor(velocity, window: int = NOISE_WINDOW) -> float:
     return float(np.sqrt(np.mean((v[window - 1 - step:v.size - step] - mean) ** 2)))
 
 
-def prepare(t, voltage, velocity, test: str, *, motion_threshold: float = 0.0,
-            max_voltage: float = DEFAULT_MAX_VOLTAGE):
-    """Steps 1-6 of the module docstring for one run of one channel: (v, V, a) of the rows kept."""
+def prepare(t: ArrayLike, voltage: ArrayLike, velocity: ArrayLike, test: str, *, motion_threshold: float = 0.0,
+            max_voltage: float = DEFAULT_MAX_VOLTAGE) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Steps 1-6 of the module docstring for one run of one channel.
+
+    Parameters
+    ----------
+    t : array_like
+        The rows' times, s.
+    voltage : array_like
+        The logged voltages, V.
+    velocity : array_like
+        The velocities, log units per s.
+    test : str
+        One of ``TESTS``.
+    motion_threshold : float
+        Quasistatic rows with |velocity| below it are at rest, log units/s.
+    max_voltage : float
+        Rows at or above this |voltage| are clipped and dropped, V.
+
+    Returns
+    -------
+    v, V, a : numpy.ndarray
+        Velocity, voltage and acceleration of the rows kept (empty for a run too short).
+    """
     t, voltage, velocity = (np.asarray(x, float) for x in (t, voltage, velocity))
     fresh = np.ones(t.size, bool)
     fresh[1:] = velocity[1:] != velocity[:-1]  # 1. stale rows: the measurement did not change
@@ -179,10 +283,35 @@ def prepare(t, voltage, velocity, test: str, *, motion_threshold: float = 0.0,
     return velocity[keep], voltage[keep], acceleration[keep]
 
 
-def fit_feedforward(runs, *, name: str = "motor", units: str = "units", motion_threshold: float | None = None,
+def fit_feedforward(runs: Iterable[tuple[str, ArrayLike, ArrayLike, ArrayLike]], *, name: str = "motor",
+                    units: str = "units", motion_threshold: float | None = None,
                     max_voltage: float = DEFAULT_MAX_VOLTAGE) -> Fit:
-    """SysId's simple-motor OLS over ``runs``: an iterable of (test, t, voltage, velocity), one
-    channel each (test one of TESTS). Raises SysIdError for data that cannot be fitted."""
+    """SysId's simple-motor OLS over ``runs`` (see the module docstring).
+
+    Parameters
+    ----------
+    runs : iterable of tuple
+        (test, t, voltage, velocity) per run, one channel each, test one of ``TESTS``.
+    name : str
+        The fit's name.
+    units : str
+        The unit of position.
+    motion_threshold : float, optional
+        Quasistatic rows with |velocity| below it are at rest, log units/s; SysId's noise floor
+        of each channel when None.
+    max_voltage : float
+        Rows at or above this |voltage| are clipped and dropped, V.
+
+    Returns
+    -------
+    Fit
+        The fit (ka None when no dynamic test determines it).
+
+    Raises
+    ------
+    SysIdError
+        For data that cannot be fitted (a ValueError).
+    """
     max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
     runs = [(test, *(np.asarray(x, float).ravel() for x in arrays)) for test, *arrays in runs]
     for test, t, voltage, velocity in runs:
@@ -254,8 +383,19 @@ def _rms(residual) -> float:
 # Channels: per motor and per mode -------------------------------------------------------------
 
 def excited_mode(recording: Recording) -> str | None:
-    """'common' when both motors always get voltages of the same sign, 'differential' when opposite,
-    None for one motor or a mixture."""
+    """The mode a two-motor recording excites, from the signs of its voltages.
+
+    Parameters
+    ----------
+    recording : Recording
+        The routine.
+
+    Returns
+    -------
+    str or None
+        'common' when both motors get voltages of the same sign (in ``MODE_AGREEMENT`` of the
+        moving samples), 'differential' when opposite, None for one motor or a mixture.
+    """
     if len(recording.motors) != 2:
         return None
     products = np.concatenate([run.voltage[:, 0] * run.voltage[:, 1] for run in recording.runs]) \
@@ -267,8 +407,19 @@ def excited_mode(recording: Recording) -> str | None:
     return "common" if same >= MODE_AGREEMENT else "differential" if same <= 1 - MODE_AGREEMENT else None
 
 
-def channels(recording: Recording) -> dict:
-    """{channel name: [(test, t, voltage, velocity), ...]}: each motor, then the excited mode."""
+def channels(recording: Recording) -> dict[str, list[tuple]]:
+    """The channels a recording is fitted on: each motor, then the excited mode.
+
+    Parameters
+    ----------
+    recording : Recording
+        The routine.
+
+    Returns
+    -------
+    dict of str to list
+        {channel name: [(test, t, voltage, velocity), ...]}, ``fit_feedforward``'s runs.
+    """
     out = {motor: [(run.test, run.t, run.voltage[:, i], run.velocity[:, i]) for run in recording.runs]
            for i, motor in enumerate(recording.motors)}
     mode = excited_mode(recording)
@@ -280,14 +431,59 @@ def channels(recording: Recording) -> dict:
 
 
 def fit_recording(recording: Recording, *, motion_threshold: float | None = None,
-                  max_voltage: float = DEFAULT_MAX_VOLTAGE, prefix: str = "") -> list:
-    """One Fit per channel of ``recording`` (see ``channels``)."""
+                  max_voltage: float = DEFAULT_MAX_VOLTAGE, prefix: str = "") -> list[Fit]:
+    """One Fit per channel of ``recording`` (see ``channels``).
+
+    Parameters
+    ----------
+    recording : Recording
+        The routine.
+    motion_threshold : float, optional
+        Quasistatic rows with |velocity| below it are at rest, log units/s; SysId's noise floor
+        of each channel when None.
+    max_voltage : float
+        Rows at or above this |voltage| are clipped and dropped, V.
+    prefix : str
+        Put before each fit's name.
+
+    Returns
+    -------
+    list of Fit
+        One per channel.
+
+    Raises
+    ------
+    SysIdError
+        For data that cannot be fitted.
+    """
     return [fit_feedforward(runs, name=prefix + name, units=recording.units, motion_threshold=motion_threshold,
                             max_voltage=max_voltage) for name, runs in channels(recording).items()]
 
 
-def fit_file(path, *, motion_threshold: float | None = None, max_voltage: float = DEFAULT_MAX_VOLTAGE) -> list:
-    """Every fit of a SysId JSON or WPILOG file; a log with several routines names each fit routine/channel."""
+def fit_file(path: str | os.PathLike, *, motion_threshold: float | None = None,
+             max_voltage: float = DEFAULT_MAX_VOLTAGE) -> list[Fit]:
+    """Every fit of a SysId JSON or WPILOG file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+    motion_threshold : float, optional
+        Quasistatic rows with |velocity| below it are at rest, log units/s; SysId's noise floor
+        of each channel when None.
+    max_voltage : float
+        Rows at or above this |voltage| are clipped and dropped, V.
+
+    Returns
+    -------
+    list of Fit
+        One per channel; a log with several routines names each fit routine/channel.
+
+    Raises
+    ------
+    SysIdError
+        For a file that cannot be read or data that cannot be fitted.
+    """
     recordings = read(path)
     several = len(recordings) > 1
     return [fit for recording in recordings for fit in fit_recording(
@@ -297,8 +493,24 @@ def fit_file(path, *, motion_threshold: float | None = None, max_voltage: float 
 
 # Reading ---------------------------------------------------------------------------------------
 
-def read(path) -> list:
-    """The Recordings in a SysId JSON (one) or a WPILOG (one per SysIdRoutineLog name)."""
+def read(path: str | os.PathLike) -> list[Recording]:
+    """The Recordings in a SysId JSON (one) or a WPILOG (one per SysIdRoutineLog name).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    list of Recording
+        The routines.
+
+    Raises
+    ------
+    SysIdError
+        For a file that cannot be read or is neither.
+    """
     path = pathlib.Path(path)
     try:
         with open(path, "rb") as f:
@@ -310,8 +522,24 @@ def read(path) -> list:
     return [read_json(path)]
 
 
-def read_json(path) -> Recording:
-    """SysId's JSON (2023 and before): {"test": mechanism, "units": ..., "slow-forward": rows, ...}."""
+def read_json(path: str | os.PathLike) -> Recording:
+    """SysId's JSON (2023 and before): {"test": mechanism, "units": ..., "slow-forward": rows, ...}.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    Recording
+        Its routine ('Simple': one motor; 'Drivetrain': left and right).
+
+    Raises
+    ------
+    SysIdError
+        For a file that cannot be read, or a mechanism or layout this fit does not handle.
+    """
     path = pathlib.Path(path)
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
@@ -352,9 +580,25 @@ def read_json(path) -> Recording:
     return Recording("", ("motor",) if motors == 1 else ("left", "right"), units, runs)
 
 
-def write_json(recording: Recording, path) -> None:
-    """Write ``recording`` as SysId's 2023 JSON ('Simple' for one motor, 'Drivetrain' for two;
-    angle and rate 0). Each test may have one run only, as in SysId's file."""
+def write_json(recording: Recording, path: str | os.PathLike) -> None:
+    """Write ``recording`` as SysId's 2023 JSON ('Simple' for one motor, 'Drivetrain' for two).
+
+    The drivetrain's angle and rate are 0. Each test may have one run only, as in SysId's file.
+
+    Parameters
+    ----------
+    recording : Recording
+        One or two motors.
+    path : str or os.PathLike
+        The file written.
+
+    Raises
+    ------
+    TypeError
+        If recording is not a Recording.
+    ValueError
+        If it has more than two motors or two runs of one test.
+    """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording must be a Recording, got {type(recording).__name__}")
     if len(recording.motors) not in (1, 2):
@@ -374,11 +618,29 @@ def write_json(recording: Recording, path) -> None:
     pathlib.Path(path).write_text(json.dumps(data), encoding="utf-8")
 
 
-def read_wpilog(path) -> list:
-    """Every SysIdRoutineLog routine in a WPILOG: the state entry sysid-test-state-<name> and the
-    entries voltage-<motor>-<name>, position-<motor>-<name>, velocity-<motor>-<name>. Each run
-    is one stretch of one state; its clock is the first motor's velocity entry, and the other
-    entries are taken at the sample nearest in time (SysIdRoutine logs them in the same loop)."""
+def read_wpilog(path: str | os.PathLike) -> list[Recording]:
+    """Every SysIdRoutineLog routine in a WPILOG (needs robotpy-wpiutil).
+
+    A routine is the state entry sysid-test-state-<name> and the entries voltage-<motor>-<name>,
+    position-<motor>-<name>, velocity-<motor>-<name>. Each run is one stretch of one state; its
+    clock is the first motor's velocity entry, and the other entries are taken at the sample
+    nearest in time (SysIdRoutine logs them in the same loop).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file.
+
+    Returns
+    -------
+    list of Recording
+        One per routine.
+
+    Raises
+    ------
+    SysIdError
+        Without wpiutil, for a file that cannot be read, or one with no routine.
+    """
     try:
         from wpiutil.log import DataLogReader
     except ImportError:
@@ -467,16 +729,17 @@ def _nearest(times, data, at):
 
 # Data where the truth is known -------------------------------------------------------------------
 
-def synthetic_recordings(constants, modes=("common", "differential"), *, seed: int = 0, repeats: int = 1,
-                        ramp_rate: float = 0.25, quasistatic_seconds: float = 10.0, step_voltage: float = 6.0,
-                        dynamic_seconds: float = 2.0, rest_seconds: float = 0.5, log_period: float = 0.005,
-                        clock_jitter: float = 0.001, velocity_period: float = 0.02, encoder_counts: int = 2048,
-                        velocity_noise: float = 0.02, max_voltage: float = DEFAULT_MAX_VOLTAGE,
-                        name: str = "diffswerve") -> list:
-    """One Recording per mode in ``modes``: the four SysId tests, run ``repeats`` times on
-    ``ds.FrictionPlant(constants)`` (all runs stepped together, one column each), logged as
-    SysIdRoutine logs them (routine '<name>-<mode>', motors 'top' and 'bottom', rotations and
-    rotations/s).
+def synthetic_recordings(constants: CoupledConstants, modes: str | Sequence[str] = ("common", "differential"), *,
+                         seed: int = 0, repeats: int = 1, ramp_rate: float = 0.25, quasistatic_seconds: float = 10.0,
+                         step_voltage: float = 6.0, dynamic_seconds: float = 2.0, rest_seconds: float = 0.5,
+                         log_period: float = 0.005, clock_jitter: float = 0.001, velocity_period: float = 0.02,
+                         encoder_counts: int = 2048, velocity_noise: float = 0.02,
+                         max_voltage: float = DEFAULT_MAX_VOLTAGE, name: str = "diffswerve") -> list[Recording]:
+    """One Recording per mode in ``modes``: the four SysId tests on a known module, logged as SysId would.
+
+    The tests run ``repeats`` times on ``ds.FrictionPlant(constants)`` (all runs stepped
+    together, one column each), logged as SysIdRoutine logs them (routine '<name>-<mode>',
+    motors 'top' and 'bottom', rotations and rotations/s).
 
     - common mode: both motors get the same voltage; differential: opposite voltages;
     - quasistatic: ``ramp_rate`` V/s for ``quasistatic_seconds``; dynamic: a ``step_voltage`` step
@@ -490,6 +753,53 @@ def synthetic_recordings(constants, modes=("common", "differential"), *, seed: i
       while moving (at rest the encoder does not tick: exactly 0), position quantized to
       1/``encoder_counts`` rotation;
     - the logged voltage is the commanded one; the motors get it clipped to +-``max_voltage``.
+
+    Parameters
+    ----------
+    constants : CoupledConstants
+        The true module.
+    modes : str or sequence of str
+        'common', 'differential' or both.
+    seed : int
+        The random generator's seed (clock jitter, frame phases, noise).
+    repeats : int
+        Runs of each test, 1 to 1000.
+    ramp_rate : float
+        The quasistatic ramp, V/s.
+    quasistatic_seconds : float
+        Each quasistatic test's length, s.
+    step_voltage : float
+        The dynamic test's step, V.
+    dynamic_seconds : float
+        Each dynamic test's length, s.
+    rest_seconds : float
+        Rest at 0 V before each test, s.
+    log_period : float
+        The log's period, s.
+    clock_jitter : float
+        The log clock's jitter, s, in [0, log_period).
+    velocity_period : float
+        The CAN status frame's period, s.
+    encoder_counts : int
+        Counts per rotation.
+    velocity_noise : float
+        The velocity's noise while moving, rot/s (standard deviation).
+    max_voltage : float
+        The motors' voltage clip, V.
+    name : str
+        The routines' name prefix.
+
+    Returns
+    -------
+    list of Recording
+        One per mode.
+
+    Raises
+    ------
+    TypeError
+        If constants is not a CoupledConstants.
+    ValueError
+        If a mode or an option is out of range.
     """
     from .coupled import CoupledConstants, FrictionPlant
     if not isinstance(constants, CoupledConstants):
@@ -560,8 +870,23 @@ def synthetic_recordings(constants, modes=("common", "differential"), *, seed: i
     return recordings
 
 
-def synthetic_recording(constants, mode: str = "common", **options) -> Recording:
-    """``synthetic_recordings`` for one mode."""
+def synthetic_recording(constants: CoupledConstants, mode: str = "common", **options: float | int | str) -> Recording:
+    """``synthetic_recordings`` for one mode.
+
+    Parameters
+    ----------
+    constants : CoupledConstants
+        The true module.
+    mode : str
+        'common' or 'differential'.
+    **options : float, int or str
+        ``synthetic_recordings``' keywords.
+
+    Returns
+    -------
+    Recording
+        The routine '<name>-<mode>'.
+    """
     (recording,) = synthetic_recordings(constants, (mode,), **options)
     return recording
 
@@ -571,8 +896,31 @@ def synthetic_recording(constants, mode: str = "common", **options) -> Recording
 EXAMPLE_TEAMS = {"another team": dict(kv=0.0195, ka_common=0.0006, ka_differential=0.0024, ks=0.15)}  # SI, V
 
 
-def example_recording(team: str = "another team", mode: str = "common", *, seed: int = 2, **options) -> Recording:
-    """``synthetic_recording`` of one of ``EXAMPLE_TEAMS``' modules (for exercises)."""
+def example_recording(team: str = "another team", mode: str = "common", *, seed: int = 2,
+                      **options: float | int | str) -> Recording:
+    """``synthetic_recording`` of one of ``EXAMPLE_TEAMS``' modules (for exercises).
+
+    Parameters
+    ----------
+    team : str
+        A key of ``EXAMPLE_TEAMS``.
+    mode : str
+        'common' or 'differential'.
+    seed : int
+        The random generator's seed.
+    **options : float, int or str
+        ``synthetic_recordings``' keywords.
+
+    Returns
+    -------
+    Recording
+        The routine.
+
+    Raises
+    ------
+    ValueError
+        If team is not one of ``EXAMPLE_TEAMS``.
+    """
     if not isinstance(team, str) or team not in EXAMPLE_TEAMS:
         raise ValueError(f"team must be one of {sorted(EXAMPLE_TEAMS)}, got {team!r}")
     from .coupled import CoupledConstants
@@ -597,7 +945,19 @@ def _table(fits) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
+    """The command line: ``python -m diffswerve_lite.sysid FILE [--json] [--max-voltage V] [--motion-threshold X]``.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments; ``sys.argv[1:]`` when None.
+
+    Returns
+    -------
+    int
+        The exit status: 0, 1 (an error, one line on stderr), 2 (a K_a not determined) or 130.
+    """
     parser = _Parser(prog="python -m diffswerve_lite.sysid",
                      description="K_s, K_v and K_a per motor and per mode from a SysId JSON or WPILOG file.")
     parser.add_argument("file", type=pathlib.Path, help="SysId JSON (2023 and before) or a SysIdRoutine WPILOG")
