@@ -39,7 +39,15 @@ from .turning import continuous_turn_limit, optimize_module_state, time_optimal_
 
 @dataclass(frozen=True)
 class Feedback:
-    """The verdict on one answer: correct is True, False, or None (not answered yet)."""
+    """The verdict on one answer; ``str()`` of it is the message.
+
+    Parameters
+    ----------
+    correct : bool or None
+        True, False, or None (not answered yet).
+    message : str
+        What the student reads: "Correct: ...", "Close: ...", "Not yet: ..." or "Not answered yet: ...".
+    """
 
     correct: bool | None
     message: str
@@ -88,9 +96,10 @@ def _exercise(expected):
                 return body(answer, value, **bound.arguments)
             except CHECK_ERRORS as error:
                 return Feedback(False, f"Not yet: that cannot be checked ({error}).")
-        answer = inspect.Parameter("answer", inspect.Parameter.POSITIONAL_OR_KEYWORD)
+        # The annotations are strings, as ``from __future__ import annotations`` leaves every other one.
+        answer = inspect.Parameter("answer", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation="object")
         keywords = [p.replace(kind=inspect.Parameter.KEYWORD_ONLY) for p in signature.parameters.values()]
-        checker.__signature__ = signature.replace(parameters=[answer, *keywords])
+        checker.__signature__ = signature.replace(parameters=[answer, *keywords], return_annotation="Feedback")
         checker.expected = expected
         return checker
     return decorate
@@ -238,7 +247,20 @@ def _pseudoinverse(ka: float = 0.0025):
 
 @_exercise(_pseudoinverse)
 def check_pseudoinverse(answer, expected, ka):
-    """The Moore-Penrose pseudoinverse B+ of B (eq. 17) for another ka, a 2x3 matrix."""
+    """The Moore-Penrose pseudoinverse B+ of B (eq. 17) for another ka, a 2x3 matrix.
+
+    Parameters
+    ----------
+    answer : list of list of float or None
+        The student's answer: B+, 2x3 (None: not answered yet).
+    ka : float
+        Motor acceleration constant, V/(rad/s^2).
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     b = 1 / ka
     return _array(answer, expected,
                   f"B has independent columns, so B+ = (B^T B)^-1 B^T: 1/{fmt(b, 0)} = {fmt(ka, 4)} on the "
@@ -257,7 +279,22 @@ def _free_speed(voltage: float = 9.0, kv: float = ModuleConstants().kv):
 
 @_exercise(_free_speed)
 def check_free_speed(answer, expected, voltage, kv):
-    """Motor speed in rad/s that a constant voltage settles at (eq. 7 with v_dot = 0)."""
+    """Motor speed in rad/s that a constant voltage settles at (eq. 7 with v_dot = 0).
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the speed, rad/s (None: not answered yet).
+    voltage : float
+        The constant voltage, V.
+    kv : float
+        Motor velocity constant, V/(rad/s).
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _number(answer, expected, "At steady state v_dot = 0, so eq. 7 gives v = V / kv.",
                    "set v_dot = 0 in eq. 7 and solve for v.", unit=" rad/s", slips=RAD_PER_S,
                    wrong=[(voltage * kv, "That is V times kv: kv is volts per rad/s, so divide the volts by it.")])
@@ -269,7 +306,24 @@ def _turn_rate(v_top: float = 120.0, v_bottom: float = -40.0, turn_ratio: float 
 
 @_exercise(_turn_rate)
 def check_turn_rate(answer, expected, v_top, v_bottom, turn_ratio):
-    """Module turn rate theta_dot in rad/s for given motor speeds (eq. 12)."""
+    """Module turn rate theta_dot in rad/s for given motor speeds (eq. 12).
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: theta_dot, rad/s (None: not answered yet).
+    v_top : float
+        The top motor's speed, rad/s.
+    v_bottom : float
+        The bottom motor's speed, rad/s.
+    turn_ratio : float
+        Module rad per motor rad.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     difference = turn_ratio * (v_top - v_bottom) / 2
     return _number(answer, expected, "Eq. 12: theta_dot = turn_ratio * (v_top + v_bottom) / 2: only the "
                    "common mode turns the module.", "eq. 12 says which combination of the two speeds turns "
@@ -284,7 +338,24 @@ def _a_matrix(kv: float = 0.02, ka: float = 0.002, turn_ratio: float = 1 / 20):
 
 @_exercise(_a_matrix)
 def check_a_matrix(answer, expected, kv, ka, turn_ratio):
-    """The A matrix of eq. 16 for other constants."""
+    """The A matrix of eq. 16 for other constants.
+
+    Parameters
+    ----------
+    answer : list of list of float or None
+        The student's answer: A, 3x3, 1/s (None: not answered yet).
+    kv : float
+        Motor velocity constant, V/(rad/s).
+    ka : float
+        Motor acceleration constant, V/(rad/s^2).
+    turn_ratio : float
+        Module rad per motor rad.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _array(answer, expected, "Eq. 16: -kv/ka on the first two diagonal entries, turn_ratio/2 twice in "
                   "the last row.", "eq. 16 gives each entry as a formula in kv, ka and turn_ratio; rows are "
                   "v_top, v_bottom, theta.")
@@ -299,7 +370,18 @@ def _rank_one_motor():
 
 @_exercise(_rank_one_motor)
 def check_rank_one_motor(answer, expected):
-    """Rank of the controllability matrix when only the top motor has a voltage (B's first column)."""
+    """Rank of the controllability matrix when only the top motor has a voltage (B's first column).
+
+    Parameters
+    ----------
+    answer : int or None
+        The student's answer: the rank (None: not answered yet).
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     value, refused = _as_number(answer)
     if refused:
         return refused
@@ -320,7 +402,20 @@ def _discrete_eigenvalues(dt: float = 0.01):
 
 @_exercise(_discrete_eigenvalues)
 def check_discrete_eigenvalues(answer, expected, dt):
-    """Eigenvalues of A_d = e^(A dt), sorted from largest to smallest."""
+    """Eigenvalues of A_d = e^(A dt), sorted from largest to smallest.
+
+    Parameters
+    ----------
+    answer : list of float or None
+        The student's answer: the three eigenvalues (None: not answered yet).
+    dt : float
+        The sample period, s.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     poles = np.sort(np.linalg.eigvals(np.asarray(plant_model().A)).real)[::-1]
     return _array(answer, expected, f"Each continuous eigenvalue s maps to z = e^(s dt): e^0 = 1 and "
                   f"e^(-23 * {dt}) = {fmt(math.exp(-23 * dt))}.", "map each eigenvalue of A (notebook 02 "
@@ -340,7 +435,20 @@ def _theta_ramp_rate(voltage: float = 10.0):
 
 @_exercise(_theta_ramp_rate)
 def check_theta_ramp_rate(answer, expected, voltage):
-    """Steady ramp rate of theta in rad/s with ``voltage`` on both motors."""
+    """Steady ramp rate of theta in rad/s with ``voltage`` on both motors.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the ramp rate, rad/s (None: not answered yet).
+    voltage : float
+        The voltage on both motors, V.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _number(answer, expected, "Both motors settle at V/kv, so theta_dot = turn_ratio * V/kv and theta "
                    "keeps growing: an integrator.", "find each motor's steady speed first, then put both into "
                    "eq. 12.", unit=" rad/s", slips=RAD_PER_S[1:],
@@ -356,7 +464,22 @@ def _time_constant(kv: float = 0.02, ka: float = 0.003):
 
 @_exercise(_time_constant)
 def check_time_constant(answer, expected, kv, ka):
-    """Time in seconds for a motor to reach 63.2 % of its final speed."""
+    """Time in seconds for a motor to reach 63.2 % of its final speed.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the time, s (None: not answered yet).
+    kv : float
+        Motor velocity constant, V/(rad/s).
+    ka : float
+        Motor acceleration constant, V/(rad/s^2).
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _number(answer, expected, "The pole is at -kv/ka, so the time constant is ka/kv.",
                    "the motor's pole is -kv/ka (1/s); the time constant is the time, in s, that goes with it.",
                    unit=" s", slips=SECONDS,
@@ -375,7 +498,22 @@ def _hold_voltage(speed: float = 300.0, dt: float = 0.02):
 
 @_exercise(_hold_voltage)
 def check_hold_voltage(answer, expected, speed, dt):
-    """Feedforward voltages [V_top, V_bottom] that hold v_top = speed, v_bottom = -speed."""
+    """Feedforward voltages [V_top, V_bottom] that hold v_top = speed, v_bottom = -speed.
+
+    Parameters
+    ----------
+    answer : list of float or None
+        The student's answer: [V_top, V_bottom], V (None: not answered yet).
+    speed : float
+        The motor speed held, rad/s.
+    dt : float
+        The loop period, s.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     plant = plant_model()
     continuous = np.linalg.pinv(plant.B) @ (-np.asarray(plant.A) @ [speed, -speed, 0.0])
     return _array(answer, expected, "Holding a speed only has to beat the back-EMF: V = kv v.",
@@ -391,8 +529,27 @@ def _faster_theta(target: float = 0.3, max_voltage: float = 12.0, dt: float = 0.
 
 @_exercise(_faster_theta)
 def check_faster_theta(x_max, expected, target, max_voltage, dt):
-    """Bryson state tolerances whose slowest closed-loop time constant is below ``target`` s and
-    whose feedback asks for at most ``max_voltage`` on the paper's 90 degree step from rest."""
+    """Bryson state tolerances for a faster turn within the voltage limit.
+
+    The slowest closed-loop time constant must be below ``target`` s, and the feedback may ask
+    for at most ``max_voltage`` on the paper's 90 degree step from rest.
+
+    Parameters
+    ----------
+    answer : tuple of float or None
+        The student's answer: x_max, the three Bryson tolerances (rad/s, rad/s, rad) (None: not answered yet).
+    target : float
+        The slowest closed-loop time constant allowed, s.
+    max_voltage : float
+        The most the feedback may ask for, V.
+    dt : float
+        The loop period, s.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     try:
         lqr = LQR(plant_model(), x_max, (12, 12), dt)
     except (TypeError, ValueError) as error:
@@ -424,7 +581,22 @@ def _per_sample_std(meas_std: float = 0.02, dt: float = 0.005):
 
 @_exercise(_per_sample_std)
 def check_per_sample_std(answer, expected, meas_std, dt):
-    """Per-sample measurement std the filter assumes: sqrt(R_d) = sigma / sqrt(dt)."""
+    """Per-sample measurement std the filter assumes: sqrt(R_d) = sigma / sqrt(dt).
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the per-sample std (None: not answered yet).
+    meas_std : float
+        The continuous measurement std sigma.
+    dt : float
+        The loop period, s.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _number(answer, expected, "WPILib's DiscretizeR uses R_d = R / dt, so the per-sample std is "
                    "sigma / sqrt(dt).", "R_d = R_c / dt is a variance; the std is its square root.",
                    unit=" rad/s",
@@ -441,7 +613,22 @@ def _velocity_gain(meas_std: float = 0.05, dt: float = 0.02):
 
 @_exercise(_velocity_gain)
 def check_velocity_gain(answer, expected, meas_std, dt):
-    """K[0, 0] (filter form) of the Kalman filter with every measurement std set to ``meas_std``."""
+    """K[0, 0] (filter form) of the Kalman filter with every measurement std set to ``meas_std``.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: K[0, 0] (None: not answered yet).
+    meas_std : float
+        Every measurement's std.
+    dt : float
+        The loop period, s.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     kf = KalmanFilter(plant_model(), (0.1, 0.1, 0.1), (meas_std,) * 3, dt)
     return _number(answer, expected, "Noisier sensors get a smaller gain: the filter leans on the model.",
                    "build the filter with the new measurement stds and read the entry of K for a v_top "
@@ -469,7 +656,24 @@ def _settling_runs(velocity_tolerance, seed, seconds, trials):
 
 @_exercise(_settling_time)
 def check_settling_time(answer, expected, velocity_tolerance, seed, seconds):
-    """2 % settling time in s of the paper's loop, velocity tolerances loosened, for a 90 degree step."""
+    """2 % settling time in s of the paper's loop, velocity tolerances loosened, for a 90 degree step.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the settling time, s (None: not answered yet).
+    velocity_tolerance : float
+        The Bryson tolerance on both motor speeds, rad/s.
+    seed : int
+        The noise's seed of the run.
+    seconds : float
+        The run's length, s.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     runs = _settling_runs(velocity_tolerance, seed, seconds, SETTLE_TRIALS)
     times = [settling_time(runs.t, x[:, 2], math.pi / 2) for x in runs.x] + [expected]
     dt = PAPER_DESIGN.dt
@@ -493,7 +697,22 @@ def _desaturated(wanted: tuple = (15.0, -5.0), max_voltage: float = 10.0):
 
 @_exercise(_desaturated)
 def check_desaturated(answer, expected, wanted, max_voltage):
-    """The voltages desaturation sends when the controller asks for ``wanted`` with ``max_voltage`` allowed."""
+    """The voltages desaturation sends when the controller asks for ``wanted`` with ``max_voltage`` allowed.
+
+    Parameters
+    ----------
+    answer : list of float or None
+        The student's answer: [V_top, V_bottom], V (None: not answered yet).
+    wanted : tuple
+        The voltages the controller asks for, V.
+    max_voltage : float
+        The limit, V.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     wanted = np.asarray(wanted, float)
     return _array(answer, expected, "Desaturation scales the whole vector so its largest entry is the limit, "
                   "so the ratio between the motors, and with it the motion, is kept.",
@@ -512,7 +731,22 @@ def _band_limit(angle_degrees: float = 70.0, dt: float = 0.01):
 
 @_exercise(_band_limit)
 def check_band_limit(answer, expected, angle_degrees, dt):
-    """Least time (s) to enter a 2 % band around a turn from rest and stay, paper constants."""
+    """Least time (s) to enter a 2 % band around a turn from rest and stay, paper constants.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the time, s (None: not answered yet).
+    angle_degrees : float
+        The turn, degrees.
+    dt : float
+        The loop period, s.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     exact = time_optimal_turn(ModuleConstants(), dt, math.radians(angle_degrees)).time
     smooth = continuous_turn_limit(ModuleConstants(), math.radians(angle_degrees))
     return _number(answer, expected, "Entering the band is easier than arriving exactly.",
@@ -529,7 +763,22 @@ def _headroom(wheel_speed: float = 200.0, max_voltage: float = 12.0):
 
 @_exercise(_headroom)
 def check_headroom(answer, expected, wheel_speed, max_voltage):
-    """Volts left for turning when the wheel is held at ``wheel_speed`` (motor rad/s)."""
+    """Volts left for turning when the wheel is held at ``wheel_speed`` (motor rad/s).
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the volts left, V (None: not answered yet).
+    wheel_speed : float
+        The wheel's motor speed, rad/s.
+    max_voltage : float
+        The battery's limit, V.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _number(answer, expected, "Holding the wheel at w costs kv * w volts of back-EMF; the rest can turn.",
                    "holding a speed costs its back-EMF (notebook 04); what is left of the battery can turn.",
                    unit=" V", slips=VOLTS,
@@ -544,7 +793,24 @@ def _optimized_state(goal_degrees: float = -125.0, speed: float = 1.8, current_d
 
 @_exercise(_optimized_state)
 def check_optimized_state(answer, expected, goal_degrees, speed, current_degrees):
-    """(angle in degrees, wheel speed) to command for a goal, from the current module angle."""
+    """(angle in degrees, wheel speed) to command for a goal, from the current module angle.
+
+    Parameters
+    ----------
+    answer : tuple of float or None
+        The student's answer: (angle in degrees, wheel speed) (None: not answered yet).
+    goal_degrees : float
+        The goal's angle, degrees.
+    speed : float
+        The goal's wheel speed.
+    current_degrees : float
+        The module's angle now, degrees.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     try:
         given = _checks.float_array(answer, "answer")
     except (TypeError, ValueError):
@@ -584,7 +850,22 @@ def _input_error_volts(factor: float = 0.9, wheel_speed: float = 200.0):
 
 @_exercise(_input_error_volts)
 def check_input_error_volts(answer, expected, factor, wheel_speed):
-    """The input error [e_top, e_bottom] in volts that a kv off by ``factor`` looks like at speed w."""
+    """The input error [e_top, e_bottom] in volts that a kv off by ``factor`` looks like at speed w.
+
+    Parameters
+    ----------
+    answer : list of float or None
+        The student's answer: [e_top, e_bottom], V (None: not answered yet).
+    factor : float
+        The true kv / the model's kv.
+    wheel_speed : float
+        The wheel's motor speed w, rad/s.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _array(answer, expected, f"The true back-EMF is {factor:g} kv v, the model's kv v, so e = "
                   f"-({factor:g} - 1) kv v on each motor: {fmt(abs(factor - 1) * 100, 0)} % of kv v, "
                   f"{'along' if factor < 1 else 'against'} each motor's motion.",
@@ -604,7 +885,20 @@ def _delay_radius(delay_steps: int = 2):
 
 @_exercise(_delay_radius)
 def check_delay_radius(answer, expected, delay_steps):
-    """Spectral radius of the improved loop with a measurement ``delay_steps`` loop periods late."""
+    """Spectral radius of the improved loop with a measurement ``delay_steps`` loop periods late.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the spectral radius (None: not answered yet).
+    delay_steps : int
+        The measurement's delay, loop periods.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     one = _delay_radius(1) if delay_steps != 1 else math.nan
     return _number(answer, expected, "Below 1 the loop is stable at this delay; above 1 a mode would grow every "
                    "period.",
@@ -621,7 +915,22 @@ def _coupling_term(ka_common: float = 0.0005, ka_differential: float = 0.002):
 
 @_exercise(_coupling_term)
 def check_coupling_term(answer, expected, ka_common, ka_differential):
-    """A[0, 1] of the coupled model: how v_bottom's speed changes v_top's acceleration (1/s)."""
+    """A[0, 1] of the coupled model: how v_bottom's speed changes v_top's acceleration (1/s).
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: A[0, 1], 1/s (None: not answered yet).
+    ka_common : float
+        The common mode's K_a, V/(rad/s^2).
+    ka_differential : float
+        The differential mode's K_a, V/(rad/s^2).
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _number(answer, expected, "A = -kv M^-1 with M = [[a + b, a - b], [a - b, a + b]] / 2; its "
                    "off-diagonal entry is -kv (1/a - 1/b) / 2.",
                    "A = -kv M^-1: invert M (a 2x2 matrix) and read row 1, column 2.", unit=" 1/s")
@@ -633,7 +942,24 @@ def _friction_speed(voltage: float = 3.0, ks: float = 0.3, kv: float = 0.023):
 
 @_exercise(_friction_speed)
 def check_friction_speed(answer, expected, voltage, ks, kv):
-    """Steady speed in rad/s of a motor with static friction ks under a constant voltage."""
+    """Steady speed in rad/s of a motor with static friction ks under a constant voltage.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: the speed, rad/s (None: not answered yet).
+    voltage : float
+        The constant voltage, V.
+    ks : float
+        Static friction, V.
+    kv : float
+        Motor velocity constant, V/(rad/s).
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _number(answer, expected, "At steady speed V = ks + kv v: friction takes ks, the back-EMF the rest.",
                    "at a steady speed there is no acceleration term; friction takes its share of the volts first.",
                    unit=" rad/s", slips=RAD_PER_S,
@@ -650,8 +976,22 @@ def _quasistatic_kv(team: str = "another team"):
 
 @_exercise(_quasistatic_kv)
 def check_quasistatic_kv(answer, expected, team):
-    """K_v in V/(rot/s) fitted from a quasistatic ramp of ``ds.sysid.example_recording(team)``
-    (within 2 %: a fit of noisy data, not a formula)."""
+    """K_v in V/(rot/s) fitted from a quasistatic ramp of ``ds.sysid.example_recording(team)``.
+
+    Within 2 %: a fit of noisy data, not a formula.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: K_v, V/(rot/s) (None: not answered yet).
+    team : str
+        A key of ``sysid.EXAMPLE_TEAMS``.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     return _number(answer, expected, "On a slow ramp the acceleration is almost 0, so V = K_s + K_v v: K_v is "
                    "the slope of V against v.",
                    "on a slow ramp a is almost 0: fit a straight line to V against v (np.polyfit(v, V, 1)); "
@@ -667,7 +1007,22 @@ def _sysid_mode(v_top: float = -5.0, v_bottom: float = -5.0):
 
 @_exercise(_sysid_mode)
 def check_sysid_mode(answer, expected, v_top, v_bottom):
-    """Which mode ("common" or "differential") a SysId test with these two motor voltages identifies."""
+    """Which mode ("common" or "differential") a SysId test with these two motor voltages identifies.
+
+    Parameters
+    ----------
+    answer : str or None
+        The student's answer: "common" or "differential" (None: not answered yet).
+    v_top : float
+        The top motor's voltage, V.
+    v_bottom : float
+        The bottom motor's voltage, V.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
     if not isinstance(answer, str) or answer.strip().lower() not in ("common", "differential"):
         return Feedback(False, f"Not yet: the answer is one of two words, \"common\" or \"differential\"; you gave "
                                f"{answer!r}.")
