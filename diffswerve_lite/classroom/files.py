@@ -14,6 +14,11 @@ import pathlib
 import shutil
 import subprocess
 import tempfile
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # for the annotations only: nbformat loads on first use
+    from nbformat import NotebookNode
 
 CELL_TIMEOUT = 120  # seconds, as nbval's --nbval-cell-timeout
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
@@ -24,14 +29,41 @@ class ClassroomError(Exception):
 
 
 def os_error_line(error: OSError) -> str:
-    """An OSError as one line: the file it names and the system's reason."""
+    """An OSError as one line: the file it names and the system's reason.
+
+    Parameters
+    ----------
+    error : OSError
+        The error.
+
+    Returns
+    -------
+    str
+        "file: reason", or the reason alone.
+    """
     reason = error.strerror or str(error) or type(error).__name__
     name = error.filename if error.filename is not None else ""
     return f"{name}: {reason}" if name else reason
 
 
 def default_folder(cwd: pathlib.Path | None = None) -> pathlib.Path:
-    """The notebooks folder when --notebooks is not given: ./notebooks in the working directory."""
+    """The notebooks folder when --notebooks is not given: ./notebooks in the working directory.
+
+    Parameters
+    ----------
+    cwd : pathlib.Path, optional
+        The working directory; the process's when None.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+
+    Raises
+    ------
+    ClassroomError
+        If there is no notebooks folder there.
+    """
     folder = (cwd or pathlib.Path.cwd()) / "notebooks"
     if not folder.is_dir():
         raise ClassroomError(f"no notebooks folder here ({folder}); pass --notebooks DIR")
@@ -39,12 +71,39 @@ def default_folder(cwd: pathlib.Path | None = None) -> pathlib.Path:
 
 
 def notebook_paths(folder: pathlib.Path) -> list[pathlib.Path]:
-    """The teaching notebooks in ``folder``, in paper order (their file names start with the number)."""
+    """The teaching notebooks in ``folder``, in paper order (their file names start with the number).
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The notebooks folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The ``*.ipynb`` files, sorted, hidden ones left out.
+    """
     return sorted(p for p in pathlib.Path(folder).glob("*.ipynb") if not p.name.startswith("."))
 
 
 def find_notebooks(folder: pathlib.Path) -> list[pathlib.Path]:
-    """notebook_paths, or an error saying where it looked."""
+    """notebook_paths, or an error saying where it looked.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        The notebooks folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The notebooks, at least one.
+
+    Raises
+    ------
+    ClassroomError
+        If folder is not a folder or holds no notebook.
+    """
     if not folder.is_dir():
         raise ClassroomError(f"--notebooks {folder}: not a folder")
     paths = notebook_paths(folder)
@@ -53,8 +112,24 @@ def find_notebooks(folder: pathlib.Path) -> list[pathlib.Path]:
     return paths
 
 
-def read(path: pathlib.Path):
-    """The notebook at ``path``, or a ClassroomError naming what is wrong with the file."""
+def read(path: pathlib.Path) -> NotebookNode:
+    """The notebook at ``path``, or a ClassroomError naming what is wrong with the file.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A ``.ipynb`` file.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The notebook (version 4, validated).
+
+    Raises
+    ------
+    ClassroomError
+        If the file is missing, not a .ipynb, unreadable or not a valid notebook.
+    """
     import nbformat
     if not path.is_file():
         raise ClassroomError(f"{path}: no such notebook")
@@ -71,11 +146,30 @@ def read(path: pathlib.Path):
     return nb
 
 
-def execute(nb, cwd: pathlib.Path, path: pathlib.Path | None = None):
+def execute(nb: NotebookNode, cwd: pathlib.Path, path: pathlib.Path | None = None) -> NotebookNode:
     """Run a notebook top to bottom in a fresh python3 kernel, without timing metadata.
 
     Consecutive prints to one stream are merged into one output (coalesce_streams), so the stored
-    notebook does not depend on how the kernel happened to flush. A failing cell raises ClassroomError.
+    notebook does not depend on how the kernel happened to flush.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook, run in place.
+    cwd : pathlib.Path
+        The kernel's working directory.
+    path : pathlib.Path, optional
+        The notebook's file, for the error messages.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        nb, with its outputs.
+
+    Raises
+    ------
+    ClassroomError
+        If a cell fails or times out, the kernel dies, or there is no python3 kernel.
     """
     from jupyter_client.kernelspec import NoSuchKernel
     from nbclient import NotebookClient
@@ -105,8 +199,23 @@ def execute(nb, cwd: pathlib.Path, path: pathlib.Path | None = None):
 
 
 def write_text_atomically(text: str, path: pathlib.Path) -> None:
-    """Write to a temporary file in the same folder, then os.replace: the old file stays intact on
-    failure, and no temporary file is left behind. OSError is raised as it comes."""
+    """Write to a temporary file in the same folder, then os.replace.
+
+    The old file stays intact on failure, and no temporary file is left behind. The file keeps
+    an existing file's mode, else gets 0666 less the umask.
+
+    Parameters
+    ----------
+    text : str
+        The file's content (UTF-8).
+    path : pathlib.Path
+        The file.
+
+    Raises
+    ------
+    OSError
+        As it comes.
+    """
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as handle:
@@ -122,22 +231,49 @@ def write_text_atomically(text: str, path: pathlib.Path) -> None:
 
 
 def current_umask() -> int:
+    """The process's umask (read by setting it and putting it back).
+
+    Returns
+    -------
+    int
+        The umask, e.g. 0o022.
+    """
     mask = os.umask(0)
     os.umask(mask)
     return mask
 
 
-def write_atomically(nb, path: pathlib.Path) -> None:
-    """A notebook, as nbformat.write writes it, through write_text_atomically."""
+def write_atomically(nb: NotebookNode, path: pathlib.Path) -> None:
+    """A notebook, as nbformat.write writes it, through write_text_atomically.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook.
+    path : pathlib.Path
+        The file.
+    """
     import nbformat
     text = nbformat.writes(nb)
     write_text_atomically(text if text.endswith("\n") else text + "\n", path)  # as nbformat.write ends it
 
 
-def replace_folder(source: pathlib.Path, target: pathlib.Path, ignore=None) -> None:
-    """Copy the folder ``source`` to ``target`` as one step: copied beside it under a temporary name,
-    then swapped in; an older ``target`` is removed only once the new copy is complete. ``ignore``
-    as for shutil.copytree."""
+def replace_folder(source: pathlib.Path, target: pathlib.Path,
+                   ignore: Callable[[str, list[str]], Iterable[str]] | None = None) -> None:
+    """Copy the folder ``source`` to ``target`` as one step.
+
+    Copied beside it under a temporary name, then swapped in; an older ``target`` is removed
+    only once the new copy is complete.
+
+    Parameters
+    ----------
+    source : pathlib.Path
+        The folder copied.
+    target : pathlib.Path
+        Where it goes.
+    ignore : callable, optional
+        As for shutil.copytree (e.g. ``shutil.ignore_patterns``).
+    """
     staging = pathlib.Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp"))
     old = None
     try:
@@ -157,8 +293,19 @@ def replace_folder(source: pathlib.Path, target: pathlib.Path, ignore=None) -> N
             shutil.rmtree(old, ignore_errors=True)
 
 
-def student_copy(nb):
-    """A copy without the cells tagged ``solution`` and without outputs, ready to hand out."""
+def student_copy(nb: NotebookNode) -> NotebookNode:
+    """A copy without the cells tagged ``solution`` and without outputs, ready to hand out.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The instructor's notebook (left as it is).
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The student's copy.
+    """
     nb = copy.deepcopy(nb)
     nb.cells = [c for c in nb.cells if "solution" not in c.get("metadata", {}).get("tags", [])]
     for cell in nb.cells:
@@ -168,8 +315,23 @@ def student_copy(nb):
 
 
 def check_outdir(outdir: pathlib.Path, notebooks: pathlib.Path) -> None:
-    """Refuse an OUTDIR that is, contains or is inside the notebooks folder (the export would overwrite
-    the instructor's notebooks, or mix its files with them), or that exists and is not a folder."""
+    """Refuse an OUTDIR that is, contains or is inside the notebooks folder, or is not a folder.
+
+    Inside or around the notebooks the export would overwrite the instructor's notebooks, or
+    mix its files with them.
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The export's folder.
+    notebooks : pathlib.Path
+        The notebooks folder.
+
+    Raises
+    ------
+    ClassroomError
+        If outdir is refused.
+    """
     here, source = outdir.resolve(), notebooks.resolve()
     if here == source or source.is_relative_to(here) or here.is_relative_to(source):
         relation = ("is" if here == source else "contains" if source.is_relative_to(here) else "is inside")
@@ -179,8 +341,19 @@ def check_outdir(outdir: pathlib.Path, notebooks: pathlib.Path) -> None:
         raise ClassroomError(f"OUTDIR {outdir}: exists and is not a folder")
 
 
-def check_targets(targets) -> None:
-    """Refuse, before anything is written, a file to write whose place holds a folder."""
+def check_targets(targets: Iterable[pathlib.Path]) -> None:
+    """Refuse, before anything is written, a file to write whose place holds a folder.
+
+    Parameters
+    ----------
+    targets : iterable of pathlib.Path
+        The files to write.
+
+    Raises
+    ------
+    ClassroomError
+        If one of them is a folder.
+    """
     for target in targets:
         if target.is_dir():
             raise ClassroomError(f"{target}: a folder is in the place of the file to write; move it away")
@@ -209,10 +382,27 @@ REQUIREMENTS_HEADER = "# The student copies' requirements: python -m pip install
 
 
 def student_requirements(cwd: pathlib.Path | None = None) -> list[str]:
-    """The package's runtime requirements and its notebooks extra, as requirement lines: from the
-    clone's pyproject.toml when run in the clone's top folder (the one declaration; an editable
-    install's metadata is only as new as its last pip install), else from the installed package's
-    metadata."""
+    """The package's runtime requirements and its notebooks extra, as requirement lines.
+
+    From the clone's pyproject.toml when run in the clone's top folder (the one declaration; an
+    editable install's metadata is only as new as its last pip install), else from the installed
+    package's metadata.
+
+    Parameters
+    ----------
+    cwd : pathlib.Path, optional
+        Where to look for pyproject.toml; the working directory when None.
+
+    Returns
+    -------
+    list of str
+        The requirement lines, e.g. "numpy>=1.26".
+
+    Raises
+    ------
+    ClassroomError
+        If the package is not installed and there is no pyproject.toml of it.
+    """
     pyproject = (cwd or pathlib.Path.cwd()) / "pyproject.toml"
     try:
         import tomllib  # Python >= 3.11
@@ -241,13 +431,37 @@ def student_requirements(cwd: pathlib.Path | None = None) -> list[str]:
 
 
 def student_outfit(outdir: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path, pathlib.Path]:
-    """Where the outfit goes in OUTDIR: the package folder, requirements.txt, README.md."""
+    """Where the outfit goes in OUTDIR: the package folder, requirements.txt, README.md.
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The student copies' folder.
+
+    Returns
+    -------
+    tuple of pathlib.Path
+        The package folder, requirements.txt and README.md in outdir.
+    """
     return outdir / PACKAGE.name, outdir / "requirements.txt", outdir / "README.md"
 
 
 def check_student_outfit(outdir: pathlib.Path) -> None:
-    """Refuse an OUTDIR where the package copy, requirements.txt or README.md would replace a file
-    that is not an earlier student outfit's (the clone's own package or README, say)."""
+    """Refuse an OUTDIR where the outfit would replace a file that is not an earlier outfit's.
+
+    The package copy, requirements.txt and README.md may replace only an earlier student
+    outfit's, not the clone's own package or README, say.
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The student copies' folder.
+
+    Raises
+    ------
+    ClassroomError
+        If outdir is refused.
+    """
     package, requirements, readme = student_outfit(outdir)
     if package.exists() and (package.resolve() == PACKAGE or not (package / "exercises.py").is_file()):
         raise ClassroomError(f"OUTDIR {outdir}: {package} would be replaced; pick another folder")
@@ -260,11 +474,25 @@ def check_student_outfit(outdir: pathlib.Path) -> None:
 
 
 def write_student_outfit(outdir: pathlib.Path, requirements_lines: list[str]) -> list[pathlib.Path]:
-    """Beside the student copies: the package (without the exports' vendored reveal.js), a
-    requirements.txt and a README.md saying how to install and open them. A student who gets only
-    OUTDIR installs from PyPI what requirements.txt lists, and the notebooks import the package
-    from their own folder. ``requirements_lines``: student_requirements(), found before anything is
-    written. Each is written atomically (an older package copy is swapped out)."""
+    """Beside the student copies: the package, a requirements.txt and a README.md.
+
+    The package is copied without the exports' vendored reveal.js; the README says how to
+    install and open the notebooks. A student who gets only OUTDIR installs from PyPI what
+    requirements.txt lists, and the notebooks import the package from their own folder. Each is
+    written atomically (an older package copy is swapped out).
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The student copies' folder.
+    requirements_lines : list of str
+        student_requirements(), found before anything is written.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The package folder, requirements.txt and README.md written.
+    """
     package, requirements, readme = student_outfit(outdir)
     replace_folder(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "vendor"))
     write_text_atomically(REQUIREMENTS_HEADER + "\n".join(requirements_lines) + "\n", requirements)
