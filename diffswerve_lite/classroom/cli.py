@@ -21,6 +21,8 @@ import argparse
 import pathlib
 import shutil
 import sys
+from collections.abc import Iterable, Sequence
+from typing import NoReturn
 
 from . import exports
 from .files import (
@@ -43,8 +45,21 @@ from .files import (
 KINDS = ("slides", "student", "html")
 
 
-def refresh(paths) -> None:
-    """Re-execute each notebook and store it in place (atomically), without widget views."""
+def refresh(paths: Iterable[str | pathlib.Path]) -> None:
+    """Re-execute each notebook and store it in place (atomically), without widget views.
+
+    Every file is read (checked) before the first run; each prints "refreshed <path>".
+
+    Parameters
+    ----------
+    paths : iterable of str or pathlib.Path
+        The notebooks.
+
+    Raises
+    ------
+    ClassroomError
+        If a notebook cannot be read, fails, or cannot be written (the old file is then intact).
+    """
     paths = [pathlib.Path(p) for p in paths]
     for path in paths:  # every file checked before the first (slow) run
         read(path)
@@ -65,19 +80,60 @@ def refresh(paths) -> None:
 
 
 def target_name(path: pathlib.Path, kind: str) -> str:
+    """The file name a notebook is exported to.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The notebook.
+    kind : str
+        "slides", "student" or "html".
+
+    Returns
+    -------
+    str
+        The notebook's own name for a student copy, else ``exports.page_name``.
+    """
     return path.name if kind == "student" else exports.page_name(path, kind)
 
 
-def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | None = None,
-           with_solutions: bool = False) -> list[pathlib.Path]:
-    """Write one file per notebook into ``outdir``: kind is "slides", "student" or "html".
+def export(paths: Iterable[str | pathlib.Path], outdir: str | pathlib.Path, kind: str,
+           notebooks: pathlib.Path | None = None, with_solutions: bool = False) -> list[pathlib.Path]:
+    """Write one file per notebook into ``outdir``: a slide deck, a student copy or a reading page.
+
     Decks and pages leave the solutions and verdicts out unless ``with_solutions`` (the instructor's
     key); decks come with the pages they link to (the glossary); student copies with the package,
     a requirements.txt and a README.md (never replacing files that are not an earlier outfit's).
 
     Everything is checked before anything is written (the notebooks; OUTDIR against ``notebooks``, and
     against the folders the notebooks are in; no folder in a file's place and no file in a folder's);
-    OUTDIR is created only then, and removed again if this call created it and a write fails."""
+    OUTDIR is created only then, and removed again if this call created it and a write fails.
+
+    Parameters
+    ----------
+    paths : iterable of str or pathlib.Path
+        The notebooks.
+    outdir : str or pathlib.Path
+        The folder written.
+    kind : str
+        "slides", "student" or "html".
+    notebooks : pathlib.Path, optional
+        The notebooks folder, which OUTDIR must stay out of.
+    with_solutions : bool
+        The instructor's key: solutions and verdicts shown, marked (slides and html).
+
+    Returns
+    -------
+    list of pathlib.Path
+        One file per notebook, in the order of paths.
+
+    Raises
+    ------
+    ValueError
+        If kind is not one of ``KINDS``.
+    ClassroomError
+        If a notebook cannot be read, OUTDIR is refused, or a file or folder is in the way.
+    """
     if kind not in KINDS:
         raise ValueError(f"kind: expected one of {KINDS}, got {kind!r}")
     paths = [pathlib.Path(p) for p in paths]
@@ -132,11 +188,30 @@ def export(paths, outdir: pathlib.Path, kind: str, notebooks: pathlib.Path | Non
 class OneLineParser(argparse.ArgumentParser):
     """argparse, with its errors on one line (no usage block) as for every other mistake."""
 
-    def error(self, message):
+    def error(self, message: str) -> NoReturn:
+        """Exit with status 2 and the message on one line.
+
+        Parameters
+        ----------
+        message : str
+            argparse's message.
+        """
         self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
+    """The command line (see the module docstring): a mistake is one line on stderr.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments; ``sys.argv[1:]`` when None.
+
+    Returns
+    -------
+    int
+        The exit status: 0, 1 (an error), 2 (a usage mistake, from argparse) or 130 (interrupted).
+    """
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--notebooks", type=pathlib.Path, metavar="DIR",
                         help="folder of the notebooks (default: ./notebooks)")
