@@ -25,8 +25,14 @@ import importlib.util
 import pathlib
 import re
 import urllib.parse
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING
 
 from .files import ClassroomError, replace_folder, write_text_atomically
+
+if TYPE_CHECKING:  # for the annotations only: nbformat and nbconvert load on first use
+    from nbconvert import HTMLExporter
+    from nbformat import NotebookNode
 
 VENDOR = pathlib.Path(__file__).resolve().parent / "vendor"
 STATIC = "_static"                       # folder under OUTDIR holding the assets
@@ -149,7 +155,18 @@ Reveal.initialize({
 
 
 def mathjax_folder() -> pathlib.Path:
-    """MathJax 2 as the jupyter-server-mathjax package ships it (found without importing the server)."""
+    """MathJax 2 as the jupyter-server-mathjax package ships it (found without importing the server).
+
+    Returns
+    -------
+    pathlib.Path
+        The folder holding MathJax.js.
+
+    Raises
+    ------
+    ClassroomError
+        If jupyter-server-mathjax is not installed.
+    """
     spec = importlib.util.find_spec("jupyter_server_mathjax")
     if spec is None or not spec.submodule_search_locations:
         raise ClassroomError("the exports need MathJax from jupyter-server-mathjax: "
@@ -157,8 +174,24 @@ def mathjax_folder() -> pathlib.Path:
     return pathlib.Path(list(spec.submodule_search_locations)[0]) / "static"
 
 
-def exporter(kind: str):
-    """nbconvert's exporter for ``kind`` ("slides" or "html"), every URL pointing under OUTDIR/_static."""
+def exporter(kind: str) -> HTMLExporter:
+    """nbconvert's exporter for ``kind``, every URL pointing under OUTDIR/_static.
+
+    Parameters
+    ----------
+    kind : str
+        "slides" or "html".
+
+    Returns
+    -------
+    nbconvert.HTMLExporter
+        A SlidesExporter or an HTMLExporter with the offline templates.
+
+    Raises
+    ------
+    ValueError
+        If kind is neither.
+    """
     import jinja2
     from nbconvert import HTMLExporter, SlidesExporter
     common = dict(extra_loaders=[jinja2.DictLoader(TEMPLATES)], mathjax_url=MATHJAX)
@@ -171,13 +204,41 @@ def exporter(kind: str):
 
 
 def page_name(path: pathlib.Path, kind: str) -> str:
+    """The file name of a notebook's export: NN_name.html or NN_name.slides.html.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The notebook.
+    kind : str
+        "slides" or "html".
+
+    Returns
+    -------
+    str
+        The file name.
+    """
     return path.stem + SUFFIX[kind]
 
 
 def linked_to_pages(source: str, kind: str = "html") -> str:
-    """Markdown with its links to other notebooks pointing at their exports: NN_name.ipynb#Anchor at
-    the page NN_name.html#Anchor (a glossary entry, say); on a slide, a link without an anchor at the
-    notebook's deck."""
+    """Markdown with its links to other notebooks pointing at their exports.
+
+    NN_name.ipynb#Anchor goes to the page NN_name.html#Anchor (a glossary entry, say); on a slide,
+    a link without an anchor goes to the notebook's deck.
+
+    Parameters
+    ----------
+    source : str
+        A markdown cell's source.
+    kind : str
+        "slides" or "html".
+
+    Returns
+    -------
+    str
+        The source with its links rewritten.
+    """
     def target(match):
         stem, anchor = match.group(1), match.group(2) or ""
         suffix = SUFFIX["slides"] if kind == "slides" and not anchor else SUFFIX["html"]
@@ -185,8 +246,21 @@ def linked_to_pages(source: str, kind: str = "html") -> str:
     return NOTEBOOK_LINK.sub(target, source)
 
 
-def linked_pages(nb, kind: str) -> set[str]:
-    """File names of the notebooks (NN_name.ipynb) whose page an export of ``nb`` links to."""
+def linked_pages(nb: NotebookNode, kind: str) -> set[str]:
+    """File names of the notebooks (NN_name.ipynb) whose page an export of ``nb`` links to.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook.
+    kind : str
+        "slides" or "html".
+
+    Returns
+    -------
+    set of str
+        The notebooks' file names.
+    """
     names = set()
     for cell in nb.cells:
         if cell.cell_type == "markdown":
@@ -195,8 +269,19 @@ def linked_pages(nb, kind: str) -> set[str]:
     return names
 
 
-def slider_pointer(path: pathlib.Path):
-    """A markdown cell that sends the reader of an export to the live notebook for the sliders."""
+def slider_pointer(path: pathlib.Path) -> NotebookNode:
+    """A markdown cell that sends the reader of an export to the live notebook for the sliders.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The notebook.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The cell, on the slide of the cell before it.
+    """
     import nbformat
     cell = nbformat.v4.new_markdown_cell(
         # The file name is the user's: escaped, in an HTML code element (a backtick in it would end a
@@ -207,25 +292,69 @@ def slider_pointer(path: pathlib.Path):
     return cell
 
 
-def is_solution(cell) -> bool:
+def is_solution(cell: NotebookNode) -> bool:
+    """True for a cell tagged ``solution`` (an exercise's answer).
+
+    Parameters
+    ----------
+    cell : nbformat.NotebookNode
+        A cell.
+
+    Returns
+    -------
+    bool
+        Whether it is a solution cell.
+    """
     return SOLUTION_TAG in cell.get("metadata", {}).get("tags", [])
 
 
-def is_checker(cell) -> bool:
+def is_checker(cell: NotebookNode) -> bool:
+    """True for a code cell that calls an exercise's checker (``exercises.check_...``).
+
+    Parameters
+    ----------
+    cell : nbformat.NotebookNode
+        A cell.
+
+    Returns
+    -------
+    bool
+        Whether it is a checker cell.
+    """
     return cell.cell_type == "code" and bool(CHECKER_CELL.search(cell.source))
 
 
-def marked(text: str):
-    """A markdown cell on the slide of the cell it precedes."""
+def marked(text: str) -> NotebookNode:
+    """A markdown cell on the slide of the cell it precedes.
+
+    Parameters
+    ----------
+    text : str
+        Its markdown.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        The cell.
+    """
     import nbformat
     cell = nbformat.v4.new_markdown_cell(text)
     cell.metadata["slideshow"] = {"slide_type": "-"}
     return cell
 
 
-def renumbered(cells, kind: str) -> None:
-    """Prompt numbers 1, 2, 3... over the code cells shown (a slide skips its "skip" cells), so that
-    no gap in them shows where a cell was left out."""
+def renumbered(cells: Iterable[NotebookNode], kind: str) -> None:
+    """Prompt numbers 1, 2, 3... over the code cells shown, in place.
+
+    A slide skips its "skip" cells; no gap in the numbers shows where a cell was left out.
+
+    Parameters
+    ----------
+    cells : iterable of nbformat.NotebookNode
+        The cells exported.
+    kind : str
+        "slides" or "html".
+    """
     count = 0
     for cell in cells:
         if cell.cell_type != "code" or cell.get("execution_count") is None:
@@ -240,11 +369,30 @@ def renumbered(cells, kind: str) -> None:
                 output["execution_count"] = count
 
 
-def prepared(nb, path: pathlib.Path, kind: str, with_solutions: bool = False):
-    """The notebook as it is exported: links to pages (and decks); a slider cell (its widget runs only
-    in a kernel, so its stored output is empty) replaced on a slide, or followed on a page, by a
-    pointer to the live notebook. For the class: no solution cell and no checker verdict; for the
-    instructor's key (``with_solutions``): a banner, and each solution shown and marked."""
+def prepared(nb: NotebookNode, path: pathlib.Path, kind: str, with_solutions: bool = False) -> NotebookNode:
+    """The notebook as it is exported.
+
+    Links go to pages (and decks); a slider cell (its widget runs only in a kernel, so its stored
+    output is empty) is replaced on a slide, or followed on a page, by a pointer to the live
+    notebook. For the class: no solution cell and no checker verdict; for the instructor's key
+    (``with_solutions``): a banner, and each solution shown and marked.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook.
+    path : pathlib.Path
+        Its file.
+    kind : str
+        "slides" or "html".
+    with_solutions : bool
+        The instructor's key: solutions and verdicts shown, marked.
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        A prepared copy (nb is left as it is).
+    """
     nb = copy.deepcopy(nb)
     cells = []
     for cell in nb.cells:
@@ -270,8 +418,33 @@ def prepared(nb, path: pathlib.Path, kind: str, with_solutions: bool = False):
     return nb
 
 
-def write(nb, path: pathlib.Path, outdir: pathlib.Path, kind: str, with_solutions: bool = False) -> pathlib.Path:
-    """Export one notebook (read from ``path``) into ``outdir``; returns the file written."""
+def write(nb: NotebookNode, path: pathlib.Path, outdir: pathlib.Path, kind: str,
+          with_solutions: bool = False) -> pathlib.Path:
+    """Export one notebook (read from ``path``) into ``outdir``, atomically.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook.
+    path : pathlib.Path
+        Its file.
+    outdir : pathlib.Path
+        The export's folder.
+    kind : str
+        "slides" or "html".
+    with_solutions : bool
+        The instructor's key: solutions and verdicts shown, marked.
+
+    Returns
+    -------
+    pathlib.Path
+        The file written.
+
+    Raises
+    ------
+    ClassroomError
+        If nbconvert cannot export it.
+    """
     import jinja2
     name = f"{path.stem} (instructor's key)" if with_solutions else path.stem
     try:
@@ -285,10 +458,23 @@ def write(nb, path: pathlib.Path, outdir: pathlib.Path, kind: str, with_solution
     return target
 
 
-def pages_linked_from_decks(notebooks) -> list:
-    """The (path, nb) pairs among ``notebooks`` whose pages their decks link to (the glossary in 00,
-    say), and those the pages link to: written beside the decks, so that a deck exported alone has
-    no broken link. A link to a notebook that is not among them stays as it is."""
+def pages_linked_from_decks(notebooks: Sequence[tuple[pathlib.Path, NotebookNode]]
+                            ) -> list[tuple[pathlib.Path, NotebookNode]]:
+    """The notebooks whose pages the decks link to, and those the pages link to.
+
+    The glossary in 00, say: written beside the decks, so that a deck exported alone has no broken
+    link. A link to a notebook that is not among them stays as it is.
+
+    Parameters
+    ----------
+    notebooks : sequence of (pathlib.Path, nbformat.NotebookNode)
+        The notebooks exported, with their files.
+
+    Returns
+    -------
+    list of (pathlib.Path, nbformat.NotebookNode)
+        The pairs among them whose pages are written too.
+    """
     by_name = {path.name: (path, nb) for path, nb in notebooks}
     wanted = set().union(*(linked_pages(nb, "slides") for _, nb in notebooks)) & set(by_name)
     done, pages = set(), []
@@ -300,24 +486,74 @@ def pages_linked_from_decks(notebooks) -> list:
     return pages
 
 
-def write_linked_pages(notebooks, outdir: pathlib.Path, with_solutions: bool = False) -> list[pathlib.Path]:
-    """Write the pages_linked_from_decks(notebooks) into ``outdir``; returns the files written."""
+def write_linked_pages(notebooks: Sequence[tuple[pathlib.Path, NotebookNode]], outdir: pathlib.Path,
+                       with_solutions: bool = False) -> list[pathlib.Path]:
+    """Write the pages_linked_from_decks(notebooks) into ``outdir``.
+
+    Parameters
+    ----------
+    notebooks : sequence of (pathlib.Path, nbformat.NotebookNode)
+        The notebooks exported, with their files.
+    outdir : pathlib.Path
+        The export's folder.
+    with_solutions : bool
+        The instructor's key: solutions and verdicts shown, marked.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The files written.
+    """
     return [write(nb, path, outdir, "html", with_solutions) for path, nb in pages_linked_from_decks(notebooks)]
 
 
 def asset_targets(outdir: pathlib.Path) -> list[pathlib.Path]:
-    """The files (not folders) finish() writes into OUTDIR."""
+    """The files (not folders) finish() writes into OUTDIR.
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The export's folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The assets' README.md and index.html.
+    """
     return [outdir / STATIC / "README.md", outdir / "index.html"]
 
 
 def asset_folders(outdir: pathlib.Path) -> list[pathlib.Path]:
-    """The folders finish() writes into OUTDIR."""
+    """The folders finish() writes into OUTDIR.
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The export's folder.
+
+    Returns
+    -------
+    list of pathlib.Path
+        _static and its reveal.js and mathjax folders.
+    """
     return [outdir / STATIC, outdir / STATIC / "reveal.js", outdir / STATIC / "mathjax"]
 
 
 def copy_assets(outdir: pathlib.Path) -> None:
-    """reveal.js and MathJax (with their licences) into OUTDIR/_static, each replacing an older copy
-    only once the new one is complete."""
+    """reveal.js and MathJax (with their licences) into OUTDIR/_static.
+
+    Each replaces an older copy only once the new one is complete.
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The export's folder.
+
+    Raises
+    ------
+    ClassroomError
+        If jupyter-server-mathjax is not installed.
+    """
     static = outdir / STATIC
     mathjax = mathjax_folder()
     static.mkdir(exist_ok=True)
@@ -326,17 +562,42 @@ def copy_assets(outdir: pathlib.Path) -> None:
     write_text_atomically((VENDOR / "README.md").read_text(encoding="utf-8"), static / "README.md")
 
 
-def opening(nb) -> tuple[str, str]:
-    """The title (the first heading) and the opening line (the paragraph after it), as markdown."""
+def opening(nb: NotebookNode) -> tuple[str, str]:
+    """The title (the first heading) and the opening line (the paragraph after it), as markdown.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        The notebook.
+
+    Returns
+    -------
+    title, line : str
+        The first markdown cell's heading and next paragraph ("" where there is none).
+    """
     first = next((c.source for c in nb.cells if c.cell_type == "markdown"), "")
     paragraphs = [p.strip() for p in re.split(r"\n\s*\n", first) if p.strip()]
     title = paragraphs[0].lstrip("#").strip() if paragraphs else ""
     return title, (paragraphs[1] if len(paragraphs) > 1 else "")
 
 
-def write_index(outdir: pathlib.Path, paths) -> pathlib.Path:
-    """OUTDIR/index.html: the notebooks in paper order, each with its opening line, its page and its
-    deck (those that are in OUTDIR)."""
+def write_index(outdir: pathlib.Path, paths: Iterable[pathlib.Path]) -> pathlib.Path:
+    """OUTDIR/index.html: the notebooks in paper order, each with its opening line, page and deck.
+
+    Only the pages and decks that are in OUTDIR are linked.
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The export's folder.
+    paths : iterable of pathlib.Path
+        The notebooks, in order.
+
+    Returns
+    -------
+    pathlib.Path
+        The index written.
+    """
     import nbformat
     from nbconvert.filters import markdown2html
     items = []
@@ -380,7 +641,20 @@ Esc for the overview). Everything here works with no network.</p>
 """
 
 
-def finish(outdir: pathlib.Path, paths) -> pathlib.Path:
-    """Copy the assets and write the index; returns the index."""
+def finish(outdir: pathlib.Path, paths: Iterable[pathlib.Path]) -> pathlib.Path:
+    """Copy the assets and write the index.
+
+    Parameters
+    ----------
+    outdir : pathlib.Path
+        The export's folder.
+    paths : iterable of pathlib.Path
+        The notebooks exported, in order.
+
+    Returns
+    -------
+    pathlib.Path
+        The index.
+    """
     copy_assets(outdir)
     return write_index(outdir, paths)
