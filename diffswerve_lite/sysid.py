@@ -597,7 +597,7 @@ def write_json(recording: Recording, path: str | os.PathLike) -> None:
     TypeError
         If recording is not a Recording.
     ValueError
-        If it has more than two motors or two runs of one test.
+        If it does not have one or two motors, or has two runs of one test.
     """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording must be a Recording, got {type(recording).__name__}")

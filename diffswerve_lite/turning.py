@@ -330,7 +330,7 @@ def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wh
     ValueError
         If a value is out of range, or the turn cannot be reached in ``MAX_STEPS`` samples.
     TypeError
-        If hold_wheel_speed is not True or False.
+        If constants is not a ModuleConstants, or hold_wheel_speed is not True or False.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     band = _checks.finite_scalar(band, "band")
@@ -406,7 +406,7 @@ def continuous_turn_limit(constants: ModuleConstants, angle: float, *, wheel_spe
     ValueError
         If turn_ratio is 0, a value is out of range, or no voltage is left after holding w.
     TypeError
-        If hold_wheel_speed is not True or False.
+        If constants is not a ModuleConstants, or hold_wheel_speed is not True or False.
     """
     _, angle, wheel_speed, max_voltage = _check_turn(constants, 1.0, angle, wheel_speed, max_voltage)
     if not isinstance(hold_wheel_speed, bool):
@@ -520,6 +520,8 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     ------
     ValueError
         If a value is out of range, or the turn needs more than ``MAX_STEPS`` samples.
+    TypeError
+        If constants is not a ModuleConstants.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     margin, hold = _check_profile(margin, hold, dt)
@@ -758,6 +760,8 @@ def exponential_turn(constants: ModuleConstants, dt: float, angle: float, *, whe
     ------
     ValueError
         If a value is out of range, or the turn needs more than ``MAX_STEPS`` samples.
+    TypeError
+        If constants is not a ModuleConstants.
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     margin, hold = _check_profile(margin, hold, dt)
