@@ -5,8 +5,8 @@ that a student can reach from ``diffswerve_lite`` (its names and its modules' pu
 the package), check
 
 - a one-line summary, then a blank line before anything else;
-- a ``Parameters`` section that names exactly the signature's parameters (self and cls excluded;
-  ``*args`` and ``**kwargs`` with or without their stars), and none when there are none;
+- a ``Parameters`` section that names exactly the signature's parameters, in its order (self and cls
+  excluded; ``*args`` and ``**kwargs`` with or without their stars), and none when there are none;
 - a ``Returns`` (or ``Yields``) section when the return annotation is not None (not for properties,
   whose summary says what they are);
 - an annotation on every parameter and on the return.
@@ -21,6 +21,7 @@ what is checked here, the section headers and the names in a parameter list.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import enum
 import importlib
@@ -134,7 +135,8 @@ def test_the_walk_finds_the_package():
 
 def problems(kind: str, obj) -> list[str]:
     """What is wrong with obj's docstring and annotations (an empty list when nothing is)."""
-    doc = inspect.getdoc(obj) if kind != "class" else inspect.cleandoc(obj.__doc__ or "")
+    # The object's own docstring: inspect.getdoc would let a method inherit its base class's.
+    doc = inspect.cleandoc(obj.__doc__ or "")
     if not doc or not doc.strip():
         return ["no docstring"]
     found = []
@@ -145,16 +147,16 @@ def problems(kind: str, obj) -> list[str]:
         found.append("the summary is more than one line (or no blank line after it)")
     parts = sections(doc)
     if kind == "property":
-        if is_none(inspect.signature(obj).return_annotation) or \
-                inspect.signature(obj).return_annotation is inspect.Signature.empty:
-            found.append("the property's return is not annotated")
+        returns = inspect.signature(obj).return_annotation
+        if returns is inspect.Signature.empty or is_none(returns):
+            found.append("the property's return is not annotated (or is None)")
         return found
     if kind == "class":
         init = constructor(obj)
         if init is None:
             return found
         signature = inspect.signature(init)
-        init_doc = inspect.getdoc(init) if "__init__" in vars(obj) and init.__doc__ else None
+        init_doc = inspect.cleandoc(init.__doc__) if "__init__" in vars(obj) and init.__doc__ else None
         if init_doc and "Parameters" in sections(init_doc):
             parts = sections(init_doc)
         check_returns = False
@@ -237,6 +239,11 @@ def test_the_checker_finds_what_is_wrong():
         "parameter angle is not annotated",
         "the return is not annotated",
     ]
+    class Parser(argparse.ArgumentParser):
+        def error(self, message: str) -> None:  # no docstring of its own: argparse's is not inherited
+            raise SystemExit(message)
+
+    assert problems("method", Parser.error) == ["no docstring"]
     assert constructor(Plain) is None  # defined outside the package: its constructor is not checked
     Plain.__module__ = "diffswerve_lite.example"
     assert problems("class", Plain) == ["Parameters documents ['a'], the signature has ['a', 'b']"]
