@@ -34,8 +34,9 @@ from numpy.typing import ArrayLike
 
 from . import _checks
 from .coupled import CoupledConstants, coupled_plant_model
-from .design import Design, delay_in_steps
+from .design import Design
 from .latency import loop_matrices
+from .loop import delay_in_steps
 from .model import ModuleConstants, plant_model
 
 
