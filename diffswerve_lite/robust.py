@@ -18,7 +18,7 @@ Why this set (``UncertaintySet`` defaults):
 - **K_v within 20 %.** SysId fits K_v to a few per cent on a clean quasistatic ramp; battery
   sag, temperature and a model identified on the other mode's friction add more.
 - **K_s from 0 to 0.3 V.** Typical static friction of an FRC motor and gearbox (notebook 09);
-  it is not linear, so it is checked in simulation (``check_turns``), not by eigenvalues.
+  it is not linear, so it is checked in simulation (``tests/test_robust.py``), not by eigenvalues.
 - **A measurement 0 to one loop period old.** A velocity from a CAN status frame is up to one
   frame old when the loop reads it; at a 20 ms loop with 20 ms frames, anything from 0 to 20 ms.
 """
@@ -36,7 +36,7 @@ from . import _checks
 from .coupled import CoupledConstants, coupled_plant_model
 from .design import Design
 from .latency import loop_matrices
-from .loop import delay_in_steps
+from .loop import MAX_DELAY_STEPS, delay_in_steps
 from .model import ModuleConstants, plant_model
 
 
@@ -61,7 +61,7 @@ class UncertaintySet:
         (low, high) factors, true / model, for the back-EMF constant.
     ks : tuple of float
         (low, high) static friction of the true motors, V (simulation only).
-    measurement_age : tuple of float
+    measurement_age_steps : tuple of float
         (low, high), in loop periods: how old a measurement is when the loop reads it
         (fractions included).
 
@@ -76,13 +76,14 @@ class UncertaintySet:
     ka_differential: tuple = (0.3, 3.0)
     kv: tuple = (0.8, 1.2)
     ks: tuple = (0.0, 0.3)
-    measurement_age: tuple = (0.0, 1.0)
+    measurement_age_steps: tuple = (0.0, 1.0)
 
     def __post_init__(self) -> None:
         for name in ("ka_common", "ka_differential", "kv"):
             object.__setattr__(self, name, _interval(getattr(self, name), name, minimum=0.0, positive=True))
         object.__setattr__(self, "ks", _interval(self.ks, "ks", minimum=0.0))
-        object.__setattr__(self, "measurement_age", _interval(self.measurement_age, "measurement_age", minimum=0.0))
+        object.__setattr__(self, "measurement_age_steps",
+                           _interval(self.measurement_age_steps, "measurement_age_steps", minimum=0.0))
 
     def describe(self) -> str:
         """One line, for a notebook or a generated file's header.
@@ -96,7 +97,7 @@ class UncertaintySet:
             return f"{pair[0]:g} to {pair[1]:g}{unit}"
         return (f"each mode's K_a {span(self.ka_common)} (common) and {span(self.ka_differential)} (differential) "
                 f"times the model's, K_v {span(self.kv)} times, K_s {span(self.ks, ' V')}, "
-                f"measurements {span(self.measurement_age)} loop periods old")
+                f"measurements {span(self.measurement_age_steps)} loop periods old")
 
     def grid(self, points: int = 5) -> dict[str, np.ndarray]:
         """The linear parameters on a grid, as flat arrays of equal length.
@@ -110,14 +111,14 @@ class UncertaintySet:
         Returns
         -------
         dict of str to numpy.ndarray
-            ka_common, ka_differential, kv and measurement_age: ``loop_radii``'s keywords.
+            ka_common, ka_differential, kv and measurement_age_steps: ``loop_radii``'s keywords.
         """
         points = _checks.count(points, "points", 2, "an integer from 2 to 50", 50)
         axes = {
             "ka_common": np.geomspace(*self.ka_common, points),
             "ka_differential": np.geomspace(*self.ka_differential, points),
             "kv": np.linspace(*self.kv, 3),
-            "measurement_age": np.linspace(*self.measurement_age, 3),
+            "measurement_age_steps": np.linspace(*self.measurement_age_steps, 3),
         }
         mesh = np.meshgrid(*axes.values(), indexing="ij")
         return {name: values.ravel() for name, values in zip(axes, mesh)}
@@ -128,9 +129,9 @@ class UncertaintySet:
         Returns
         -------
         list of dict
-            32 corners, each {ka_common, ka_differential, kv, ks, measurement_age: value}.
+            32 corners, each {ka_common, ka_differential, kv, ks, measurement_age_steps: value}.
         """
-        names = ("ka_common", "ka_differential", "kv", "ks", "measurement_age")
+        names = ("ka_common", "ka_differential", "kv", "ks", "measurement_age_steps")
         return [dict(zip(names, values)) for values in itertools.product(*(getattr(self, n) for n in names))]
 
 
@@ -206,7 +207,7 @@ def true_constants(model: ModuleConstants | CoupledConstants, *, ka_common: floa
 
 
 def loop_radii(model: ModuleConstants | CoupledConstants, design: Design, *, ka_common: ArrayLike = 1.0,
-               ka_differential: ArrayLike = 1.0, kv: ArrayLike = 1.0, measurement_age: ArrayLike = 0.0,
+               ka_differential: ArrayLike = 1.0, kv: ArrayLike = 1.0, measurement_age_steps: ArrayLike = 0.0,
                assumed_delay: float = 0.0) -> np.ndarray:
     """Spectral radius of ``design``'s loop, built on ``model``, on each true plant.
 
@@ -219,9 +220,9 @@ def loop_radii(model: ModuleConstants | CoupledConstants, design: Design, *, ka_
     design : Design
         The design whose loop is checked.
     ka_common, ka_differential, kv : array_like
-        Factors (true / model), arrays that broadcast together with measurement_age.
-    measurement_age : array_like
-        How old each measurement is, in loop periods (any real from 0 to 100).
+        Factors (true / model), arrays that broadcast together with measurement_age_steps.
+    measurement_age_steps : array_like
+        How old each measurement is, in loop periods (``_steps``: any real from 0 to MAX_DELAY_STEPS).
     assumed_delay : float
         The delay the design's loop is built for (its latency compensation or delay-aware
         estimate), s, whole loop periods.
@@ -248,13 +249,15 @@ def loop_radii(model: ModuleConstants | CoupledConstants, design: Design, *, ka_
         if not (np.isfinite(array).all() and (array > 0).all()):
             raise ValueError(f"{name} must hold positive finite factors, got {value!r}")
         arrays[name] = array
-    age = _checks.moderate_array(measurement_age, "measurement_age")
-    if not (np.isfinite(age).all() and (age >= 0).all() and (age <= 100).all()):
-        raise ValueError(f"measurement_age must hold loop periods from 0 to 100, got {measurement_age!r}")
+    age = _checks.moderate_array(measurement_age_steps, "measurement_age_steps")
+    if not (np.isfinite(age).all() and (age >= 0).all() and (age <= MAX_DELAY_STEPS).all()):
+        raise ValueError(f"measurement_age_steps must hold loop periods from 0 to MAX_DELAY_STEPS = {MAX_DELAY_STEPS}, "
+                         f"got {measurement_age_steps!r}")
     try:
         shape = np.broadcast_shapes(*(a.shape for a in arrays.values()), age.shape)
     except ValueError:
-        raise ValueError("ka_common, ka_differential, kv and measurement_age must broadcast together, got shapes "
+        raise ValueError("ka_common, ka_differential, kv and measurement_age_steps must broadcast together, got "
+                         "shapes "
                          + ", ".join(str(a.shape) for a in (*arrays.values(), age))) from None
     delay_in_steps(assumed_delay, design.dt, "assumed_delay")
     flat = {name: np.broadcast_to(a, shape).ravel() for name, a in arrays.items()}

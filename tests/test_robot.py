@@ -136,8 +136,8 @@ def test_header_claim_the_linear_loop_is_stable_over_the_set():
     assert "stable on every plant of a 9 x 9 x 3 x 3 grid" in CLAIMED
     assert "K_a 0.3 to 3 times the model's, K_v 0.8 to 1.2 times, K_s 0 to 0.3 V, measurements 0 to 1 loop" \
         " period old" in CLAIMED
-    assert ds.robust.UNCERTAINTY == ds.robust.UncertaintySet(ka_common=(0.3, 3.0), ka_differential=(0.3, 3.0),
-                                                             kv=(0.8, 1.2), ks=(0.0, 0.3), measurement_age=(0.0, 1.0))
+    assert ds.robust.UNCERTAINTY == ds.robust.UncertaintySet(ka_common=(0.3, 3.0), ka_differential=(0.3, 3.0), kv=(0.8, 1.2),
+                                                             ks=(0.0, 0.3), measurement_age_steps=(0.0, 1.0))
     assert ds.robust.robust_stability(PAPER, ds.IMPROVED_DESIGN, points=9).stable
 
 
@@ -147,7 +147,7 @@ def test_header_claim_every_corner_of_the_set_settles(fraction):
     for corner in ds.robust.UNCERTAINTY.corners():
         truth = ds.robust.true_constants(PAPER, ka_common=corner["ka_common"],
                                          ka_differential=corner["ka_differential"], kv=corner["kv"], ks=corner["ks"])
-        _, summary = run(PAPER, ds.IMPROVED_DESIGN, truth, fraction, trials=1, age=corner["measurement_age"])
+        _, summary = run(PAPER, ds.IMPROVED_DESIGN, truth, fraction, trials=1, age=corner["measurement_age_steps"])
         assert summary.settled and summary.settling_time <= 2.5, (corner, summary)
         assert summary.final_wheel_speed_error <= 1.0 and summary.overshoot <= 45.0, (corner, summary)
 

@@ -43,7 +43,7 @@ def test_a_turn_that_never_arrives_is_not_settled():
 def test_loop_radii_is_delayed_loop_radius_on_each_plant():
     ratios = np.array([0.5, 1.0, 2.0, 3.0])
     ours = robust.loop_radii(PAPER, ds.FIRST_IMPROVED_DESIGN, ka_common=1 / np.sqrt(ratios),
-                             ka_differential=np.sqrt(ratios), measurement_age=1.0)
+                             ka_differential=np.sqrt(ratios), measurement_age_steps=1.0)
     for ratio, radius in zip(ratios, ours):
         true_plant = ds.coupled_plant_model(ds.CoupledConstants.from_mode_ratio(ratio))
         assert radius == pytest.approx(ds.delayed_loop_radius(PLANT, ds.FIRST_IMPROVED_DESIGN, 0.02,
@@ -54,7 +54,7 @@ def test_loop_radii_is_delayed_loop_radius_on_each_plant():
 def test_a_fractional_age_radius_predicts_the_run(age, stable):
     """The first improved design loses stability at a measurement about 0.425 periods old
     (8.5 ms at 20 ms): the radius says so, and the linear simulation with that age agrees."""
-    radius = float(robust.loop_radii(PAPER, ds.FIRST_IMPROVED_DESIGN, measurement_age=age))
+    radius = float(robust.loop_radii(PAPER, ds.FIRST_IMPROVED_DESIGN, measurement_age_steps=age))
     assert (radius < 1.0) == stable
     run = ds.simulate(PLANT, TURN, ds.FIRST_IMPROVED_DESIGN, measurement_delay=age * 0.02, trials=3)
     assert ds.turn_summary(run, ANGLE).settled == stable
@@ -64,8 +64,8 @@ def test_the_first_improved_design_fails_where_the_issue_says():
     first = ds.FIRST_IMPROVED_DESIGN
     assert robust.loop_radii(PAPER, first, ka_common=0.785, ka_differential=0.785) > 1.0
     assert robust.loop_radii(PAPER, first, ka_common=0.79, ka_differential=0.79) < 1.0
-    assert robust.loop_radii(PAPER, first, measurement_age=0.43) > 1.0
-    assert robust.loop_radii(PAPER, first, measurement_age=0.42) < 1.0
+    assert robust.loop_radii(PAPER, first, measurement_age_steps=0.43) > 1.0
+    assert robust.loop_radii(PAPER, first, measurement_age_steps=0.42) < 1.0
     assert not robust.robust_stability(PAPER, first).stable
     # The same LQR without the input-error state is stable over the whole set.
     assert robust.robust_stability(PAPER, first.replace(input_error_std=None)).stable
@@ -86,7 +86,7 @@ def test_the_shipped_design_settles_at_every_corner():
         truth = robust.true_constants(PAPER, ka_common=corner["ka_common"],
                                       ka_differential=corner["ka_differential"], kv=corner["kv"], ks=corner["ks"])
         run = ds.simulate(PLANT, TURN, ds.IMPROVED_DESIGN, true_plant=ds.FrictionPlant(truth), trials=3,
-                          measurement_delay=corner["measurement_age"] * 0.02)
+                          measurement_delay=corner["measurement_age_steps"] * 0.02)
         summary = ds.turn_summary(run, ANGLE)
         assert summary.settled and summary.final_peak_voltage < 1.0, (corner, summary)
         worst = max(worst, summary.settling_time)
@@ -115,12 +115,12 @@ def test_no_steady_theta_error_from_one_motor_or_from_friction():
 def test_bad_input():
     with pytest.raises(ValueError, match="ka_common must be"):
         robust.UncertaintySet(ka_common=(3.0, 0.3))
-    with pytest.raises(ValueError, match="measurement_age must be"):
-        robust.UncertaintySet(measurement_age=(-1.0, 1.0))
+    with pytest.raises(ValueError, match="measurement_age_steps must be"):
+        robust.UncertaintySet(measurement_age_steps=(-1.0, 1.0))
     with pytest.raises(ValueError, match="kv must hold positive finite factors"):
         robust.loop_radii(PAPER, ds.IMPROVED_DESIGN, kv=[1.0, 0.0])
     with pytest.raises(ValueError, match="must broadcast together"):
-        robust.loop_radii(PAPER, ds.IMPROVED_DESIGN, kv=[1.0, 1.1], measurement_age=[0.0, 0.5, 1.0])
+        robust.loop_radii(PAPER, ds.IMPROVED_DESIGN, kv=[1.0, 1.1], measurement_age_steps=[0.0, 0.5, 1.0])
     with pytest.raises(TypeError, match="model must be a ModuleConstants or a CoupledConstants"):
         robust.loop_radii("paper", ds.IMPROVED_DESIGN)
     with pytest.raises(TypeError, match="uncertainty must be an UncertaintySet"):
