@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
+import control
 import numpy as np
 
 from . import _checks
@@ -32,14 +34,39 @@ def _tuple(value, name: str, length: int, what: str, *, allow_inf: bool = False)
 class Design:
     """The section 4 controller: LQR weights, Kalman noise model, voltage limit, loop period.
 
-    dt: loop period, s. x_max: Bryson state tolerances (rad/s, rad/s, rad; inf = don't care),
-    eq. 31. u_max: Bryson input tolerances, V. state_std, meas_std: continuous process and
-    measurement noise standard deviations (section 4.3). max_voltage: the desaturation limit, V.
-    feedback_reference: "next" (WPILib's LinearSystemLoop, the LQR acts on r_{k+1} - x_hat) or
-    "current" (r_k - x_hat). input_error_std: None, or V per input: the Kalman filter also
-    estimates an input error with that process noise, and the loop cancels it.
-    latency_compensation: WPILib's LQR latency compensation for the scenario's measurement
-    delay. delay_aware_estimate: the estimator knows that delay (``StateSpaceLoop``'s measurement_delay).
+    Parameters
+    ----------
+    dt : float
+        Loop period, s.
+    x_max : tuple of float
+        Bryson state tolerances (rad/s, rad/s, rad; inf = don't care), eq. 31.
+    u_max : tuple of float
+        Bryson input tolerances, V.
+    state_std : tuple of float
+        Continuous process noise standard deviations, one per state (section 4.3).
+    meas_std : tuple of float
+        Continuous measurement noise standard deviations, one per output (section 4.3).
+    max_voltage : float
+        The desaturation limit, V.
+    feedback_reference : {"next", "current"}
+        "next" (WPILib's LinearSystemLoop, the LQR acts on r_{k+1} - x_hat) or "current"
+        (r_k - x_hat).
+    input_error_std : tuple of float or None
+        None, or V per input: the Kalman filter also estimates an input error with that
+        process noise, and the loop cancels it.
+    latency_compensation : bool
+        WPILib's LQR latency compensation for the scenario's measurement delay.
+    delay_aware_estimate : bool
+        The estimator knows that delay (``StateSpaceLoop``'s measurement_delay).
+
+    Raises
+    ------
+    ValueError
+        If a number is not positive (x_max may be inf) or a tuple has the wrong length, its
+        weight or variance leaves the float range, or feedback_reference is neither "next"
+        nor "current".
+    TypeError
+        If latency_compensation or delay_aware_estimate is not a bool.
     """
 
     dt: float = 0.020
@@ -53,7 +80,7 @@ class Design:
     latency_compensation: bool = False
     delay_aware_estimate: bool = False
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         # Frozen dataclass: store the checked values with object.__setattr__.
         checked = {
             "dt": _checks.positive_scalar(self.dt, "dt"),
@@ -73,29 +100,85 @@ class Design:
         for name, value in checked.items():
             object.__setattr__(self, name, value)
 
-    def replace(self, **changes) -> Design:
-        """A copy with some fields changed (and checked), e.g. ``design.replace(dt=0.005)``."""
+    def replace(self, **changes: Any) -> Design:
+        """A copy with some fields changed (and checked), e.g. ``design.replace(dt=0.005)``.
+
+        Parameters
+        ----------
+        **changes
+            New values, by field name.
+
+        Returns
+        -------
+        Design
+            The copy, checked as a new Design is.
+
+        Raises
+        ------
+        TypeError
+            If a name is no field of Design.
+        ValueError
+            If a new value is refused, as ``Design`` refuses it.
+        """
         unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
         if unknown:
             raise TypeError(f"Design has no field {', '.join(sorted(unknown))}")
         return dataclasses.replace(self, **changes)
 
-    def lqr(self, plant) -> LQR:
-        """The design's LQR on ``plant`` (sections 4.2, eqs. 30-31)."""
+    def lqr(self, plant: control.StateSpace) -> LQR:
+        """The design's LQR on ``plant`` (sections 4.2, eqs. 30-31).
+
+        Parameters
+        ----------
+        plant : control.StateSpace
+            The controller's model, continuous.
+
+        Returns
+        -------
+        LQR
+            Built from x_max, u_max and dt.
+        """
         return LQR(plant, self.x_max, self.u_max, self.dt)
 
-    def kalman(self, plant) -> KalmanFilter:
-        """The design's Kalman filter on ``plant``, augmented with the input error if asked."""
+    def kalman(self, plant: control.StateSpace) -> KalmanFilter:
+        """The design's Kalman filter on ``plant``, augmented with the input error if asked.
+
+        Parameters
+        ----------
+        plant : control.StateSpace
+            The controller's model, continuous.
+
+        Returns
+        -------
+        KalmanFilter
+            Built from state_std, meas_std and dt; on ``augment_with_input_error(plant)`` (two
+            more states, noise input_error_std) when input_error_std is set.
+        """
         if self.input_error_std is None:
             return KalmanFilter(plant, self.state_std, self.meas_std, self.dt)
         return KalmanFilter(augment_with_input_error(plant), self.state_std + self.input_error_std,
                             self.meas_std, self.dt)
 
-    def loop(self, plant, measurement_delay: float = 0.0) -> StateSpaceLoop:
+    def loop(self, plant: control.StateSpace, measurement_delay: float = 0.0) -> StateSpaceLoop:
         """The section 4.4 loop for ``plant`` (the controller's model), as WPILib builds it.
 
-        ``measurement_delay`` (s, a multiple of dt) is how late each measurement arrives; the
-        design uses it only where ``latency_compensation`` or ``delay_aware_estimate`` say so.
+        Parameters
+        ----------
+        plant : control.StateSpace
+            The controller's model, continuous.
+        measurement_delay : float
+            How late each measurement arrives, s (a multiple of dt); the design uses it only
+            where ``latency_compensation`` or ``delay_aware_estimate`` say so.
+
+        Returns
+        -------
+        StateSpaceLoop
+            The design's LQR, feedforward and Kalman filter, reset to rest.
+
+        Raises
+        ------
+        ValueError
+            If measurement_delay is not a whole number of loop periods up to ``MAX_DELAY_STEPS``.
         """
         steps = delay_in_steps(measurement_delay, self.dt)
         lqr = self.lqr(plant)
@@ -105,8 +188,22 @@ class Design:
                               feedback_reference=self.feedback_reference,
                               measurement_delay=steps * self.dt if self.delay_aware_estimate else 0.0)
 
-    def gains(self, plant) -> tuple[np.ndarray, np.ndarray]:
-        """(LQR K, steady-state Kalman K in filter form) of this design on ``plant``."""
+    def gains(self, plant: control.StateSpace) -> tuple[np.ndarray, np.ndarray]:
+        """(LQR K, steady-state Kalman K in filter form) of this design on ``plant``.
+
+        Parameters
+        ----------
+        plant : control.StateSpace
+            The controller's model, continuous.
+
+        Returns
+        -------
+        lqr_gain : numpy.ndarray
+            The LQR's K, (2, 3), V per unit of state error.
+        kalman_gain : numpy.ndarray
+            The Kalman filter's steady-state K in filter (a-posteriori) form, (3, 3), or (5, 3)
+            with the input error.
+        """
         return self.lqr(plant).K, self.kalman(plant).K
 
 

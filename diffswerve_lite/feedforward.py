@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks
 from .model import discretize
@@ -14,9 +16,22 @@ class PlantInversionFeedforward:
 
     Eq. 29 must use the discrete A_d and B_d of the sampled plant: the paper's A and B are
     continuous and would give wrong voltages.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The continuous plant (``plant_model``); it is sampled with a zero-order hold.
+    dt : float
+        The loop period, s.
+
+    Raises
+    ------
+    ValueError
+        If dt is so small for this plant that B_d underflows (or the plant or dt is refused
+        by ``discretize``).
     """
 
-    def __init__(self, plant, dt: float):
+    def __init__(self, plant: control.StateSpace, dt: float) -> None:
         sampled = discretize(plant, dt)
         self.dt = float(dt)
         self.A_d = np.asarray(sampled.A, float)
@@ -28,8 +43,14 @@ class PlantInversionFeedforward:
         self.nstates, self.ninputs = self.B_d.shape
         self.reset()
 
-    def reset(self, r=None) -> None:
-        """Store reference ``r`` (zeros if None) as r_k and zero the last feedforward."""
+    def reset(self, r: ArrayLike | None = None) -> None:
+        """Store reference ``r`` (zeros if None) as r_k and zero the last feedforward.
+
+        Parameters
+        ----------
+        r : array_like, optional
+            The reference, (3,): rad/s, rad/s, rad.
+        """
         r = np.zeros(self.nstates) if r is None else _checks.vector(r, "r", self.nstates)
         self.r = r
         self.uff = np.zeros(self.ninputs)
@@ -37,10 +58,27 @@ class PlantInversionFeedforward:
     def __repr__(self) -> str:
         return f"PlantInversionFeedforward(dt={self.dt:g} s, B_d^+ =\n{matrix_text(self.B_pinv)})"
 
-    def calculate(self, r_next, r=None) -> np.ndarray:
+    def calculate(self, r_next: ArrayLike, r: ArrayLike | None = None) -> np.ndarray:
         """Feedforward in volts to move from r (default: the stored r_k) to ``r_next``.
 
         Stores ``r_next`` as the next call's r_k, as WPILib does.
+
+        Parameters
+        ----------
+        r_next : array_like
+            The reference r_{k+1}, (3,): rad/s, rad/s, rad.
+        r : array_like, optional
+            The reference r_k; the stored one when None.
+
+        Returns
+        -------
+        numpy.ndarray
+            u_ff = B_d^+ (r_{k+1} - A_d r_k), V per motor, (2,) (eq. 29).
+
+        Raises
+        ------
+        ValueError
+            If a reference has the wrong shape or is not finite, or the feedforward is not finite.
         """
         r_next = _checks.vector(r_next, "r_next", self.nstates)
         r = self.r if r is None else _checks.vector(r, "r", self.nstates)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import control
 import numpy as np
 import scipy.linalg
+from numpy.typing import ArrayLike
 
 from . import _checks
 from .analysis import is_detectable
@@ -22,11 +23,33 @@ def _covariance(M: np.ndarray, name: str) -> np.ndarray:
     return M
 
 
-def discretize_aq(A, Q, dt: float):
+def discretize_aq(A: ArrayLike, Q: ArrayLike, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Van Loan's method: A_d = e^(A dt) and Q_d = integral of e^(A s) Q e^(A' s) ds over dt.
 
     python-control has no process-noise discretization, so this is written out with
     scipy's expm, the same way as WPILib's DiscretizeAQ.
+
+    Parameters
+    ----------
+    A : array_like
+        The continuous system matrix, (n, n).
+    Q : array_like
+        The continuous process-noise covariance, (n, n): symmetric, positive semidefinite.
+    dt : float
+        The sample period, s.
+
+    Returns
+    -------
+    A_d : numpy.ndarray
+        e^(A dt), (n, n).
+    Q_d : numpy.ndarray
+        The sampled process-noise covariance, (n, n), symmetric.
+
+    Raises
+    ------
+    ValueError
+        If A is not square, Q is no covariance of A's size, dt is not positive, or e^(A dt)
+        overflows.
     """
     A = _checks.square_matrix(A, "A")
     Q = _covariance(_checks.square_matrix(Q, "Q", A.shape[0]), "Q")
@@ -43,8 +66,26 @@ def discretize_aq(A, Q, dt: float):
     return A_d, (Q_d + Q_d.T) / 2  # symmetrize away rounding
 
 
-def discretize_r(R, dt: float) -> np.ndarray:
-    """Measurement covariance of a sampled sensor, R_d = R / dt (WPILib's DiscretizeR)."""
+def discretize_r(R: ArrayLike, dt: float) -> np.ndarray:
+    """Measurement covariance of a sampled sensor, R_d = R / dt (WPILib's DiscretizeR).
+
+    Parameters
+    ----------
+    R : array_like
+        The continuous measurement-noise covariance, (p, p): symmetric, positive semidefinite.
+    dt : float
+        The sample period, s.
+
+    Returns
+    -------
+    numpy.ndarray
+        R_d = R / dt, (p, p).
+
+    Raises
+    ------
+    ValueError
+        If R is no covariance, dt is not positive, or R / dt overflows.
+    """
     R = _covariance(_checks.square_matrix(R, "R"), "R")
     dt = _checks.positive_scalar(dt, "dt")
     with np.errstate(over="ignore"):  # an overflow is refused just below, with its cause
@@ -54,10 +95,6 @@ def discretize_r(R, dt: float) -> np.ndarray:
 
 class KalmanFilter:
     """WPILib's KalmanFilter: time-varying covariance P, started at its steady state.
-
-    state_std: continuous process noise standard deviations, one per state.
-    meas_std: continuous measurement noise standard deviations, one per output.
-    dt: the loop period in seconds.
 
     ``K`` is the steady-state gain in filter (a-posteriori) form,
     x_hat+ = x_hat- + K (y - C x_hat- - D u). python-control's ``dlqe`` returns the
@@ -72,9 +109,30 @@ class KalmanFilter:
     then computes its gain from P, as WPILib's does every time; only while P is the steady-state
     one does ``correct`` use the precomputed ``K`` (the same numbers). The matrices the filter is
     built from (``A_d``, ``K``, ``P_prior``, ...) are read-only.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The continuous plant (``plant_model``, or ``augment_with_input_error`` of it); it is
+        sampled with a zero-order hold.
+    state_std : array_like
+        Continuous process noise standard deviations, one per state (positive).
+    meas_std : array_like
+        Continuous measurement noise standard deviations, one per output (positive).
+    dt : float
+        The loop period, s.
+
+    Raises
+    ------
+    ValueError
+        If a standard deviation is not positive or has the wrong length, dt is not positive,
+        the plant is not detectable, R_d underflows, or the filter's Riccati equation has no
+        numerical solution.
+    TypeError
+        If plant is not a control.StateSpace (a discrete one is a ValueError).
     """
 
-    def __init__(self, plant, state_std, meas_std, dt: float):
+    def __init__(self, plant: control.StateSpace, state_std: ArrayLike, meas_std: ArrayLike, dt: float) -> None:
         plant = _checks.continuous_plant(plant)
         dt = _checks.positive_scalar(dt, "dt")
         n, p = plant.nstates, plant.noutputs
@@ -123,8 +181,14 @@ class KalmanFilter:
         I_KC = np.eye(P.shape[0]) - K @ self.C
         return I_KC @ P @ I_KC.T + K @ self.R_d @ K.T  # Joseph form, as WPILib
 
-    def reset(self, x0=None) -> None:
-        """Estimate x0 (zeros if None; (3, trials) for trials) and P back to steady state."""
+    def reset(self, x0: ArrayLike | None = None) -> None:
+        """Estimate x0 (zeros if None; (3, trials) for trials) and P back to steady state.
+
+        Parameters
+        ----------
+        x0 : array_like, optional
+            The estimate to start from, (3,) or (3, trials); zeros when None.
+        """
         n = self.A_d.shape[0]
         self._xhat = np.zeros(n) if x0 is None else _checks.batch(x0, "x0", n)  # a new array
         self._P = self.P_prior
@@ -136,11 +200,17 @@ class KalmanFilter:
         return self._xhat.copy()
 
     @xhat.setter
-    def xhat(self, value) -> None:
+    def xhat(self, value: ArrayLike) -> None:
         self._xhat = _checks.batch(value, "xhat", self.A_d.shape[0])  # checked and copied
 
-    def set_xhat(self, xhat) -> None:
-        """WPILib's setXhat: the estimate from now on, (3,) or (3, trials), copied."""
+    def set_xhat(self, xhat: ArrayLike) -> None:
+        """WPILib's setXhat: the estimate from now on, (3,) or (3, trials), copied.
+
+        Parameters
+        ----------
+        xhat : array_like
+            The estimate, (3,) or (3, trials).
+        """
         self.xhat = xhat
 
     @property
@@ -149,7 +219,7 @@ class KalmanFilter:
         return self._P.copy()
 
     @P.setter
-    def P(self, value) -> None:
+    def P(self, value: ArrayLike) -> None:
         n = self.A_d.shape[0]
         P = _checks.moderate_array(value, "P")  # a new array
         if P.shape != (n, n):
@@ -159,8 +229,19 @@ class KalmanFilter:
         self._steady = ("prior" if np.array_equal(P, self.P_prior) else
                         "posterior" if np.array_equal(P, self.P_posterior) else None)
 
-    def set_p(self, P) -> None:
-        """WPILib's setP: the error covariance from now on, copied; the next correct uses it."""
+    def set_p(self, P: ArrayLike) -> None:
+        """WPILib's setP: the error covariance from now on, copied; the next correct uses it.
+
+        Parameters
+        ----------
+        P : array_like
+            The error covariance, (n, n): symmetric, positive semidefinite.
+
+        Raises
+        ------
+        ValueError
+            If P has the wrong shape or is no covariance.
+        """
         self.P = P
 
     @property
@@ -173,16 +254,42 @@ class KalmanFilter:
         return (f"KalmanFilter(dt={self.dt:g} s, {self.A_d.shape[0]} states, {self.C.shape[0]} outputs, "
                 f"state_std {state_std}, meas_std {meas_std},\n  steady-state K =\n{matrix_text(self.K)})")
 
-    def predict(self, u) -> None:
-        """Project the estimate and P one dt forward under input u (volts)."""
+    def predict(self, u: ArrayLike) -> None:
+        """Project the estimate and P one dt forward under input u (volts).
+
+        Parameters
+        ----------
+        u : array_like
+            The input applied over the next period, V per motor: (2,), or (2, trials).
+
+        Raises
+        ------
+        ValueError
+            If u has the wrong shape or the predicted estimate is not finite (the estimate is
+            then unchanged).
+        """
         u = _checks.batch(u, "u", self.B_d.shape[1], _checks.columns_of(self._xhat))
         xhat = self._predicted(u)
         if not _checks.all_finite(xhat):
             raise ValueError("the predicted estimate is not finite: u or the estimate is too large")
         self._advance(xhat)
 
-    def correct(self, u, y) -> None:
-        """Fuse measurement y (volts of input u were applied meanwhile)."""
+    def correct(self, u: ArrayLike, y: ArrayLike) -> None:
+        """Fuse measurement y (volts of input u were applied meanwhile).
+
+        Parameters
+        ----------
+        u : array_like
+            The input applied, V per motor: (2,), or (2, trials).
+        y : array_like
+            The measurement, one per output (rad/s, rad/s, rad): (3,), or (3, trials).
+
+        Raises
+        ------
+        ValueError
+            If u or y has the wrong shape or the corrected estimate is not finite (the estimate
+            is then unchanged).
+        """
         columns = _checks.columns_of(self._xhat)
         u = _checks.batch(u, "u", self.B_d.shape[1], columns)
         y = _checks.batch(y, "y", self.C.shape[0], columns)

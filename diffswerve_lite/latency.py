@@ -11,12 +11,14 @@ unstable loop shows here as a growing mode and in a simulation as a saturated li
 
 from __future__ import annotations
 
+import control
 import numpy as np
 import scipy.linalg
+from numpy.typing import ArrayLike
 
 from . import _checks
 from .design import Design
-from .loop import delay_in_steps
+from .loop import StateSpaceLoop, delay_in_steps
 
 # Measured costs (s) of one delayed_loop_radius: building the design's loop, the matrix (a few
 # products of its blocks, batched), and its eigenvalues (single-thread LAPACK: 3e-9 s per size^3,
@@ -32,18 +34,32 @@ def _radius_cost(plant, design, d: int) -> float:
     return LOOP_SECONDS + EIGENVALUE_SECONDS * size**3
 
 
-def loop_matrices(loop, A, B, measurement_age) -> np.ndarray:
-    """The matrices that advance ``loop`` one period on a batch of true plants (reference held,
-    no saturation, no noise, no friction).
+def loop_matrices(loop: StateSpaceLoop, A: ArrayLike, B: ArrayLike, measurement_age: ArrayLike) -> np.ndarray:
+    """The matrices that advance ``loop`` one period on a batch of true plants.
 
-    loop: a ``StateSpaceLoop`` (``design.loop(plant, assumed_delay)``). A (P, 3, 3), B (P, 3, 2):
-    the true plants, continuous. measurement_age (P,): how old each measurement is, in seconds,
-    any real number from 0 (fractions of dt included: the sensors report the state at
-    t_k - age, reached by the zero-order hold from the sample before). Returns (P, size, size).
+    Reference held, no saturation, no noise, no friction.
 
     State order: x_k (3), x_{k-1} .. x_{k-D} (3 D), u_{k-1} .. u_{k-D} (2 D), the filter's
     estimate (3, or 5 with the input error); D is the largest whole number of periods any
     plant's measurement (or the loop's delay-aware replay) reaches back.
+
+    Parameters
+    ----------
+    loop : StateSpaceLoop
+        The loop (``design.loop(plant, assumed_delay)``).
+    A : array_like
+        The true plants' continuous A, (P, 3, 3).
+    B : array_like
+        The true plants' continuous B, (P, 3, 2).
+    measurement_age : array_like
+        (P,): how old each measurement is, in seconds, any real number from 0 (fractions of
+        dt included: the sensors report the state at t_k - age, reached by the zero-order hold
+        from the sample before).
+
+    Returns
+    -------
+    numpy.ndarray
+        (P, size, size), one matrix per true plant.
     """
     A, B = np.asarray(A, float), np.asarray(B, float)
     ages = np.asarray(measurement_age, float)
@@ -100,14 +116,39 @@ def _zero_order_hold(A, B, times):
     return E[:, :n, :n], E[:, :n, n:]
 
 
-def delayed_loop_matrix(plant, design: Design, measurement_delay: float = 0.0, *,
-                        true_plant=None) -> np.ndarray:
-    """The matrix that advances the delayed closed loop one period (reference held, no
-    saturation, no noise), built from the same LQR, Kalman filter and feedforward that
-    ``design.loop(plant, measurement_delay)`` runs, against ``true_plant`` (default: plant).
+def delayed_loop_matrix(plant: control.StateSpace, design: Design, measurement_delay: float = 0.0, *,
+                        true_plant: control.StateSpace | None = None) -> np.ndarray:
+    """The matrix that advances the delayed closed loop one period.
+
+    Reference held, no saturation, no noise; built from the same LQR, Kalman filter and
+    feedforward that ``design.loop(plant, measurement_delay)`` runs, against ``true_plant``.
 
     State order: x_k (3), x_{k-1} .. x_{k-d} (3 d), u_{k-1} .. u_{k-d} (2 d), the filter's
     estimate (3 or 5); see ``loop_matrices``.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The controller's model, continuous.
+    design : Design
+        The controller.
+    measurement_delay : float
+        How old each measurement is, s (a whole number of loop periods).
+    true_plant : control.StateSpace, optional
+        The plant the loop runs on, continuous; ``plant`` when None.
+
+    Returns
+    -------
+    numpy.ndarray
+        The square matrix, (size, size).
+
+    Raises
+    ------
+    TypeError
+        If design is not a Design, or a plant is not a control.StateSpace.
+    ValueError
+        If true_plant's sizes differ from plant's, or measurement_delay is not a whole number
+        of loop periods up to ``MAX_DELAY_STEPS``.
     """
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
@@ -123,8 +164,33 @@ def delayed_loop_matrix(plant, design: Design, measurement_delay: float = 0.0, *
     return loop_matrices(loop, A, B, [d * design.dt])[0]
 
 
-def delayed_loop_radius(plant, design: Design, measurement_delay: float = 0.0, *, true_plant=None) -> float:
-    """The largest |eigenvalue| of ``delayed_loop_matrix``: below 1 is stable, above 1 grows."""
+def delayed_loop_radius(plant: control.StateSpace, design: Design, measurement_delay: float = 0.0, *,
+                        true_plant: control.StateSpace | None = None) -> float:
+    """The largest |eigenvalue| of ``delayed_loop_matrix``: below 1 is stable, above 1 grows.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The controller's model, continuous.
+    design : Design
+        The controller.
+    measurement_delay : float
+        How old each measurement is, s (a whole number of loop periods).
+    true_plant : control.StateSpace, optional
+        The plant the loop runs on, continuous; ``plant`` when None.
+
+    Returns
+    -------
+    float
+        The spectral radius of the delayed loop.
+
+    Raises
+    ------
+    TypeError
+        If design is not a Design, or a plant is not a control.StateSpace.
+    ValueError
+        As ``delayed_loop_matrix``, or if the eigenvalues would take too long.
+    """
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
@@ -135,12 +201,39 @@ def delayed_loop_radius(plant, design: Design, measurement_delay: float = 0.0, *
     return float(np.abs(np.linalg.eigvals(matrix)).max())
 
 
-def max_stable_delay(plant, design: Design, *, true_plant=None, max_delay: float = 0.2) -> float | None:
-    """The longest measurement delay, in seconds, for which the delayed loop is stable, searched
-    in whole loop periods from 0 up to ``max_delay`` (s, a multiple of design.dt): ``max_delay``
-    if all are stable, None if even an up-to-date measurement (0 s) is not. The design's latency
+def max_stable_delay(plant: control.StateSpace, design: Design, *, true_plant: control.StateSpace | None = None,
+                     max_delay: float = 0.2) -> float | None:
+    """The longest measurement delay, in seconds, for which the delayed loop is stable.
+
+    Searched in whole loop periods from 0 up to ``max_delay``. The design's latency
     compensation and delay-aware estimate are applied for each delay, as ``design.loop(plant,
-    delay)`` would apply them."""
+    delay)`` would apply them.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The controller's model, continuous.
+    design : Design
+        The controller.
+    true_plant : control.StateSpace, optional
+        The plant the loop runs on, continuous; ``plant`` when None.
+    max_delay : float
+        The longest delay searched, s (a multiple of design.dt).
+
+    Returns
+    -------
+    float or None
+        The delay, s: ``max_delay`` if all are stable, None if even an up-to-date measurement
+        (0 s) is not.
+
+    Raises
+    ------
+    TypeError
+        If design is not a Design, or a plant is not a control.StateSpace.
+    ValueError
+        If max_delay is not a whole number of loop periods up to ``MAX_DELAY_STEPS``, the
+        search would take too long, or true_plant's sizes differ from plant's.
+    """
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")

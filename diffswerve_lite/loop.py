@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks
 from .feedforward import PlantInversionFeedforward
@@ -12,11 +13,28 @@ from .kalman import KalmanFilter
 from .lqr import LQR
 
 
-def desaturate(u, max_voltage: float) -> np.ndarray:
-    """WPILib's desaturateInputVector: if any |u_i| > max_voltage, scale the whole vector
-    by max_voltage / max|u_i|, which keeps the ratio between the motors.
+def desaturate(u: ArrayLike, max_voltage: float) -> np.ndarray:
+    """WPILib's desaturateInputVector: scale u down to the voltage limit, keeping its direction.
 
-    u is one input (2,) or trials as columns (2, trials).
+    If any |u_i| > max_voltage, the whole vector is scaled by max_voltage / max|u_i|, which
+    keeps the ratio between the motors.
+
+    Parameters
+    ----------
+    u : array_like
+        One input (2,) or trials as columns (2, trials), V.
+    max_voltage : float
+        The limit, V (positive).
+
+    Returns
+    -------
+    numpy.ndarray
+        u, scaled where it is over the limit (each trial on its own), V.
+
+    Raises
+    ------
+    ValueError
+        If max_voltage is not positive, or u is empty, not 1-D or 2-D, or not finite.
     """
     max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
     u = _checks.float_array(u, "u")
@@ -42,9 +60,29 @@ FEEDBACK_REFERENCES = ("next", "current")
 MAX_DELAY_STEPS = 250
 
 
-def delay_in_steps(delay, dt: float, name: str = "measurement_delay") -> int:
-    """A delay in seconds as a whole number of loop periods of ``dt`` s (it must be a multiple of
-    dt, and at most ``MAX_DELAY_STEPS`` periods)."""
+def delay_in_steps(delay: float, dt: float, name: str = "measurement_delay") -> int:
+    """A delay in seconds as a whole number of loop periods of ``dt`` s.
+
+    Parameters
+    ----------
+    delay : float
+        The delay, s: zero or positive, a multiple of dt, at most ``MAX_DELAY_STEPS`` periods.
+    dt : float
+        The loop period, s.
+    name : str
+        The parameter's name in an error message.
+
+    Returns
+    -------
+    int
+        The delay in loop periods.
+
+    Raises
+    ------
+    ValueError
+        If delay is not finite, negative, longer than ``MAX_DELAY_STEPS`` periods, or not a
+        whole number of them.
+    """
     delay = _checks.finite_scalar(delay, name)
     if delay < 0.0:
         raise ValueError(f"{name} must be zero or positive, got {delay}")
@@ -79,10 +117,35 @@ class StateSpaceLoop:
     The Kalman filter then runs that many samples behind, fusing each measurement with the
     estimate of that older state, and the current estimate is its prediction through the inputs
     applied since.
+
+    Parameters
+    ----------
+    controller : LQR
+        The feedback gain.
+    feedforward : PlantInversionFeedforward
+        The feedforward, of the same plant and dt.
+    observer : KalmanFilter
+        The estimator, of the same plant (or ``augment_with_input_error`` of it) and dt.
+    max_voltage : float
+        The desaturation limit, V.
+    feedback_reference : {"next", "current"}
+        The reference the LQR acts on: r_{k+1} (WPILib's) or r_k.
+    measurement_delay : float
+        How old each measurement is, s (a whole number of loop periods); 0: up to date.
+
+    Raises
+    ------
+    TypeError
+        If a component is not of its type.
+    ValueError
+        If the components' dt or sizes differ, max_voltage is not positive, feedback_reference
+        is neither "next" nor "current", or measurement_delay is not a whole number of periods
+        up to ``MAX_DELAY_STEPS``.
     """
 
     def __init__(self, controller: LQR, feedforward: PlantInversionFeedforward, observer: KalmanFilter,
-                 max_voltage: float = 12.0, *, feedback_reference: str = "next", measurement_delay: float = 0.0):
+                 max_voltage: float = 12.0, *, feedback_reference: str = "next",
+                 measurement_delay: float = 0.0) -> None:
         for name, obj, cls in (("controller", controller, LQR), ("feedforward", feedforward, PlantInversionFeedforward),
                                ("observer", observer, KalmanFilter)):
             if not isinstance(obj, cls):
@@ -129,10 +192,22 @@ class StateSpaceLoop:
             return self._xhat_now.copy()
         return self.observer.xhat[:self.nstates]  # observer.xhat is a copy already
 
-    def reset(self, x0, trials: int | None = None) -> None:
+    def reset(self, x0: ArrayLike, trials: int | None = None) -> None:
         """Start from state x0: estimate x0, feedforward reference x0, next reference 0.
 
-        ``trials=N`` runs N independent estimates side by side, as columns, all from x0.
+        Parameters
+        ----------
+        x0 : array_like
+            The start state, (3,): rad/s, rad/s, rad.
+        trials : int, optional
+            ``trials=N`` runs N independent estimates side by side, as columns, all from x0;
+            None holds one estimate, (3,).
+
+        Raises
+        ------
+        ValueError
+            If x0 has the wrong shape or is not finite, trials is not a positive integer, or
+            that many trials would not fit in memory.
         """
         n, extra = self.nstates, self.observer.B_d.shape[0] - self.nstates
         x0 = _checks.vector(x0, "x0", n)
@@ -153,15 +228,37 @@ class StateSpaceLoop:
             self._recent_u = [hold] * self.measurement_delay_steps  # u_{k-d} .. u_{k-1}
             self._xhat_now = self.observer.xhat[:n]
 
-    def set_next_r(self, r) -> None:
-        """The reference the next ``predict`` drives the state towards."""
+    def set_next_r(self, r: ArrayLike) -> None:
+        """Set the reference the next ``predict`` drives the state towards.
+
+        Parameters
+        ----------
+        r : array_like
+            The reference r_{k+1}, (3,): rad/s, rad/s, rad.
+
+        Raises
+        ------
+        ValueError
+            If r has the wrong shape or is not finite.
+        """
         self.next_r = _checks.vector(r, "r", self.nstates)
 
     # The components' unchecked steps (_calculate, _predict, _correct) are called here only: every
     # value the loop hands them was checked where it came in (set_next_r, correct, reset), and their
     # checks would cost as much again as the step (benchmarks/loop.py).
-    def correct(self, y) -> None:
-        """Kalman correction with measurement y and the last applied input ``u``."""
+    def correct(self, y: ArrayLike) -> None:
+        """Kalman correction with measurement y and the last applied input ``u``.
+
+        Parameters
+        ----------
+        y : array_like
+            The measurement (rad/s, rad/s, rad): (3,), or (3, trials) after ``reset(x0, trials=N)``.
+
+        Raises
+        ------
+        ValueError
+            If y has the wrong shape or is not finite.
+        """
         observer = self.observer
         y = _checks.batch(y, "y", observer.C.shape[0], _checks.columns_of(observer.xhat))
         if not self.measurement_delay_steps:
@@ -177,6 +274,13 @@ class StateSpaceLoop:
         """u = desaturate(K (r_next - x_hat) + feedforward(r_next)), then the Kalman prediction.
 
         With feedback_reference="current" the feedback is K (r - x_hat), r the previous r_next.
+        With an input-error estimate, u also subtracts it.
+
+        Raises
+        ------
+        ValueError
+            If the loop's input is not finite (the reference or the estimate is too large); the
+            rejected step changes no state.
         """
         r_before, uff_before, lqr_u_before = self.feedforward.r, self.feedforward.uff, self.controller.u
         r_feedback = self.next_r if self.feedback_reference == "next" else self.feedforward.r

@@ -8,6 +8,7 @@ import warnings
 import control
 import numpy as np
 import scipy.linalg
+from numpy.typing import ArrayLike
 from scipy.linalg import fractional_matrix_power
 
 from . import _checks
@@ -16,8 +17,28 @@ from .model import discretize
 from .printing import matrix_text
 
 
-def bryson(max_values, name: str = "max_values") -> np.ndarray:
-    """Diagonal weight matrix diag(1 / max_i^2) (eq. 31); an infinite tolerance gets weight 0."""
+def bryson(max_values: ArrayLike, name: str = "max_values") -> np.ndarray:
+    """Diagonal weight matrix diag(1 / max_i^2) (eq. 31); an infinite tolerance gets weight 0.
+
+    Parameters
+    ----------
+    max_values : array_like
+        The tolerances, 1-D, each positive (inf allowed: that state or input is not penalized),
+        in the units of its state or input.
+    name : str
+        The parameter's name in an error message (``LQR`` passes "x_max" and "u_max").
+
+    Returns
+    -------
+    numpy.ndarray
+        The diagonal weight matrix, (len(max_values), len(max_values)).
+
+    Raises
+    ------
+    ValueError
+        If max_values is not a non-empty 1-D list of positive tolerances, or 1/max^2 leaves
+        the float range.
+    """
     values = _checks.float_array(max_values, name)
     if values.ndim != 1 or values.size == 0:
         raise ValueError(f"{name} must be a non-empty 1-D list of tolerances, got shape {values.shape}")
@@ -30,14 +51,34 @@ def bryson(max_values, name: str = "max_values") -> np.ndarray:
 MAX_REFINEMENT = 1e-5  # relative: a Newton step larger than this is not a correction of rounding
 
 
-def refine_gain(K, S, A_d, B_d, Q, R):
-    """One Newton (Kleinman policy-iteration) step on the discrete Riccati equation: S is the
-    cost of K, S = (A - BK)' S (A - BK) + Q + K'RK, then K <- (R + B'SB)^-1 B'SA. Returns (K, S);
-    (K, S) as given where A - BK keeps a pole on the unit circle.
+def refine_gain(K: np.ndarray, S: np.ndarray, A_d: np.ndarray, B_d: np.ndarray, Q: np.ndarray,
+                R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One Newton (Kleinman policy-iteration) step on the discrete Riccati equation.
+
+    S is the cost of K, S = (A - BK)' S (A - BK) + Q + K'RK, then K <- (R + B'SB)^-1 B'SA.
 
     Written out because scipy's solve_discrete_are (behind python-control's dlqr) can leave K a
     relative 1e-7 from optimal on designs whose weights are far apart; the step converges
     quadratically, so one brings it to about 1e-11 (tests/test_wpilib_crosscheck.py).
+
+    Parameters
+    ----------
+    K : numpy.ndarray
+        The gain to refine, (m, n) (dlqr's).
+    S : numpy.ndarray
+        Its Riccati solution, (n, n).
+    A_d, B_d : numpy.ndarray
+        The sampled plant, (n, n) and (n, m).
+    Q, R : numpy.ndarray
+        The state and input weights, (n, n) and (m, m) (eq. 30).
+
+    Returns
+    -------
+    K : numpy.ndarray
+        The refined gain; K as given where A - BK keeps a pole on the unit circle, or where
+        the step is no correction of rounding (larger than ``MAX_REFINEMENT``, relative).
+    S : numpy.ndarray
+        The cost of that gain (S as given where K is).
     """
     closed = A_d - B_d @ K
     if np.abs(np.linalg.eigvals(closed)).max() >= 1.0 - 1e-12:
@@ -59,12 +100,28 @@ def refine_gain(K, S, A_d, B_d, Q, R):
 class LQR:
     """WPILib's LinearQuadraticRegulator: K from the discrete algebraic Riccati equation.
 
-    x_max: the state error you accept, per state (rad/s, rad/s, rad); inf = don't care.
-    u_max: the control effort you accept, per input (volts); must be finite.
-    dt: the loop period in seconds. The plant is discretized with a zero-order hold first.
+    The plant is discretized with a zero-order hold first; the weights are Bryson's
+    (``bryson``, eq. 31) and K = (B'SB + R)^-1 B'SA (eq. 30).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The continuous plant (``plant_model``).
+    x_max : array_like
+        The state error you accept, per state (rad/s, rad/s, rad); inf = don't care.
+    u_max : array_like
+        The control effort you accept, per input (volts); must be finite.
+    dt : float
+        The loop period in seconds.
+
+    Raises
+    ------
+    ValueError
+        If a tolerance is not positive or has the wrong length, the plant (or its samples at
+        this dt) is not stabilizable, or the Riccati equation has no numerical solution.
     """
 
-    def __init__(self, plant, x_max, u_max, dt: float):
+    def __init__(self, plant: control.StateSpace, x_max: ArrayLike, u_max: ArrayLike, dt: float) -> None:
         sampled = discretize(plant, dt)
         A_d, B_d = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
         n, m = B_d.shape
@@ -101,9 +158,12 @@ class LQR:
 
     @property
     def time_constants(self) -> np.ndarray:
-        """Closed-loop time constants in seconds, tau = -dt / ln|z|: 0 for a pole at z = 0, and
-        +inf for a pole on (or, by rounding, just outside) the unit circle, which never decays:
-        a state the design does not control, such as theta with an infinite tolerance."""
+        """Closed-loop time constants in seconds, tau = -dt / ln|z|.
+
+        0 for a pole at z = 0, and +inf for a pole on (or, by rounding, just outside) the unit
+        circle, which never decays: a state the design does not control, such as theta with an
+        infinite tolerance.
+        """
         z = np.abs(self.closed_loop_eigenvalues)
         inside = (z > 0) & (z < 1)
         with np.errstate(divide="ignore"):
@@ -111,10 +171,29 @@ class LQR:
         return np.where(inside, tau, np.where(z == 0, 0.0, math.inf))
 
     def reset(self) -> None:
+        """Zero the last computed input ``u`` (WPILib's reset)."""
         self.u = np.zeros(self.K.shape[0])
 
-    def calculate(self, x, r) -> np.ndarray:
-        """u = K (r - x) in volts; x is one state (3,) or trials as columns (3, trials)."""
+    def calculate(self, x: ArrayLike, r: ArrayLike) -> np.ndarray:
+        """u = K (r - x) in volts; x is one state (3,) or trials as columns (3, trials).
+
+        Parameters
+        ----------
+        x : array_like
+            The state (or its estimate), rad/s, rad/s, rad: (3,), or (3, trials).
+        r : array_like
+            The reference, (3,).
+
+        Returns
+        -------
+        numpy.ndarray
+            u, V per motor: (2,), or (2, trials). Also kept as ``u``.
+
+        Raises
+        ------
+        ValueError
+            If x or r has the wrong shape, or u is not finite.
+        """
         x = _checks.batch(x, "x", self.K.shape[1])
         r = _checks.vector(r, "r", self.K.shape[1])
         u = self.K.dot(_checks.column_like(r, x) - x)  # .dot: @, faster on tiny arrays
@@ -133,8 +212,23 @@ class LQR:
                 f"R diagonal {matrix_text(np.diag(self.R), 0)},\n  K =\n{matrix_text(self.K)})")
 
     def latency_compensate(self, delay: float) -> None:
-        """WPILib's latency compensation: K <- K (A_d - B_d K)^(delay/dt) for a measurement
-        that is ``delay`` seconds old."""
+        """WPILib's latency compensation: K <- K (A_d - B_d K)^(delay/dt).
+
+        For a measurement that is ``delay`` seconds old. A whole number of loop periods is a
+        matrix power; a fraction of one needs a real fractional power of A_d - B_d K.
+
+        Parameters
+        ----------
+        delay : float
+            How old each measurement is, s (zero or positive, at most 1e9 loop periods).
+
+        Raises
+        ------
+        ValueError
+            If delay is negative, too long, or not a whole number of periods while A_d - B_d K
+            has a negative real eigenvalue (its fractional power is not a real matrix); K is
+            then unchanged.
+        """
         delay = _checks.finite_scalar(delay, "delay")
         if delay < 0.0:
             raise ValueError(f"delay must be zero or positive, got {delay}")

@@ -7,8 +7,13 @@ from __future__ import annotations
 
 import numbers
 from decimal import Decimal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+if TYPE_CHECKING:  # for the annotation only: simulation imports this module (through lqr and kalman)
+    from .simulation import TurnSummary
 
 MAX_DIGITS = 30  # fmt's limit on digits
 
@@ -28,9 +33,34 @@ def _real(v, digits: int, sci: bool) -> str:
     return text[1:] if float(text) == 0.0 and text.startswith("-") else text
 
 
-def fmt(value, digits: int = 4, sci: bool = False) -> str:
-    """A number, complex number or array as text with ``digits`` decimals (``sci``: mantissa
-    digits in scientific notation). TypeError for what is no number (None, strings, bools)."""
+def fmt(value: Any, digits: int = 4, sci: bool = False) -> str:
+    """A number, complex number or array as text with ``digits`` decimals.
+
+    Fixed precision, never "-0", no numpy repr: the same text on every machine, so nbval can
+    compare it. A complex number whose imaginary part is rounding (1e-12 of its real part) prints
+    as its real part.
+
+    Parameters
+    ----------
+    value : number, complex, Decimal or array_like
+        What to print: a real or complex number, a ``Decimal``, or an array of numbers.
+    digits : int
+        Decimals, 0 to ``MAX_DIGITS``; with ``sci``, the mantissa's digits.
+    sci : bool
+        Scientific notation (every magnitude kept: 1e-305 does not round to 0).
+
+    Returns
+    -------
+    str
+        The number, or the array in numpy's list style with every entry formatted so.
+
+    Raises
+    ------
+    ValueError
+        If digits is not an integer from 0 to ``MAX_DIGITS``, or an integer is too large for a float.
+    TypeError
+        If sci is not a bool, or value is no number (None, strings, bools, a masked or ragged array).
+    """
     if isinstance(digits, (bool, np.bool_)) or not isinstance(digits, (int, np.integer)) or not (
             0 <= digits <= MAX_DIGITS):
         raise ValueError(f"digits must be an integer from 0 to {MAX_DIGITS}, got {digits!r}")
@@ -72,8 +102,21 @@ def fmt(value, digits: int = 4, sci: bool = False) -> str:
                            formatter={"all": lambda v: fmt(v, digits, sci)})
 
 
-def matrix_text(matrix, indent: int = 4) -> str:
-    """A matrix as indented rows with 4 significant digits, for the objects' reprs."""
+def matrix_text(matrix: ArrayLike, indent: int = 4) -> str:
+    """A matrix as indented rows with 4 significant digits, for the objects' reprs.
+
+    Parameters
+    ----------
+    matrix : array_like
+        The matrix (or vector) of real numbers.
+    indent : int
+        Spaces before each row.
+
+    Returns
+    -------
+    str
+        The rows, one a line; what prints as 0 at 4 decimals prints as 0 (no "-0.").
+    """
     matrix = np.asarray(matrix, float)
     matrix = np.where(np.abs(matrix) < 5e-5, 0.0, matrix) + 0.0  # what prints as 0 at 4 decimals: no "-0."
     text = np.array2string(matrix, precision=4, suppress_small=True, max_line_width=100)
@@ -102,10 +145,26 @@ TURN_SUMMARY_HEADER = (f"{'settled at':>12s}{'overshoot':>11s}{'peak |u|':>10s}{
                        f"{'end |dw|':>9s}{'end |dth|':>10s}")
 
 
-def turn_summary_row(summary) -> str:
-    """One ``TurnSummary`` (``diffswerve_lite.turn_summary``) as a row under ``TURN_SUMMARY_HEADER``:
-    settling time (s), overshoot (%), peak |u| (V), and at the end of the run |u| (V), the common-mode
-    speed |s| and the wheel-speed error |dw| (motor rad/s) and the angle error |dth| (rad)."""
+def turn_summary_row(summary: TurnSummary) -> str:
+    """One ``TurnSummary`` (``diffswerve_lite.turn_summary``) as a row under ``TURN_SUMMARY_HEADER``.
+
+    Parameters
+    ----------
+    summary : TurnSummary
+        The turn, from ``turn_summary``.
+
+    Returns
+    -------
+    str
+        Settling time (s, or "not settled"), overshoot (%), peak |u| (V), and at the end of the
+        run |u| (V), the common-mode speed |s| and the wheel-speed error |dw| (motor rad/s) and
+        the angle error |dth| (rad), each right-aligned under its label.
+
+    Raises
+    ------
+    TypeError
+        If summary is not a TurnSummary.
+    """
     if not all(hasattr(summary, name) for name in ("settled", "settling_time", "final_angle_error")):
         raise TypeError(f"summary must be a TurnSummary (from turn_summary), got {type(summary).__name__}")
     settle = "not settled" if not summary.settled else f"{summary.settling_time:.3f} s"

@@ -5,7 +5,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import control
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _checks
 from .coupled import FrictionPlant
@@ -19,8 +21,25 @@ MAX_RUN_BYTES = 2 * 1024**3
 
 
 def run_bytes(steps: int, trials: int, nstates: int = 3, ninputs: int = 2, noutputs: int = 3) -> int:
-    """Memory simulate allocates for a run: the noise, x, y, x_hat and u of every trial-step
-    (8-byte floats; x_hat twice while the loop steps), plus the references."""
+    """Memory simulate allocates for a run, in bytes.
+
+    The noise, x, y, x_hat and u of every trial-step (8-byte floats; x_hat twice while the loop
+    steps), plus the references.
+
+    Parameters
+    ----------
+    steps : int
+        Loop periods in the run.
+    trials : int
+        Noisy runs stepped together.
+    nstates, ninputs, noutputs : int
+        The plant's sizes.
+
+    Returns
+    -------
+    int
+        Bytes (``simulate`` refuses a run above ``MAX_RUN_BYTES``).
+    """
     per_trial_step = noutputs + nstates + noutputs + 2 * nstates + ninputs
     return 8 * (steps * trials * per_trial_step + steps * nstates)
 
@@ -29,9 +48,22 @@ def run_bytes(steps: int, trials: int, nstates: int = 3, ninputs: int = 2, noutp
 class SimulationResult:
     """Arrays of a run; with trials=N every array gains a leading trials axis.
 
-    t: (steps,) seconds. x: true state at t[k]. y: noisy measurement of x[k].
-    xhat: the corrected estimate of x[k]. u: volts applied from t[k] to t[k+1].
-    r: the reference set at step k, which u[k] drives x[k+1] towards.
+    Parameters
+    ----------
+    t : numpy.ndarray
+        (steps,) seconds.
+    x : numpy.ndarray
+        True state at t[k], (steps, 3) or (trials, steps, 3).
+    y : numpy.ndarray
+        Noisy measurement of x[k].
+    xhat : numpy.ndarray
+        The corrected estimate of x[k].
+    u : numpy.ndarray
+        Volts applied from t[k] to t[k+1], (steps, 2) or (trials, steps, 2).
+    r : numpy.ndarray
+        The reference set at step k, which u[k] drives x[k+1] towards, (steps, 3).
+    loop : StateSpaceLoop
+        The loop that ran, as it was at the end of the run.
     """
 
     t: np.ndarray
@@ -53,8 +85,10 @@ class SimulationResult:
                 f"{self.trials} trial{'s' if self.trials != 1 else ''}; {shapes})")
 
 
-def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=None, x0=None, trials=1,
-             seed=0, measurement_delay=0.0, sensor_std=None, squeeze: bool = True) -> SimulationResult:
+def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = PAPER_DESIGN, *,
+             true_plant: control.StateSpace | FrictionPlant | None = None, x0: ArrayLike | None = None,
+             trials: int = 1, seed: int = 0, measurement_delay: float = 0.0, sensor_std: ArrayLike | None = None,
+             squeeze: bool = True) -> SimulationResult:
     """Run ``design``'s loop on ``plant`` (the controller's model) for len(references) steps.
 
     The scenario: the true state evolves with ``true_plant`` (default: the model itself),
@@ -67,8 +101,45 @@ def simulate(plant, references, design: Design = PAPER_DESIGN, *, true_plant=Non
     compensation or delay-aware estimate is built for that delay. With ``trials=N`` the N noisy
     runs are stepped together, as columns of one (3, N) estimate.
 
-    ``squeeze`` (as python-control's): True drops the trials axis of a one-trial run, so that
-    its arrays are (steps, k); False keeps it, (1, steps, k). A run of N > 1 trials keeps it always.
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The controller's model, continuous.
+    references : array_like
+        (steps, 3): the reference at each step, rad/s, rad/s, rad.
+    design : Design
+        The controller.
+    true_plant : control.StateSpace or FrictionPlant, optional
+        The plant the state evolves with; ``plant`` when None.
+    x0 : array_like, optional
+        The start state, (3,); rest when None.
+    trials : int
+        Noisy runs stepped together, as columns of one (3, N) estimate.
+    seed : int
+        The noise's seed (zero or positive).
+    measurement_delay : float
+        How old each measurement is, s.
+    sensor_std : array_like, optional
+        The sensors' noise standard deviation per output, per sample; the design's meas_std
+        when None.
+    squeeze : bool
+        As python-control's: True drops the trials axis of a one-trial run, so that its arrays
+        are (steps, k); False keeps it, (1, steps, k). A run of N > 1 trials keeps it always.
+
+    Returns
+    -------
+    SimulationResult
+        The run's arrays and its loop.
+
+    Raises
+    ------
+    TypeError
+        If design is not a Design, a plant is not a control.StateSpace, squeeze is not a bool,
+        or seed is not an integer.
+    ValueError
+        If an array has the wrong shape, a number is out of range, the run needs more than
+        ``MAX_RUN_BYTES``, the delay is as long as the run (or not whole periods for a design
+        built for it), or the run diverges.
     """
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
@@ -172,9 +243,28 @@ def _linear_step(plant, dt):
     return step, np.asarray(sampled.C, float), np.asarray(sampled.D, float)
 
 
-def rmse(a, b, axis: int = -2) -> np.ndarray:
-    """Root-mean-square of a - b along time (axis -2 of a (steps, states) or (trials, steps,
-    states) array), one value per state."""
+def rmse(a: ArrayLike, b: ArrayLike, axis: int | tuple[int, ...] = -2) -> np.ndarray:
+    """Root-mean-square of a - b along time, one value per state.
+
+    Parameters
+    ----------
+    a, b : array_like
+        Arrays of the same shape, (steps, states) or (trials, steps, states).
+    axis : int or tuple of int
+        The axis (or axes) averaged over; -2 is time.
+
+    Returns
+    -------
+    numpy.ndarray
+        The RMS, in the arrays' units: (states,), or (trials, states) along time alone.
+
+    Raises
+    ------
+    ValueError
+        If the shapes differ, a is empty, or axis names no distinct axes of a.
+    TypeError
+        If axis is not an integer or a tuple of integers.
+    """
     a, b = _checks.moderate_array(a, "a"), _checks.moderate_array(b, "b")
     if a.shape != b.shape:
         raise ValueError(f"a and b must have the same shape, got {a.shape} and {b.shape}")
@@ -186,9 +276,31 @@ def rmse(a, b, axis: int = -2) -> np.ndarray:
     return np.sqrt(np.mean((a - b) ** 2, axis=axis))
 
 
-def settling_time(t, signal, target: float, band: float = 0.02) -> float:
-    """First time from which ``signal`` stays within ``band`` * |target| of ``target``
-    to the end of the run (inf if it is still outside at the last sample)."""
+def settling_time(t: ArrayLike, signal: ArrayLike, target: float, band: float = 0.02) -> float:
+    """First time from which ``signal`` stays within ``band`` * |target| of ``target`` to the end of the run.
+
+    Parameters
+    ----------
+    t : array_like
+        The sample times, s, 1-D and strictly increasing.
+    signal : array_like
+        The signal at those times, the same length.
+    target : float
+        Where the signal should settle (nonzero).
+    band : float
+        The band, a fraction of |target| (2 % by default).
+
+    Returns
+    -------
+    float
+        The time, s; inf if the signal is still outside at the last sample.
+
+    Raises
+    ------
+    ValueError
+        If t and signal are not 1-D, non-empty and of the same length, t is not increasing,
+        target is 0, or band is not positive.
+    """
     t, signal = _checks.moderate_array(t, "t"), _checks.moderate_array(signal, "signal")
     if t.ndim != 1 or t.size == 0 or signal.shape != t.shape:
         raise ValueError(f"t and signal must be 1-D, non-empty and of the same length, got shapes "
@@ -216,10 +328,29 @@ FINAL_WINDOW = 1.0  # s: the "end of the run" the final figures look at (see Tur
 
 def turn_settled_mask(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
                       band: float = 0.02) -> np.ndarray:
-    """True at each sample (trials, steps) where the turn is inside every band: theta within
-    ``band`` * |angle| of the angle, the common mode (v_top + v_bottom)/2 within SPEED_BAND of 0,
-    the differential mode (v_top - v_bottom)/2 within SPEED_BAND of ``wheel_speed``, the input's
-    change since the sample before within INPUT_BAND, and no input at the loop's voltage limit."""
+    """True at each sample (trials, steps) where the turn is inside every band.
+
+    Theta within ``band`` * |angle| of the angle, the common mode (v_top + v_bottom)/2 within
+    SPEED_BAND of 0, the differential mode (v_top - v_bottom)/2 within SPEED_BAND of
+    ``wheel_speed``, the input's change since the sample before within INPUT_BAND, and no input
+    at the loop's voltage limit.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    angle : float
+        The turn, rad (from theta = 0).
+    wheel_speed : float
+        The differential-mode speed the wheel should spin at, motor rad/s.
+    band : float
+        Theta's band, a fraction of |angle|.
+
+    Returns
+    -------
+    numpy.ndarray
+        Booleans, (trials, steps) (one row for a squeezed one-trial run).
+    """
     x = result.x if result.x.ndim == 3 else result.x[None]
     u = result.u if result.u.ndim == 3 else result.u[None]
     common = (x[..., 0] + x[..., 1]) / 2
@@ -236,10 +367,24 @@ GROWTH_FLOOR = 0.3  # motor rad/s: ... over the last three quarters of the run, 
 
 
 def still_growing(result: SimulationResult, wheel_speed: float = 0.0) -> bool:
-    """True when a mode speed's ripple (RMS about its mean, all trials) grows steadily over the
-    run's last three quarters, by more than GROWTH_RATIO each quarter, and ends above GROWTH_FLOOR:
-    an unstable mode that has not yet left the bands. Friction's stick-slip, which starts and stops,
-    is not steady growth."""
+    """True when a mode speed's ripple grows steadily: an unstable mode that has not yet left the bands.
+
+    The ripple is the RMS about its mean, all trials; it grows over the run's last three
+    quarters, by more than GROWTH_RATIO each quarter, and ends above GROWTH_FLOOR. Friction's
+    stick-slip, which starts and stops, is not steady growth.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    wheel_speed : float
+        The differential-mode speed the wheel should spin at, motor rad/s.
+
+    Returns
+    -------
+    bool
+        Whether either mode's ripple grows so (False for a run shorter than 8 steps).
+    """
     x = result.x if result.x.ndim == 3 else result.x[None]
     quarter = x.shape[1] // 4
     if quarter < 2:
@@ -257,11 +402,29 @@ def still_growing(result: SimulationResult, wheel_speed: float = 0.0) -> bool:
 
 def turn_settling_time(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
                        band: float = 0.02) -> float:
-    """The worst trial's first time from which ``turn_settled_mask`` holds to the end of the
-    run; inf where a trial is outside at the last sample (a limit cycle, a saturated end, a
-    wheel off its speed) or a mode is still growing at the end (``still_growing``). Never a
-    number for a run that has not settled; an instability too slow to show within the run is
-    the eigenvalues' to see (``diffswerve_lite.robust.loop_radii``)."""
+    """The worst trial's first time from which ``turn_settled_mask`` holds to the end of the run.
+
+    Never a number for a run that has not settled; an instability too slow to show within the
+    run is the eigenvalues' to see (``diffswerve_lite.robust.loop_radii``).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    angle : float
+        The turn, rad (from theta = 0).
+    wheel_speed : float
+        The differential-mode speed the wheel should spin at, motor rad/s.
+    band : float
+        Theta's band, a fraction of |angle|.
+
+    Returns
+    -------
+    float
+        The time, s; inf where a trial is outside at the last sample (a limit cycle, a
+        saturated end, a wheel off its speed) or a mode is still growing at the end
+        (``still_growing``).
+    """
     if still_growing(result, wheel_speed):
         return math.inf
     inside = turn_settled_mask(result, angle, wheel_speed, band=band)
@@ -282,6 +445,25 @@ class TurnSummary:
     input have all settled by the end of the run (``turn_settled_mask``). The final figures are
     the largest over the end of the run: its last FINAL_WINDOW second, or its last quarter if
     that is shorter (a short run's last second would hold the turn itself).
+
+    Parameters
+    ----------
+    settling_time : float
+        s, every band (inf: not settled within the run).
+    overshoot : float
+        % of the angle.
+    peak_voltage : float
+        V, largest |u| over the whole run.
+    wheel_speed_error : float
+        Motor rad/s, largest |(v_top - v_bottom)/2 - w| during the run.
+    final_wheel_speed_error : float
+        Motor rad/s, largest |(v_top - v_bottom)/2 - w| at the end.
+    final_peak_voltage : float
+        V, largest |u| at the end.
+    final_common_speed : float
+        Motor rad/s, largest |(v_top + v_bottom)/2| at the end.
+    final_angle_error : float
+        Rad, largest |theta - angle| at the end.
     """
 
     settling_time: float  # s, every band (inf: not settled within the run)
@@ -295,12 +477,40 @@ class TurnSummary:
 
     @property
     def settled(self) -> bool:
+        """Whether the turn settled within the run (``settling_time`` is finite)."""
         return math.isfinite(self.settling_time)
+
 
 def turn_summary(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
                  band: float = 0.02) -> TurnSummary:
-    """Settling time (every band, ``turn_settling_time``), overshoot, voltages and the errors at
-    the end of a turn by ``angle`` (from theta = 0) while the wheel should spin at ``wheel_speed``."""
+    """How a turn went: settling time, overshoot, voltages and the errors at its end.
+
+    The settling time is every band's (``turn_settling_time``), of a turn by ``angle`` (from
+    theta = 0) while the wheel should spin at ``wheel_speed``.
+
+    Parameters
+    ----------
+    result : SimulationResult
+        The run.
+    angle : float
+        The turn, rad (nonzero).
+    wheel_speed : float
+        The differential-mode speed the wheel should spin at, motor rad/s.
+    band : float
+        Theta's band, a fraction of |angle|.
+
+    Returns
+    -------
+    TurnSummary
+        The worst trial's figure for each field.
+
+    Raises
+    ------
+    TypeError
+        If result is not a SimulationResult.
+    ValueError
+        If angle is 0 or not finite, wheel_speed is not finite, or band is not positive.
+    """
     if not isinstance(result, SimulationResult):
         raise TypeError(f"result must be a SimulationResult, got {type(result).__name__}")
     angle = _checks.finite_scalar(angle, "angle")

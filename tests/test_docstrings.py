@@ -34,9 +34,6 @@ import pytest
 
 import diffswerve_lite
 
-# The modules the lead engineer is still converting to numpydoc: their callables are skipped until
-# this set is emptied.
-LEAD_MODULES = {"loop", "lqr", "kalman", "feedforward", "simulation", "latency", "design", "printing"}
 # Not imported: running it is the command line (python -m diffswerve_lite.classroom).
 NOT_IMPORTED = {"diffswerve_lite.classroom.__main__"}
 
@@ -182,8 +179,6 @@ def problems(kind: str, obj) -> list[str]:
 
 @pytest.mark.parametrize(("qualified", "module", "kind", "obj"), CALLABLES, ids=[c[0] for c in CALLABLES])
 def test_numpydoc_and_annotations(qualified, module, kind, obj):
-    if module.split(".")[-1] in LEAD_MODULES:
-        pytest.skip(f"{module} is still being converted by the lead engineer (LEAD_MODULES)")
     found = problems(kind, obj)
     assert not found, f"{qualified} ({kind}): " + "; ".join(found)
 
