@@ -76,7 +76,7 @@ __all__ = [
     "FORCED_PHASES", "forced_response", "forced_schedule", "FrictionPlant", "IMPROVED_DESIGN", "INPUT_NAMES",
     "delay_in_steps", "is_detectable", "is_stabilizable", "KalmanFilter", "LQR", "max_stable_delay",
     "ModuleConstants", "observability_matrix", "observability_rank", "optimize_module_state", "PAPER_DESIGN",
-    "PHASE_ENDS", "plant_model", "PlantInversionFeedforward", "print_versions", "profiled_turn", "rmse",
+    "PHASE_ENDS", "plant_model", "PlantInversionFeedforward", "print_versions", "printing", "profiled_turn", "rmse",
     "settling_band", "settling_time", "simulate", "SimulationResult", "Stability", "stability", "STATE_NAMES",
     "STATE_UNITS", "StateSpaceLoop", "step_response", "time_optimal_turn", "turn_envelope", "turn_summary",
     "TurnEnvelope", "TurnPlan", "TurnSummary", "FIRST_IMPROVED_DESIGN", "UNCERTAINTY",

@@ -11,6 +11,8 @@ unstable loop shows here as a growing mode and in a simulation as a saturated li
 
 from __future__ import annotations
 
+import math
+
 import control
 import numpy as np
 import scipy.linalg
@@ -18,7 +20,7 @@ from numpy.typing import ArrayLike
 
 from . import _checks
 from .design import Design
-from .loop import StateSpaceLoop, delay_in_steps
+from .loop import MAX_DELAY_STEPS, StateSpaceLoop, delay_in_steps
 
 # Measured costs (s) of one delayed_loop_radius: building the design's loop, the matrix (a few
 # products of its blocks, batched), and its eigenvalues (single-thread LAPACK: 3e-9 s per size^3,
@@ -60,10 +62,27 @@ def loop_matrices(loop: StateSpaceLoop, A: ArrayLike, B: ArrayLike, measurement_
     -------
     numpy.ndarray
         (P, size, size), one matrix per true plant.
+
+    Raises
+    ------
+    TypeError
+        If loop is not a StateSpaceLoop.
+    ValueError
+        If A, B and measurement_age are not (P, n, n), (P, n, m) and (P,) for the loop's n and m,
+        or an age is negative, not finite, or more than ``MAX_DELAY_STEPS`` loop periods.
     """
-    A, B = np.asarray(A, float), np.asarray(B, float)
-    ages = np.asarray(measurement_age, float)
-    plants, n, m = B.shape
+    if not isinstance(loop, StateSpaceLoop):
+        raise TypeError(f"loop must be a StateSpaceLoop, got {type(loop).__name__}")
+    A, B = _checks.moderate_array(A, "A"), _checks.moderate_array(B, "B")
+    ages = _checks.moderate_array(measurement_age, "measurement_age")
+    n, m = loop.nstates, loop.ninputs
+    if A.ndim != 3 or A.shape[1:] != (n, n) or B.shape != (A.shape[0], n, m) or ages.shape != (A.shape[0],):
+        raise ValueError(f"A, B and measurement_age must have shapes (P, {n}, {n}), (P, {n}, {m}) and (P,), got "
+                         f"{A.shape}, {B.shape} and {ages.shape}")
+    if (ages < 0).any() or (ages > MAX_DELAY_STEPS * loop.dt).any():
+        raise ValueError(f"measurement_age must hold ages from 0 to MAX_DELAY_STEPS = {MAX_DELAY_STEPS} loop periods "
+                         f"({MAX_DELAY_STEPS * loop.dt:g} s), got {ages.min():g} to {ages.max():g} s")
+    plants = B.shape[0]
     dt = loop.dt
     reach = np.ceil(ages / dt - 1e-9).astype(int)  # whole periods back to the sample before
     since = reach * dt - ages  # s, from that sample to the measurement instant
@@ -218,26 +237,31 @@ def max_stable_delay(plant: control.StateSpace, design: Design, *, true_plant: c
     true_plant : control.StateSpace, optional
         The plant the loop runs on, continuous; ``plant`` when None.
     max_delay : float
-        The longest delay searched, s (a multiple of design.dt).
+        The longest delay searched, s: every whole number of loop periods up to it (at most
+        ``MAX_DELAY_STEPS`` of them).
 
     Returns
     -------
     float or None
-        The delay, s: ``max_delay`` if all are stable, None if even an up-to-date measurement
-        (0 s) is not.
+        The delay, s, a whole number of loop periods: the longest searched if all are stable,
+        None if even an up-to-date measurement (0 s) is not.
 
     Raises
     ------
     TypeError
         If design is not a Design, or a plant is not a control.StateSpace.
     ValueError
-        If max_delay is not a whole number of loop periods up to ``MAX_DELAY_STEPS``, the
+        If max_delay is negative, not finite or beyond ``MAX_DELAY_STEPS`` loop periods, the
         search would take too long, or true_plant's sizes differ from plant's.
     """
     plant = _checks.continuous_plant(plant)
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
-    max_steps = delay_in_steps(max_delay, design.dt, "max_delay")  # at most MAX_DELAY_STEPS
+    max_delay = _checks.finite_scalar(max_delay, "max_delay")
+    if not 0.0 <= max_delay <= MAX_DELAY_STEPS * design.dt * (1 + 1e-9):
+        raise ValueError(f"max_delay must be from 0 to MAX_DELAY_STEPS = {MAX_DELAY_STEPS} loop periods of dt = "
+                         f"{design.dt} s ({MAX_DELAY_STEPS * design.dt:g} s; diffswerve_lite.loop), got {max_delay} s")
+    max_steps = math.floor(max_delay / design.dt + 1e-9)  # whole periods up to max_delay
     aware = " and a delay-aware estimate" if design.delay_aware_estimate else ""
     _checks.affordable(sum(_radius_cost(plant, design, d) for d in range(max_steps + 1)), 0.0,
                        f"max_delay = {max_delay} s{aware} (up to {max_steps + 1} delayed loops)",

@@ -60,7 +60,7 @@ FEEDBACK_REFERENCES = ("next", "current")
 MAX_DELAY_STEPS = 250
 
 
-def delay_in_steps(delay: float, dt: float, name: str = "measurement_delay") -> int:
+def delay_in_steps(delay: float, dt: float, *, name: str = "measurement_delay") -> int:
     """A delay in seconds as a whole number of loop periods of ``dt`` s.
 
     Parameters
@@ -81,8 +81,9 @@ def delay_in_steps(delay: float, dt: float, name: str = "measurement_delay") -> 
     ------
     ValueError
         If delay is not finite, negative, longer than ``MAX_DELAY_STEPS`` periods, or not a
-        whole number of them.
+        whole number of them; if dt is not positive and finite.
     """
+    dt = _checks.positive_scalar(dt, "dt")
     delay = _checks.finite_scalar(delay, name)
     if delay < 0.0:
         raise ValueError(f"{name} must be zero or positive, got {delay}")
@@ -160,20 +161,48 @@ class StateSpaceLoop:
         if observer.B_d.shape not in ((n, m), (n + m, m)):
             raise ValueError(f"observer was designed for a plant with {observer.B_d.shape[0]} states, expected "
                              f"{n} (the controller's) or {n + m} (augment_with_input_error of that plant)")
+        # One plant: the sampled model each component was built on (the augmented observer's holds the
+        # plant's A_d and B_d, the input error entering as an input, and an error that stays constant).
+        A, B = controller.A_d, controller.B_d
+        same = [("feedforward", feedforward.A_d, A), ("feedforward", feedforward.B_d, B),
+                ("observer", observer.A_d[:n, :n], A), ("observer", observer.B_d[:n], B)]
+        if observer.B_d.shape[0] > n:
+            same += [("observer", observer.A_d[:n, n:], B), ("observer", observer.A_d[n:], np.eye(m, n + m, n)),
+                     ("observer", observer.B_d[n:], np.zeros((m, m)))]
+        for name, theirs, ours in same:
+            if not np.allclose(theirs, ours, rtol=1e-8, atol=1e-12 * max(1.0, float(np.abs(ours).max()))):
+                raise ValueError(f"{name} was designed for another plant than the controller (its sampled A_d or "
+                                 "B_d differ): build all three from the same plant and dt")
         if not isinstance(feedback_reference, str) or feedback_reference not in FEEDBACK_REFERENCES:
             raise ValueError(f"feedback_reference must be 'next' or 'current', got {feedback_reference!r}")
-        self.measurement_delay_steps = delay_in_steps(measurement_delay, controller.dt)
-        self.max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
-        self.feedback_reference = feedback_reference
+        # Settings are fixed at construction, as WPILib's are (read-only properties below).
+        self._delay_steps = delay_in_steps(measurement_delay, controller.dt)
+        self._max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
+        self._feedback_reference = feedback_reference
         self.controller, self.feedforward, self.observer = controller, feedforward, observer
         self.dt = controller.dt
         self.nstates, self.ninputs = n, m
         self.reset(np.zeros(n))
 
     @property
+    def max_voltage(self) -> float:
+        """The voltage limit the input is desaturated to, V."""
+        return self._max_voltage
+
+    @property
+    def feedback_reference(self) -> str:
+        """"next" (WPILib's: feedback on r_{k+1} - x_hat) or "current" (r_k - x_hat)."""
+        return self._feedback_reference
+
+    @property
+    def measurement_delay_steps(self) -> int:
+        """How old the loop takes each measurement to be, in loop periods (0: up to date)."""
+        return self._delay_steps
+
+    @property
     def measurement_delay(self) -> float:
         """How old the loop takes each measurement to be, in seconds (0: up to date)."""
-        return self.measurement_delay_steps * self.dt
+        return self._delay_steps * self.dt
 
     @property
     def estimates_input_error(self) -> bool:
@@ -188,7 +217,7 @@ class StateSpaceLoop:
     @property
     def xhat(self) -> np.ndarray:
         """A copy of the state estimate: (3,), or (3, trials) after ``reset(x0, trials=N)``."""
-        if self.measurement_delay_steps:
+        if self._delay_steps:
             return self._xhat_now.copy()
         return self.observer.xhat[:self.nstates]  # observer.xhat is a copy already
 
@@ -222,10 +251,10 @@ class StateSpaceLoop:
         self.controller.reset()
         self.next_r = np.zeros(n)
         self.u = np.zeros((self.ninputs,) + xhat0.shape[1:])
-        if self.measurement_delay_steps:
+        if self._delay_steps:
             # Before the start the plant sat at x0, held by the input that keeps it there.
             hold = self.feedforward.B_pinv @ (x0 - self.feedforward.A_d @ x0)
-            self._recent_u = [hold] * self.measurement_delay_steps  # u_{k-d} .. u_{k-1}
+            self._recent_u = [hold] * self._delay_steps  # u_{k-d} .. u_{k-1}
             self._xhat_now = self.observer.xhat[:n]
 
     def set_next_r(self, r: ArrayLike) -> None:
@@ -261,7 +290,7 @@ class StateSpaceLoop:
         """
         observer = self.observer
         y = _checks.batch(y, "y", observer.C.shape[0], _checks.columns_of(observer.xhat))
-        if not self.measurement_delay_steps:
+        if not self._delay_steps:
             observer._correct(self.u, y)
             return
         observer._correct(self._recent_u[0], y)  # y is of the state d samples ago
@@ -283,7 +312,7 @@ class StateSpaceLoop:
             rejected step changes no state.
         """
         r_before, uff_before, lqr_u_before = self.feedforward.r, self.feedforward.uff, self.controller.u
-        r_feedback = self.next_r if self.feedback_reference == "next" else self.feedforward.r
+        r_feedback = self.next_r if self._feedback_reference == "next" else self.feedforward.r
         feedback = self.controller._calculate(self.xhat, r_feedback)
         feedforward = self.feedforward._calculate(self.next_r)
         u = feedback + _checks.column_like(feedforward, feedback)
@@ -295,8 +324,8 @@ class StateSpaceLoop:
             self.feedforward.r, self.feedforward.uff, self.controller.u = r_before, uff_before, lqr_u_before
             raise ValueError("the loop's input is not finite: the reference set by set_next_r or the "
                              "estimate is too large")
-        self.u = _desaturate(u, self.max_voltage)
-        if not self.measurement_delay_steps:
+        self.u = _desaturate(u, self._max_voltage)
+        if not self._delay_steps:
             self.observer._predict(self.u)
             return
         self.observer._predict(self._recent_u.pop(0))  # the lagging filter moves one sample on
@@ -311,9 +340,12 @@ class StateSpaceLoop:
         return self.feedforward.A_d.dot(x) + _checks.column_like(self.feedforward.B_d.dot(u), x)
 
     def __repr__(self) -> str:
+        def nested(component):  # a component's repr, indented under its name
+            return "\n    ".join(repr(component).splitlines())
         extras = [f"feedback_reference={self.feedback_reference!r}"]
-        if self.measurement_delay_steps:
-            extras.append(f"measurement_delay={self.measurement_delay:g}")
+        if self._delay_steps:
+            extras.append(f"measurement_delay={self.measurement_delay:g} s")
         return (f"StateSpaceLoop(dt={self.dt:g} s, max_voltage={self.max_voltage:g} V, "
                 f"input_error={'estimated' if self.estimates_input_error else 'no'}, {', '.join(extras)},\n"
-                f"  controller={self.controller!r},\n  observer={self.observer!r})")
+                f"  controller={nested(self.controller)},\n  feedforward={nested(self.feedforward)},\n"
+                f"  observer={nested(self.observer)})")

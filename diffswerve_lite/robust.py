@@ -259,7 +259,7 @@ def loop_radii(model: ModuleConstants | CoupledConstants, design: Design, *, ka_
         raise ValueError("ka_common, ka_differential, kv and measurement_age_steps must broadcast together, got "
                          "shapes "
                          + ", ".join(str(a.shape) for a in (*arrays.values(), age))) from None
-    delay_in_steps(assumed_delay, design.dt, "assumed_delay")
+    delay_in_steps(assumed_delay, design.dt, name="assumed_delay")
     flat = {name: np.broadcast_to(a, shape).ravel() for name, a in arrays.items()}
     ages = np.broadcast_to(age, shape).ravel() * design.dt
     a = base.ka_common * flat["ka_common"]  # true common-mode K_a, V/(rad/s^2)

@@ -88,7 +88,7 @@ class SimulationResult:
 def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = PAPER_DESIGN, *,
              true_plant: control.StateSpace | FrictionPlant | None = None, x0: ArrayLike | None = None,
              trials: int = 1, seed: int = 0, measurement_delay: float = 0.0, sensor_std: ArrayLike | None = None,
-             squeeze: bool = True) -> SimulationResult:
+             squeeze: bool | None = True) -> SimulationResult:
     """Run ``design``'s loop on ``plant`` (the controller's model) for len(references) steps.
 
     The scenario: the true state evolves with ``true_plant`` (default: the model itself),
@@ -122,7 +122,7 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
     sensor_std : array_like, optional
         The sensors' noise standard deviation per output, per sample; the design's meas_std
         when None.
-    squeeze : bool
+    squeeze : bool or None
         As python-control's: True drops the trials axis of a one-trial run, so that its arrays
         are (steps, k); False keeps it, (1, steps, k). A run of N > 1 trials keeps it always.
 
@@ -134,7 +134,7 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
     Raises
     ------
     TypeError
-        If design is not a Design, a plant is not a control.StateSpace, squeeze is not a bool,
+        If design is not a Design, a plant is not a control.StateSpace, squeeze is not a bool or None,
         or seed is not an integer.
     ValueError
         If an array has the wrong shape, a number is out of range, the run needs more than
@@ -157,8 +157,10 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
         raise ValueError(f"references must have shape (steps, {n}), got shape {references.shape}")
     x0 = np.zeros(n) if x0 is None else _checks.vector(x0, "x0", n)
     trials = _checks.count(trials, "trials", 1, "a positive integer")
+    if squeeze is None:  # python-control's None: the default, which is True here
+        squeeze = True
     if not isinstance(squeeze, (bool, np.bool_)):
-        raise TypeError(f"squeeze must be True or False, got {squeeze!r}")
+        raise TypeError(f"squeeze must be True, False or None, got {squeeze!r}")
     if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be an integer, got {type(seed).__name__}")
     if seed < 0:

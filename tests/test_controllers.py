@@ -250,7 +250,8 @@ def test_simulate_squeeze_keeps_or_drops_the_trials_axis_as_python_control(plant
     assert squeezed.x.shape == (20, 3) and kept.x.shape == (1, 20, 3) and kept.u.shape == (1, 20, 2)
     np.testing.assert_array_equal(kept.x[0], squeezed.x)
     assert ds.simulate(plant, refs, trials=2, squeeze=True).x.shape == (2, 20, 3)  # N > 1 keeps it always
-    with pytest.raises(TypeError, match="squeeze must be True or False"):
+    assert ds.simulate(plant, refs, squeeze=None).x.shape == (20, 3)  # None: the default, as python-control's
+    with pytest.raises(TypeError, match="squeeze must be True, False or None"):
         ds.simulate(plant, refs, squeeze="no")
 
 
@@ -260,3 +261,33 @@ def test_turn_summary_row_lines_up_under_its_header(plant):
     assert len(row) == len(ds.printing.TURN_SUMMARY_HEADER)
     with pytest.raises(TypeError, match="summary must be a TurnSummary"):
         ds.printing.turn_summary_row(run)
+
+
+def test_the_loops_settings_are_fixed_at_construction_as_wpilibs(plant):
+    loop = ds.PAPER_DESIGN.loop(plant)
+    for name, value in (("max_voltage", -1.0), ("feedback_reference", "current"), ("measurement_delay_steps", 2)):
+        with pytest.raises(AttributeError):
+            setattr(loop, name, value)
+    assert (loop.max_voltage, loop.feedback_reference, loop.measurement_delay_steps) == (12.0, "next", 0)
+
+
+def test_the_loops_components_must_share_one_plant(plant):
+    design = ds.PAPER_DESIGN
+    other = ds.plant_model(ds.ModuleConstants(ka=0.002))
+    lqr, ff, kf = design.lqr(plant), ds.PlantInversionFeedforward(plant, DT), design.kalman(plant)
+    ds.StateSpaceLoop(lqr, ff, kf)  # one plant: accepted
+    for parts in ((lqr, ds.PlantInversionFeedforward(other, DT), kf), (lqr, ff, design.kalman(other)),
+                  (lqr, ff, ds.IMPROVED_DESIGN.kalman(other))):
+        with pytest.raises(ValueError, match="was designed for another plant than the controller"):
+            ds.StateSpaceLoop(*parts)
+    # Five states that are not the plant augmented with an input error: refused too.
+    five = control.ss(np.eye(5) * -1.0, np.ones((5, 2)), np.eye(3, 5), 0)
+    with pytest.raises(ValueError, match="observer was designed for another plant"):
+        ds.StateSpaceLoop(lqr, ff, ds.KalmanFilter(five, (0.1,) * 5, (0.01,) * 3, DT))
+
+
+@pytest.mark.parametrize("dt, error", [(0.0, ValueError), (-0.02, ValueError), ("a", TypeError),
+                                       (math.nan, ValueError)])
+def test_delay_in_steps_checks_dt(dt, error):
+    with pytest.raises(error, match="dt must"):
+        ds.delay_in_steps(0.02, dt)

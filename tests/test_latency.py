@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import diffswerve_lite as ds
-from diffswerve_lite.latency import delayed_loop_matrix, delayed_loop_radius, max_stable_delay
+from diffswerve_lite.latency import delayed_loop_matrix, delayed_loop_radius, loop_matrices, max_stable_delay
 
 PLANT = ds.plant_model()
 VARIANTS = {"plain": ds.FIRST_IMPROVED_DESIGN,
@@ -95,10 +95,24 @@ def test_bad_input():
         delayed_loop_matrix(PLANT, {"dt": 0.02})
     with pytest.raises(ValueError, match="whole number of loop periods"):
         delayed_loop_matrix(PLANT, ds.PAPER_DESIGN, 0.013)
-    with pytest.raises(ValueError, match=r"max_delay must be at most MAX_DELAY_STEPS = 250 loop periods"):
+    with pytest.raises(ValueError, match=r"max_delay must be from 0 to MAX_DELAY_STEPS = 250 loop periods"):
         max_stable_delay(PLANT, ds.PAPER_DESIGN, max_delay=10**6)
-    with pytest.raises(ValueError, match="max_delay must be a whole number of loop periods"):
-        max_stable_delay(PLANT, ds.PAPER_DESIGN, max_delay=0.03)
+    with pytest.raises(ValueError, match=r"max_delay must be from 0 to MAX_DELAY_STEPS"):
+        max_stable_delay(PLANT, ds.PAPER_DESIGN, max_delay=-0.02)
+    # Whole periods up to max_delay: 0.03 s at 20 ms searches 0 and 1 period; any dt works with the default.
+    assert max_stable_delay(PLANT, ds.PAPER_DESIGN, max_delay=0.03) == pytest.approx(0.02)
+    assert max_stable_delay(PLANT, ds.PAPER_DESIGN.replace(dt=0.03)) == pytest.approx(0.18)  # 6 periods of 30 ms
+    loop = ds.PAPER_DESIGN.loop(PLANT)
+    A, B = np.array(PLANT.A)[None], np.array(PLANT.B)[None]
+    for args, error, match in (((A, B, [-0.02]), ValueError, "measurement_age must hold ages from 0"),
+                               ((A, B, [6.0]), ValueError, "measurement_age must hold ages from 0"),
+                               ((A, B, [np.nan]), ValueError, "measurement_age must hold only finite"),
+                               ((A, B[:, :2], [0.0]), ValueError, r"must have shapes \(P, 3, 3\)"),
+                               ((A, B, [0.0, 0.0]), ValueError, r"must have shapes")):
+        with pytest.raises(error, match=match):
+            loop_matrices(loop, *args)
+    with pytest.raises(TypeError, match="loop must be a StateSpaceLoop"):
+        loop_matrices(ds.PAPER_DESIGN, A, B, [0.0])
     one_state = control.ss([[-1.0]], [[1.0, 1.0]], [[1.0]], [[0.0, 0.0]])
     with pytest.raises(ValueError, match=r"true_plant must have the same numbers .* got \(1, 2, 1\)"):
         delayed_loop_matrix(PLANT, ds.PAPER_DESIGN, true_plant=one_state)

@@ -136,8 +136,9 @@ def test_header_claim_the_linear_loop_is_stable_over_the_set():
     assert "stable on every plant of a 9 x 9 x 3 x 3 grid" in CLAIMED
     assert "K_a 0.3 to 3 times the model's, K_v 0.8 to 1.2 times, K_s 0 to 0.3 V, measurements 0 to 1 loop" \
         " period old" in CLAIMED
-    assert ds.robust.UNCERTAINTY == ds.robust.UncertaintySet(ka_common=(0.3, 3.0), ka_differential=(0.3, 3.0), kv=(0.8, 1.2),
-                                                             ks=(0.0, 0.3), measurement_age_steps=(0.0, 1.0))
+    stated = ds.robust.UncertaintySet(ka_common=(0.3, 3.0), ka_differential=(0.3, 3.0), kv=(0.8, 1.2),
+                                      ks=(0.0, 0.3), measurement_age_steps=(0.0, 1.0))
+    assert ds.robust.UNCERTAINTY == stated
     assert ds.robust.robust_stability(PAPER, ds.IMPROVED_DESIGN, points=9).stable
 
 
