@@ -182,6 +182,7 @@ class StateSpaceLoop:
         self.controller, self.feedforward, self.observer = controller, feedforward, observer
         self.dt = controller.dt
         self.nstates, self.ninputs = n, m
+        self._estimates_error = observer.B_d.shape[0] > n  # the observer is augment_with_input_error's
         self.reset(np.zeros(n))
 
     @property
@@ -207,12 +208,12 @@ class StateSpaceLoop:
     @property
     def estimates_input_error(self) -> bool:
         """Whether the observer also estimates an input error (built on augment_with_input_error)."""
-        return self.observer.B_d.shape[0] > self.nstates
+        return self._estimates_error
 
     @property
     def input_error(self) -> np.ndarray | None:
         """The estimated input error in volts, (2,) or (2, trials); None without that estimate."""
-        return self.observer.xhat[self.nstates:] if self.estimates_input_error else None
+        return self.observer.xhat[self.nstates:] if self._estimates_error else None
 
     @property
     def xhat(self) -> np.ndarray:
