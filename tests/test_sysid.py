@@ -64,6 +64,7 @@ def test_the_two_modes_give_the_mode_ratio():
     assert differential.ka / common.ka == pytest.approx(TRUTH.mode_ratio, rel=0.12)
 
 
+@pytest.mark.slow  # 4 s: fits at four data sizes
 def test_error_shrinks_with_four_times_the_data():
     """Over 6 seeds, the differential mode (where the finite-difference bias is below 0.1 %): the RMS
     relative error of each of (ks, kv, ka) at 4x the runs is below the one at 1x by 1.4 or more
@@ -409,6 +410,7 @@ def test_bad_arguments_are_named():
         sysid.Fit("x", 0.1, 0.1, 0.1, 1.0, 0.0, "meters", 10).per_radian()
 
 
+@pytest.mark.slow  # 5 s: a fresh interpreter imports the package and the WPILOG reader
 def test_command_line_runs_as_a_module(tmp_path):
     """python -m: no warning (the package does not import sysid eagerly), a table, exit 0."""
     sysid.write_json(recording("common", velocity_period=0.01), tmp_path / "c.json")
