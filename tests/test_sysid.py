@@ -39,6 +39,15 @@ def wpiutil():
     return pytest.importorskip("wpiutil.log", reason="robotpy-wpiutil (the sysid extra) needs glibc >= 2.35")
 
 
+def robot_code_namespace() -> dict:
+    """The generated robotpy code, executed: it imports robotpy-wpimath (the oracle extra)."""
+    pytest.importorskip("wpimath", reason="the generated robot code imports robotpy-wpimath (the oracle extra), "
+                                          "which needs glibc >= 2.35")
+    namespace = {}
+    exec(compile(python_code(), "<robot code>", "exec"), namespace)
+    return namespace
+
+
 # The fit recovers the truth ----------------------------------------------------------------------
 
 # Tolerances, relative, for a 200 Hz log with 10 ms status frames, noise, 2048-count encoder, uneven
@@ -265,8 +274,7 @@ def test_robot_code_records_both_modes_and_the_log_fits_back(tmp_path):
     """The generated robotpy DiffSwerveSysId runs the eight tests on ds.FrictionPlant at 200 Hz (10 ms
     frames), logging through a SysIdRoutineLog-shaped sink into a WPILOG; item 1 fits it back."""
     wpiutil()
-    namespace = {}
-    exec(compile(python_code(), "<robot code>", "exec"), namespace)
+    namespace = robot_code_namespace()
     clock = {"now": 0.0}
     writer = WpilogWriter()
     routine = namespace["DiffSwerveSysId"](SysIdRoutineSink(writer, lambda: clock["now"]), ramp_rate=0.5,
@@ -300,8 +308,7 @@ def test_robot_code_records_both_modes_and_the_log_fits_back(tmp_path):
 
 
 def test_robot_code_refuses_an_unknown_mode_and_stops_after_its_timeout():
-    namespace = {}
-    exec(compile(python_code(), "<robot code>", "exec"), namespace)
+    namespace = robot_code_namespace()
     states = []
 
     class Sink:
@@ -414,8 +421,12 @@ def test_bad_arguments_are_named():
 def test_command_line_runs_as_a_module(tmp_path):
     """python -m: no warning (the package does not import sysid eagerly), a table, exit 0."""
     sysid.write_json(recording("common", velocity_period=0.01), tmp_path / "c.json")
-    result = subprocess.run([sys.executable, "-W", "error", "-m", "diffswerve_lite.sysid", str(tmp_path / "c.json")],
-                            capture_output=True, text=True, timeout=120)
+    # Warnings are errors, but for the third-party ones pyproject.toml's filterwarnings ignores (matplotlib < 3.9
+    # on pyparsing >= 3.3, in the floor environment).
+    ignored = ["-W", "ignore::DeprecationWarning:matplotlib._fontconfig_pattern",
+               "-W", "ignore::DeprecationWarning:matplotlib._mathtext"]
+    result = subprocess.run([sys.executable, "-W", "error", *ignored, "-m", "diffswerve_lite.sysid",
+                             str(tmp_path / "c.json")], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0 and result.stderr == "", result.stderr
     assert result.stdout.splitlines()[3].startswith("common")
     bad = subprocess.run([sys.executable, "-m", "diffswerve_lite.sysid", str(tmp_path / "none.json")],
@@ -459,8 +470,7 @@ def test_robot_sink_calls_wpilibs_sysidroutinelog(monkeypatch):
     module.State, module.SysIdRoutineLog = State, SysIdRoutineLog
     monkeypatch.setitem(sys.modules, "wpilib", types.ModuleType("wpilib"))
     monkeypatch.setitem(sys.modules, "wpilib.sysid", module)
-    namespace = {}
-    exec(compile(python_code(), "<robot code>", "exec"), namespace)
+    namespace = robot_code_namespace()
     routine = namespace["DiffSwerveSysId"](namespace["WpilibSysIdLog"]())
     routine.start("common", "quasistatic-reverse", 10.0)
     routine.update(12.0, [2 * math.pi, 0.0], [math.pi, -math.pi])
