@@ -23,6 +23,7 @@ SLOW = {
 }
 # Module-scoped fixtures that take more than a few seconds: {test file: fixture}.
 SLOW_FIXTURES = {"test_envelope.py": "envelope"}  # notebook 07's whole sweep
+TIERS = {"browser", "notebooks", "classroom", "oracle", "slow"}  # the markers above
 ORACLE_WORDS = ("wpimath", "wpilib_oracle", "wpilib_loop", "wpilib_parts", "wpilib_system")
 
 
@@ -57,3 +58,5 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.slow)
         if uses_the_oracle(item):
             item.add_marker(pytest.mark.oracle)
+    for item in items:  # in a JUnit XML report (--junitxml), for benchmarks/ci_phases.py's seconds per tier
+        item.user_properties.append(("tiers", " ".join(sorted({m.name for m in item.iter_markers()} & TIERS))))

@@ -114,3 +114,34 @@ def test_sysid_bench():
     assert result.returncode == 0, result.stderr
     found = figures(result.stdout)
     assert found["rows"] > 10_000 and 0.5 < found["minutes logged"] < 1.5 and found["fit seconds (target < 1)"] > 0
+
+
+def test_ci_phases_sums_each_tier_from_a_junit_report(tmp_path):
+    """A report as pytest writes it with tests/conftest.py's tier property, and .ci/run's phase record."""
+    (tmp_path / "report.xml").write_text(
+        '<?xml version="1.0" encoding="utf-8"?><testsuites><testsuite name="pytest">'
+        '<testcase classname="tests.test_a" name="quick_one" time="1.5"><properties>'
+        '<property name="tiers" value="" /></properties></testcase>'
+        '<testcase classname="tests.browser.test_b" name="slow_browser" time="10.0"><properties>'
+        '<property name="tiers" value="browser slow" /></properties></testcase>'
+        '<testcase classname="notebooks.01_model.ipynb" name="Cell 1" time="2.25"><properties>'
+        '<property name="tiers" value="notebooks" /></properties></testcase>'
+        '</testsuite></testsuites>', encoding="utf-8")
+    (tmp_path / "phases.tsv").write_text("latest: set-up\t100.0\t160.5\nlatest: tests\t160.5\t400.0\n")
+    done = run("ci_phases.py", "--phases", str(tmp_path / "phases.tsv"), "--junit", f"latest={tmp_path / 'report.xml'}",
+               "--total", "450", timeout=120)
+    assert done.returncode == 0, done.stderr
+    shown = figures(done.stdout)
+    assert "latest: seconds per tier" in done.stdout and "all 3, quick 1, browser 1, notebooks 1" in done.stdout
+    assert shown["latest: set-up [s]"] == 60.5 and shown["latest: tests [s]"] == 239.5
+    assert shown["latest all [s]"] == 13.8 and shown["latest quick [s]"] == 1.5
+    assert shown["latest browser [s]"] == shown["latest slow [s]"] == 10.0
+    assert shown["latest notebooks [s]"] == 2.2 and shown["latest classroom [s]"] == 0.0
+
+
+@pytest.mark.parametrize("argv", [[], ["--junit", "x"], ["--junit", "x=missing.xml"], ["--phases", "missing.tsv"],
+                                  ["--total", "soon"]])
+def test_ci_phases_mistakes_are_one_line(argv):
+    done = run("ci_phases.py", *argv, timeout=120)
+    assert done.returncode == 2
+    assert done.stderr.count("\n") == 1 and "error:" in done.stderr and "Traceback" not in done.stderr
