@@ -303,6 +303,11 @@ class SampledFrictionPlant:
             held = [i for i in range(2) if case[i] == 0.0]
             moving = [i for i in range(2) if case[i] != 0.0]
             self._solves.append((held, moving, np.linalg.inv(self.B_d[np.ix_(held, held)])) if held else None)
+        # Per case, what _friction uses at every step, built once: the friction voltages of the case
+        # as a column and the coupling block B_d[held, moving] (None without held or moving motors).
+        self._case_columns = [np.array(case, float)[:, None] * self.ks for case in self._CASES]
+        self._couplings = [self.B_d[:2][np.ix_(solve[0], solve[1])] if solve is not None and solve[1] else None
+                           for solve in self._solves]
         self.ks_feedforward, self.max_voltage = plant.ks_feedforward, plant.max_voltage
 
     @staticmethod
@@ -361,22 +366,21 @@ class SampledFrictionPlant:
         Bv, ks = self.B_d[:2], self.ks
         tol = 1e-12 * (1.0 + np.abs(w).max())
         chosen = np.full(w.shape, np.nan)
-        for case, solve in zip(self._CASES, self._solves):
-            f = np.array(case, float).reshape((2,) + (1,) * (w.ndim - 1)) * ks * np.ones_like(w)
+        missing = np.ones(w.shape[1:], bool)  # the trials whose friction no case has given yet
+        for case, solve, column, coupling in zip(self._CASES, self._solves, self._case_columns, self._couplings):
+            f = np.empty_like(w)
+            f[...] = column if w.ndim == 2 else column[:, 0]  # the case's +-ks or 0 in every trial
             if solve is not None:  # solve v_next = 0 for the held motors' friction
                 held, moving, inverse = solve
-                rhs = w[held] - (Bv[np.ix_(held, moving)] @ f[moving] if moving else 0.0)
+                rhs = w[held] - (coupling @ f[moving] if moving else 0.0)
                 f[held] = (inverse @ rhs.reshape(len(held), -1)).reshape(rhs.shape)
             v_next = w - Bv @ f
-            ok = np.ones(w.shape[1:], bool)
-            for i in range(2):
-                if case[i] == 0.0:
-                    ok &= np.abs(f[i]) <= ks + tol
-                else:
-                    ok &= case[i] * v_next[i] >= -tol  # still moving the way friction opposes
-            new = ok & np.isnan(chosen[0])
+            # held: within the box; moving: still moving the way friction opposes
+            ok = [np.abs(f[i]) <= ks + tol if case[i] == 0.0 else case[i] * v_next[i] >= -tol for i in range(2)]
+            new = ok[0] & ok[1] & missing
             chosen = np.where(new, f, chosen)
-            if not np.isnan(chosen[0]).any():  # every column has its friction: the later cases cannot apply
+            missing = missing & ~new
+            if not missing.any():  # every trial has its friction: the later cases cannot apply
                 break
         if np.isnan(chosen).any():  # cannot happen for a positive definite B_d block
             raise RuntimeError("friction step: no consistent friction voltage (please report)")
