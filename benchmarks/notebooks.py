@@ -1,9 +1,14 @@
 """The notebook suite under strict nbval, serially, against a floor of as many bare notebooks that
 only import numpy, control, matplotlib and the package: python benchmarks/notebooks.py [options]
+
+Both run as the test suite runs them: one BLAS thread (tests/conftest.py's BLAS_THREADS), unless the
+environment sets its own. The figures are the medians of ``--repeats`` runs.
 """
 
 from __future__ import annotations
 
+import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -25,11 +30,15 @@ import matplotlib.pyplot as plt
 import diffswerve_lite"""
 
 
+# As tests/conftest.py sets them for every kernel the tests start (its comment says why).
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
 def time_nbval(paths, cwd) -> float:
     command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
                "--nbval", "--nbval-current-env", "--nbval-sanitize-with", str(NBVAL_SANITIZE), *map(str, paths)]
     start = time.perf_counter()
-    done = subprocess.run(command, cwd=cwd, capture_output=True, text=True)
+    done = subprocess.run(command, cwd=cwd, capture_output=True, text=True, env={**BLAS_THREADS, **os.environ})
     elapsed = time.perf_counter() - start
     if done.returncode != 0:
         raise SystemExit(f"nbval failed:\n{done.stdout[-2000:]}")
@@ -48,14 +57,20 @@ def bench_notebooks(args) -> dict:
             path = Path(tmp) / f"floor_{i:02d}.ipynb"
             nbformat.write(nb, path)
             floors.append(path)
-        suite = min(time_nbval(notebooks, tmp) for _ in range(args.repeats))
-        floor = min(time_nbval(floors, tmp) for _ in range(args.repeats))
+        # Alternated, so that a busy spell of the machine slows both alike.
+        suite_times, floor_times = [], []
+        for _ in range(args.repeats):
+            suite_times.append(time_nbval(notebooks, tmp))
+            floor_times.append(time_nbval(floors, tmp))
+        suite, floor = statistics.median(suite_times), statistics.median(floor_times)
     n = len(notebooks)
     figures = {"notebooks": n, "suite [s]": suite, "suite per notebook [s]": suite / n,
                "floor [s]": floor, "floor per notebook [s]": floor / n,
                "suite / floor (target <= 1.5)": suite / floor}
-    print(f"notebook suite under nbval, serial, best of {args.repeats}; the floor's one cell: "
-          + IMPORT_ONLY_SOURCE.replace("\n", "; "))
+    blas = os.environ.get("OPENBLAS_NUM_THREADS", BLAS_THREADS["OPENBLAS_NUM_THREADS"])
+    print(f"notebook suite under nbval, serial, median of {args.repeats} (each alternated with the floor), "
+          f"{blas} BLAS thread(s), load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
+          "the floor's one cell: " + IMPORT_ONLY_SOURCE.replace("\n", "; "))
     print_figures(figures, 32)
     return figures
 
@@ -63,7 +78,7 @@ def bench_notebooks(args) -> dict:
 def main(argv=None) -> dict:
     p = parser("notebooks.py", __doc__)
     notebooks_option(p)
-    p.add_argument("--repeats", type=bounded_int(1, 100), default=1, help="runs; the best one counts")
+    p.add_argument("--repeats", type=bounded_int(1, 100), default=1, help="runs of each; the median counts")
     args = p.parse_args(argv)
     try:
         return bench_notebooks(args)

@@ -8,12 +8,33 @@
 - slow: marked in the test file (``@pytest.mark.slow``), or listed in SLOW or SLOW_FIXTURES below.
 
 The quick tier: python -m pytest -m "not (browser or notebooks or classroom or slow)"
+
+The tests, and every kernel, server and command they start, run on one BLAS thread (unless the
+environment says otherwise): see BLAS_THREADS below.
 """
 
 import inspect
+import os
 import pathlib
 
 import pytest
+
+# One BLAS thread. The package's matrices are 2x2 to 10x10 (and 3 x trials), too small for a second
+# thread to help, but once one of scipy's solves has woken OpenBLAS's second thread it busy-waits through
+# the rest of the process and takes the other core (interactive.py does the same for the sliders). Set
+# here, before any kernel starts, so nbval's kernels, JupyterLab's and the classroom's inherit it; the
+# numbers do not change (nbval compares them). Measured on notebooks 08 and 09 under strict nbval on the
+# 2-core machine: 50.6 s of CPU time with the default threads, 29.5 s with one.
+BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+for _name, _value in BLAS_THREADS.items():
+    os.environ.setdefault(_name, _value)
+try:  # this process may have loaded numpy already: limit it where it runs
+    from threadpoolctl import threadpool_limits
+except ImportError:  # threadpoolctl comes with the notebooks extra; without it only the subprocesses are limited
+    pass
+else:
+    if os.environ["OPENBLAS_NUM_THREADS"] == "1":
+        _BLAS_LIMIT = threadpool_limits(limits=1, user_api="blas")
 
 TESTS = pathlib.Path(__file__).resolve().parent
 # Slow tests in files other work is adding to (marked here so those files need no edit): node ids.
