@@ -7,13 +7,10 @@ from __future__ import annotations
 
 import numbers
 from decimal import Decimal
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
-
-if TYPE_CHECKING:  # for the annotation only: simulation imports this module (through lqr and kalman)
-    from .simulation import TurnSummary
 
 MAX_DIGITS = 30  # fmt's limit on digits
 
@@ -139,35 +136,16 @@ def print_versions() -> None:
     print(", ".join(parts))
 
 
-# A turn summary as one table row (notebooks 07 and 08): ``TURN_SUMMARY_HEADER`` above the rows, each
-# label right-aligned over its column.
-TURN_SUMMARY_HEADER = (f"{'settled at':>12s}{'overshoot':>11s}{'peak |u|':>10s}{'end |u|':>10s}{'end |s|':>9s}"
-                       f"{'end |dw|':>9s}{'end |dth|':>10s}")
+# The turn-summary table row moved beside TurnSummary (diffswerve_lite.simulation: this module formats
+# numbers and knows no simulation type). Its old names here still work for the notebooks that use them.
+_MOVED_TO_SIMULATION = ("TURN_SUMMARY_HEADER", "turn_summary_row")
 
 
-def turn_summary_row(summary: TurnSummary) -> str:
-    """One ``TurnSummary`` (``diffswerve_lite.turn_summary``) as a row under ``TURN_SUMMARY_HEADER``.
+def __getattr__(name: str) -> Any:
+    """``printing.TURN_SUMMARY_HEADER`` and ``printing.turn_summary_row``: those of ``diffswerve_lite.simulation``.
 
-    Parameters
-    ----------
-    summary : TurnSummary
-        The turn, from ``turn_summary``.
-
-    Returns
-    -------
-    str
-        Settling time (s, or "not settled"), overshoot (%), peak |u| (V), and at the end of the
-        run |u| (V), the common-mode speed |s| and the wheel-speed error |dw| (motor rad/s) and
-        the angle error |dth| (rad), each right-aligned under its label.
-
-    Raises
-    ------
-    TypeError
-        If summary is not a TurnSummary.
-    """
-    if not all(hasattr(summary, name) for name in ("settled", "settling_time", "final_angle_error")):
-        raise TypeError(f"summary must be a TurnSummary (from turn_summary), got {type(summary).__name__}")
-    settle = "not settled" if not summary.settled else f"{summary.settling_time:.3f} s"
-    return (f"{settle:>12s} {summary.overshoot:8.2f} % {summary.peak_voltage:7.2f} V "
-            f"{summary.final_peak_voltage:7.2f} V {summary.final_common_speed:8.2f} "
-            f"{summary.final_wheel_speed_error:8.2f} {summary.final_angle_error:9.4f}")
+    Imported when first asked for (PEP 562), as simulation imports this module."""
+    if name in _MOVED_TO_SIMULATION:
+        from . import simulation
+        return getattr(simulation, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -536,3 +536,37 @@ def turn_summary(result: SimulationResult, angle: float, wheel_speed: float = 0.
         final_peak_voltage=float(np.abs(u[:, end]).max()),
         final_common_speed=float(np.abs((x[:, end, 0] + x[:, end, 1]) / 2).max()),
         final_angle_error=float(np.abs(x[:, end, 2] - angle).max()))
+
+
+# A turn summary as one table row (notebooks 07 and 08): ``TURN_SUMMARY_HEADER`` above the rows, each
+# label right-aligned over its column.
+TURN_SUMMARY_HEADER = (f"{'settled at':>12s}{'overshoot':>11s}{'peak |u|':>10s}{'end |u|':>10s}{'end |s|':>9s}"
+                       f"{'end |dw|':>9s}{'end |dth|':>10s}")
+
+
+def turn_summary_row(summary: TurnSummary) -> str:
+    """One ``TurnSummary`` (``diffswerve_lite.turn_summary``) as a row under ``TURN_SUMMARY_HEADER``.
+
+    Parameters
+    ----------
+    summary : TurnSummary
+        The turn, from ``turn_summary``.
+
+    Returns
+    -------
+    str
+        Settling time (s, or "not settled"), overshoot (%), peak |u| (V), and at the end of the
+        run |u| (V), the common-mode speed |s| and the wheel-speed error |dw| (motor rad/s) and
+        the angle error |dth| (rad), each right-aligned under its label.
+
+    Raises
+    ------
+    TypeError
+        If summary is not a TurnSummary.
+    """
+    if not isinstance(summary, TurnSummary):
+        raise TypeError(f"summary must be a TurnSummary (from turn_summary), got {type(summary).__name__}")
+    settle = "not settled" if not summary.settled else f"{summary.settling_time:.3f} s"
+    return (f"{settle:>12s} {summary.overshoot:8.2f} % {summary.peak_voltage:7.2f} V "
+            f"{summary.final_peak_voltage:7.2f} V {summary.final_common_speed:8.2f} "
+            f"{summary.final_wheel_speed_error:8.2f} {summary.final_angle_error:9.4f}")
