@@ -15,6 +15,7 @@ import contextlib
 import json
 import os
 import pathlib
+import re
 import secrets
 import shutil
 import socket
@@ -204,16 +205,17 @@ def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIME
 # --- Driving a notebook in JupyterLab (through window.jupyterapp, exposed by jupyter_lab()) ---
 
 PAGE_TIMEOUT = 60_000  # ms, for any one state to be reached
-_CURRENT = "window.jupyterapp.shell.currentWidget"
+RENDER_TIMEOUT = 30_000  # ms for MathJax, images and widgets to reach their state
+CURRENT = "window.jupyterapp.shell.currentWidget"  # the notebook panel shown (JavaScript)
 KERNEL_IDLE_JS = f"""() => {{
-    const panel = {_CURRENT};
+    const panel = {CURRENT};
     const kernel = panel && panel.sessionContext && panel.sessionContext.session
                    && panel.sessionContext.session.kernel;
     return !!(panel.context.isReady && kernel && kernel.connectionStatus === 'connected'
               && kernel.status === 'idle');
 }}"""
-NOTEBOOK_JSON_JS = f"() => {_CURRENT}.model.toJSON()"
-DIRTY_JS = f"""() => ({{model: {_CURRENT}.model.dirty,
+NOTEBOOK_JSON_JS = f"() => {CURRENT}.model.toJSON()"
+DIRTY_JS = f"""() => ({{model: {CURRENT}.model.dirty,
                         tab: !!document.querySelector('.lm-TabBar-tab.jp-mod-current.jp-mod-dirty')}})"""
 
 
@@ -228,8 +230,8 @@ def open_notebook(page, lab: JupyterLab, relative_path: str, timeout: float = PA
                       relative_path)
     else:
         page.goto(lab.page_url(relative_path))
-    page.wait_for_function(f"() => window.jupyterapp && {_CURRENT} && {_CURRENT}.context "
-                           f"&& {_CURRENT}.context.path === {json.dumps(relative_path)}", timeout=timeout)
+    page.wait_for_function(f"() => window.jupyterapp && {CURRENT} && {CURRENT}.context "
+                           f"&& {CURRENT}.context.path === {json.dumps(relative_path)}", timeout=timeout)
     wait_for_idle_kernel(page, timeout)
 
 
@@ -267,18 +269,93 @@ def restart_and_run_all(page, timeout: float = 180_000) -> dict:
     every non-empty code cell has an execution count (or one failed: the run stops there) and the
     kernel is idle; return the notebook."""
     run_command(page, "notebook:clear-all-cell-outputs")  # also clears the stored execution counts
-    page.wait_for_function(f"() => {_CURRENT}.model.toJSON().cells.every(c => c.cell_type !== 'code' "
+    page.wait_for_function(f"() => {CURRENT}.model.toJSON().cells.every(c => c.cell_type !== 'code' "
                            "|| c.execution_count === null)", timeout=timeout)
     run_command(page, "notebook:restart-run-all")
     page.locator(".jp-Dialog .jp-mod-accept").click(timeout=timeout)
     page.wait_for_function(f"""() => {{
-        const cells = {_CURRENT}.model.toJSON().cells.filter(
+        const cells = {CURRENT}.model.toJSON().cells.filter(
             c => c.cell_type === 'code' && [].concat(c.source).join('').trim());
         const failed = cells.some(c => c.outputs.some(o => o.output_type === 'error')
                                   && !(c.metadata.tags || []).includes('raises-exception'));
         return (failed || cells.every(c => c.execution_count !== null)) && ({KERNEL_IDLE_JS})();
     }}""", timeout=timeout)
     return notebook_json(page)
+
+
+# --- What a notebook shows: equations, figures; a notebook opened once and run once ---
+
+EQUATIONS = ".jp-MarkdownCell mjx-container[display='true']"
+IMAGES = ".jp-OutputArea-output[data-mime-type='image/png'] img"
+IMAGES_LOADED_JS = f"""(n) => {{
+    const images = [...document.querySelectorAll({json.dumps(IMAGES)})];
+    return images.length >= n && images.every(img => img.complete && img.naturalWidth > 0);
+}}"""
+
+
+def display_blocks(nb: dict) -> int:
+    """The $$...$$ display equations in the markdown cells."""
+    return sum(len(re.findall(r"\$\$(.*?)\$\$", "".join(c["source"]), re.S))
+               for c in nb["cells"] if c["cell_type"] == "markdown")
+
+
+def png_outputs(nb: dict) -> int:
+    """The PNG figures among the code cells' outputs."""
+    return sum("image/png" in o.get("data", {}) for c in nb["cells"] if c["cell_type"] == "code"
+               for o in c["outputs"])
+
+
+def wait_until_rendered(page, nb: dict) -> None:
+    """Wait until every display equation is typeset and every stored figure loaded; on a timeout
+    return, and let the caller's assertions report the counts."""
+    from playwright.sync_api import TimeoutError
+    for condition, expected in ((f"(n) => document.querySelectorAll({json.dumps(EQUATIONS)}).length >= n",
+                                 display_blocks(nb)), (IMAGES_LOADED_JS, png_outputs(nb))):
+        try:
+            page.wait_for_function(condition, arg=expected, timeout=RENDER_TIMEOUT)
+        except TimeoutError:
+            pass
+
+
+class Opened:
+    """One notebook of ``lab``'s served copy, open in ``page``, with what was seen on the way:
+    ``served_before`` (its bytes on disk before it was opened), ``stored`` (the notebook as JupyterLab
+    loaded it), ``dirty_after_opening``, and, once ``run_all`` ran it, ``ran``.
+
+    Several tests read one Opened (a session fixture): ``run_all`` restarts and runs the notebook
+    once, and again only if another test closed it in the meantime (``is_shown``)."""
+
+    def __init__(self, page, lab: JupyterLab, path: str):
+        self.page, self.lab, self.path = page, lab, path
+        self.served_before = (lab.root / path).read_bytes()
+        self._open()
+        self.dirty_after_opening = page.evaluate(DIRTY_JS)
+
+    def _open(self) -> None:
+        open_notebook(self.page, self.lab, self.path)
+        self.widget_id = self.page.evaluate(f"() => {CURRENT}.id")
+        self.stored = notebook_json(self.page)
+        wait_until_rendered(self.page, self.stored)  # the checks on opening see a fully rendered page
+        self.ran = None
+
+    def is_shown(self) -> bool:
+        """Whether the page still shows this notebook as it was opened (no other test closed it)."""
+        return self.page.evaluate(f"(id) => !!{CURRENT} && {CURRENT}.id === id && !!document.getElementById(id)",
+                                  self.widget_id)
+
+    def shown(self) -> Opened:
+        """This notebook in the page: opened again (not run) if another test closed it."""
+        if not self.is_shown():
+            self._open()
+        return self
+
+    def run_all(self) -> dict:
+        """The notebook after "Restart Kernel and Run All Cells" in the page (``restart_and_run_all``),
+        run once and then read."""
+        if self.ran is None or not self.is_shown():
+            self.shown()
+            self.ran = restart_and_run_all(self.page)
+        return self.ran
 
 
 # --- Sliders of an explorer (interactive.Explorer.widget(): sliders, an Image, an HTML text) ---

@@ -1,15 +1,29 @@
 """Fixtures for the tests in a real browser (Chromium driven by Playwright).
 
 They skip, with one line saying how to get a browser, when Playwright or Chromium is missing.
+
+One Chromium, one JupyterLab and one page showing it serve the whole test run (loading JupyterLab
+in a page costs seconds; starting a server more). A test that needs a notebook opens it in that
+page, alone, in place of the last one (``browser_harness.open_notebook``); the server serves
+temporary copies, never the repository. Each notebook is restarted and run there once
+(``ran_notebook``) and every check on a run notebook reads that run: the browser tests of
+test_notebooks_in_browser.py and the presenting checks of test_rise.py.
 """
 
 import json
 import platform
+import urllib.request
 
 import pytest
 
 import browser_harness
 from diffswerve_lite.classroom import export, notebook_paths
+
+NOTEBOOK_NAMES = [p.name for p in notebook_paths(browser_harness.NOTEBOOKS)]
+# RISE's settings for the served JupyterLab: the theme "white", as the README tells instructors (the
+# default "simple" theme asks Google Fonts), and no slide transition, so that a slide's cells are not
+# moving when a test clicks one.
+RISE_SETTINGS = {"theme": "white", "transition": "none"}
 
 
 @pytest.fixture(scope="session")
@@ -39,7 +53,18 @@ def jupyter_lab(browser):
         for path in notebook_paths(lab.root / "notebooks"):
             as_on_this_python(path)
         export(notebook_paths(lab.root / "notebooks"), lab.root / "student", "student")
+        set_rise_settings(lab, RISE_SETTINGS)  # before any page loads JupyterLab: it reads them once
         yield lab
+
+
+def set_rise_settings(lab, settings: dict) -> None:
+    """Set jupyterlab-rise's settings through JupyterLab's settings API, as the Settings Editor does."""
+    request = urllib.request.Request(
+        f"{lab.url}/lab/api/settings/jupyterlab-rise:plugin", method="PUT",
+        data=json.dumps({"raw": json.dumps(settings)}).encode(),
+        headers={"Authorization": f"token {lab.token}", "Content-Type": "application/json"})
+    with urllib.request.urlopen(request, timeout=10):
+        pass
 
 
 def as_on_this_python(path):
@@ -61,3 +86,66 @@ def page(browser):
     page = context.new_page()
     yield page
     context.close()
+
+
+class LabPage:
+    """The one page showing the session's JupyterLab (``page``), and every request it made to
+    anything but that JupyterLab (``elsewhere``: aborted; a test clears it and reads it)."""
+
+    def __init__(self, browser, lab):
+        self.lab, self.elsewhere = lab, []
+        self.context = browser.new_context(viewport={"width": 1280, "height": 900})
+        self.page = self.context.new_page()
+        self.page.route("**/*", self._route)
+
+    def _route(self, route):
+        if route.request.url.startswith((self.lab.url, "data:", "blob:")):
+            route.continue_()
+        else:
+            self.elsewhere.append(route.request.url)
+            route.abort()
+
+    def close_all(self) -> None:
+        """Close every document and panel (a slideshow too), shutting their kernels down, and shut down
+        any kernel left running (a closed panel's): the next test starts from an empty JupyterLab."""
+        if "/lab" in self.page.url:
+            browser_harness.close_notebooks(self.page)
+            self.page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=browser_harness.PAGE_TIMEOUT)
+        self.lab.shut_down_kernels()
+
+
+@pytest.fixture(scope="session")
+def shared_lab_page(browser, jupyter_lab):
+    """The session's one ``LabPage``; closed at the end of the session."""
+    lab_page = LabPage(browser, jupyter_lab)
+    yield lab_page
+    lab_page.close_all()
+    lab_page.context.close()
+
+
+@pytest.fixture
+def lab_page(shared_lab_page):
+    """The session's page showing JupyterLab (a Playwright ``Page``), with the notebook of an
+    earlier test still open in it (``open_notebook`` replaces it)."""
+    return shared_lab_page.page
+
+
+@pytest.fixture(scope="session")
+def opened_notebooks(shared_lab_page):
+    """{relative path: browser_harness.Opened}: each notebook opened (and run) once for every test that
+    reads it."""
+    return {}
+
+
+@pytest.fixture(scope="session", params=NOTEBOOK_NAMES, ids=[name.removesuffix(".ipynb") for name in NOTEBOOK_NAMES])
+def ran_notebook(request, shared_lab_page, opened_notebooks) -> browser_harness.Opened:
+    """A stored notebook (``notebooks/NN_name.ipynb``) opened in the session's page, and restarted
+    and run there once (``Opened.run_all``) for every test that reads it, in any module.
+
+    Session-scoped and parametrized, so pytest runs every test of one notebook together: the
+    browser tests, then the presenting checks. A test that closes the notebook (presenting does)
+    leaves ``Opened.run_all`` to open and run it again for any later reader."""
+    path = f"notebooks/{request.param}"
+    if path not in opened_notebooks:
+        opened_notebooks[path] = browser_harness.Opened(shared_lab_page.page, shared_lab_page.lab, path)
+    return opened_notebooks[path].shown()

@@ -1,8 +1,9 @@
 """What the student sees: every notebook, and every student copy, opened in JupyterLab in Chromium.
 
-Each notebook is opened once (module-scoped fixture) and driven in order: opened, checked, then
-"Restart Kernel and Run All Cells", checked again, then its sliders are moved. Every wait is for a
-state of the page (kernel idle, counts set, equations typeset, image loaded), never a fixed time.
+Each notebook is opened once in the session's page (conftest.ran_notebook, which test_rise.py's
+presenting checks share) and driven in order: opened, checked, then "Restart Kernel and Run All
+Cells", checked again, then its sliders are moved. Every wait is for a state of the page (kernel
+idle, counts set, equations typeset, image loaded), never a fixed time.
 """
 
 import json
@@ -11,25 +12,23 @@ import re
 import pytest
 
 import browser_harness
-from browser_harness import NOTEBOOKS
+from browser_harness import (
+    EQUATIONS,
+    IMAGES,
+    IMAGES_LOADED_JS,
+    NOTEBOOKS,
+    Opened,
+    display_blocks,
+    png_outputs,
+    wait_until_rendered,
+)
 from diffswerve_lite.classroom import notebook_paths
 
 NOTEBOOK_NAMES = [p.name for p in notebook_paths(NOTEBOOKS)]
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_FAILURES = ("Loading widget", "Error displaying widget")
 WIDGET_REPR = re.compile(r"\b(VBox|HBox|Box|\w*Slider|Image|HTML|Output)\((children|value|layout)=")
-RENDER_TIMEOUT = 30_000  # ms for MathJax, images and widgets to reach their state
-
-
-def display_blocks(nb: dict) -> int:
-    """The $$...$$ display equations in the markdown cells."""
-    return sum(len(re.findall(r"\$\$(.*?)\$\$", "".join(c["source"]), re.S))
-               for c in nb["cells"] if c["cell_type"] == "markdown")
-
-
-def png_outputs(nb: dict) -> int:
-    return sum("image/png" in o.get("data", {}) for c in nb["cells"] if c["cell_type"] == "code"
-               for o in c["outputs"])
+RENDER_TIMEOUT = browser_harness.RENDER_TIMEOUT
 
 
 def widget_outputs(nb: dict) -> int:
@@ -41,26 +40,6 @@ def error_outputs(nb: dict) -> list[str]:
     return [f"cell {i}: {o['ename']}: {o['evalue']}" for i, c in enumerate(nb["cells"])
             if c["cell_type"] == "code" and "raises-exception" not in c["metadata"].get("tags", [])
             for o in c["outputs"] if o["output_type"] == "error"]
-
-
-EQUATIONS = ".jp-MarkdownCell mjx-container[display='true']"
-IMAGES = ".jp-OutputArea-output[data-mime-type='image/png'] img"
-IMAGES_LOADED_JS = f"""(n) => {{
-    const images = [...document.querySelectorAll({json.dumps(IMAGES)})];
-    return images.length >= n && images.every(img => img.complete && img.naturalWidth > 0);
-}}"""
-
-
-def wait_until_rendered(page, nb):
-    """Wait until every display equation is typeset and every stored figure loaded; on a timeout
-    return, and let the assertions report the counts."""
-    from playwright.sync_api import TimeoutError
-    for condition, expected in ((f"(n) => document.querySelectorAll({json.dumps(EQUATIONS)}).length >= n",
-                                 display_blocks(nb)), (IMAGES_LOADED_JS, png_outputs(nb))):
-        try:
-            page.wait_for_function(condition, arg=expected, timeout=RENDER_TIMEOUT)
-        except TimeoutError:
-            pass
 
 
 def assert_equations_render(page, nb):
@@ -95,42 +74,15 @@ def assert_widgets_render(page, nb):
     assert not reprs, f"a widget shown as its text repr: {reprs}"
 
 
-class Opened:
-    """One notebook of the served copy, open in a page, with what was seen on the way."""
-
-    def __init__(self, page, lab, path):
-        self.page, self.lab, self.path = page, lab, path
-        browser_harness.open_notebook(page, lab, path)
-        self.stored = browser_harness.notebook_json(page)
-        wait_until_rendered(page, self.stored)  # the checks on opening see a fully rendered page
-        self.dirty_after_opening = page.evaluate(browser_harness.DIRTY_JS)
-        self.ran = None
-
-    def run_all(self):
-        if self.ran is None:
-            self.ran = browser_harness.restart_and_run_all(self.page)
-        return self.ran
-
-
-@pytest.fixture(scope="module")
-def lab_page(browser, jupyter_lab):
-    """One page for the module: each notebook opens in it in place of the previous one."""
-    context = browser.new_context(viewport={"width": 1280, "height": 900})
-    page = context.new_page()
-    yield page
-    if "/lab" in page.url:
-        browser_harness.close_notebooks(page)  # and their kernels
-    context.close()
-
-
 @pytest.fixture(scope="module", params=NOTEBOOK_NAMES)
-def notebook(request, lab_page, jupyter_lab):
-    return Opened(lab_page, jupyter_lab, f"notebooks/{request.param}")
+def student_copy(request, shared_lab_page):
+    return Opened(shared_lab_page.page, shared_lab_page.lab, f"student/{request.param}")
 
 
-@pytest.fixture(scope="module", params=NOTEBOOK_NAMES)
-def student_copy(request, lab_page, jupyter_lab):
-    return Opened(lab_page, jupyter_lab, f"student/{request.param}")
+@pytest.fixture
+def notebook(ran_notebook):
+    """A stored notebook opened in the session's page, run there once for all its checks."""
+    return ran_notebook
 
 
 class TestNotebook:

@@ -3,8 +3,8 @@ its slideshow metadata, the setup and solution cells are skipped, the right arro
 cell run on a slide shows its output on that slide. No request leaves the machine."""
 
 import json
+import pathlib
 import re
-import urllib.request
 
 import nbformat
 import pytest
@@ -17,27 +17,14 @@ TIMEOUT = 60_000  # ms, for any one state
 SKIPPED_TAGS = {"setup", "solution"}  # tags whose cells a slideshow never shows
 
 
-@pytest.fixture(scope="module")
-def lab(jupyter_lab):
-    """The session's JupyterLab with RISE's theme set to "white", as the README tells instructors
-    (the default "simple" theme asks Google Fonts), and no slide transition, so that a slide's
-    cells are not moving when the test clicks one: through JupyterLab's settings API, as the
-    Settings Editor does."""
-    request = urllib.request.Request(
-        f"{jupyter_lab.url}/lab/api/settings/jupyterlab-rise:plugin", method="PUT",
-        data=json.dumps({"raw": json.dumps({"theme": "white", "transition": "none"})}).encode(),
-        headers={"Authorization": f"token {jupyter_lab.token}", "Content-Type": "application/json"})
-    with urllib.request.urlopen(request, timeout=10):
-        pass
-    return jupyter_lab
-
-
 @pytest.fixture
-def fresh_kernels(lab):
-    """The session's JupyterLab; after the test, none of the kernels the test started is left
-    running (each test's page is closed with its notebook open: 22 idle kernels would pile up)."""
-    yield lab
-    lab.shut_down_kernels()
+def presenter(shared_lab_page):
+    """The session's page showing JupyterLab (conftest.LabPage: RISE's theme "white" and no slide
+    transition are set for the whole session), its record of requests elsewhere emptied; after the
+    test every document and slideshow is closed and no kernel is left running."""
+    shared_lab_page.elsewhere.clear()
+    yield shared_lab_page
+    shared_lab_page.close_all()
 
 
 def skipped(cell) -> bool:
@@ -61,12 +48,9 @@ RUN_IN = "01_model"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_rise_presents_the_notebook(page, fresh_kernels, path):
-    lab = fresh_kernels
+def test_rise_presents_the_notebook(presenter, path):
+    lab, page = presenter.lab, presenter.page
     nb = nbformat.read(path, as_version=4)
-    elsewhere = []  # requests to anything but this JupyterLab
-    page.route("**/*", lambda route: route.continue_() if route.request.url.startswith((lab.url, "data:", "blob:"))
-               else (elsewhere.append(route.request.url), route.abort()))
     relative = f"notebooks/{path.name}"
     browser_harness.open_notebook(page, lab, relative)
     run_a_cell = path.stem == RUN_IN
@@ -133,10 +117,8 @@ def test_rise_presents_the_notebook(page, fresh_kernels, path):
                 assert frame.evaluate(shown_js, [target, stream]) == want
                 raise
     finally:
-        # Close the slideshow and the notebook: JupyterLab would restore them beside the next one.
-        browser_harness.run_command(page, "application:close-all")
-        page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=TIMEOUT)
-    assert elsewhere == [], f"requests that left the machine: {elsewhere}"
+        presenter.close_all()  # the slideshow and the notebook, and its kernel
+    assert presenter.elsewhere == [], f"requests that left the machine: {presenter.elsewhere}"
 
 
 # --- Presenting a run notebook: its sliders work on the slide, and nothing changes on disk ----------
@@ -185,22 +167,23 @@ def widget_manager_loads_in_rise() -> str | None:
     return None
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(page, fresh_kernels, path):
+def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(ran_notebook, presenter):
     """As the README says: run the notebook, present it (Alt+R saves it first), run the slider cell on
     its slide and drag the explorer's first slider with the mouse (the arrow keys belong to the
     slideshow): the figure, the numbers and the readout change. The notebook on disk is then the one
     served in all that nbval compares (byte for byte in the environment it was stored from), and,
-    reopened in a fresh kernel, shows no broken widget."""
-    lab = fresh_kernels
-    relative = f"notebooks/{path.name}"
+    reopened in a fresh kernel, shows no broken widget.
+
+    The run is the one the browser tests read (conftest.ran_notebook: restarted and run once in the
+    session's page); ``before`` is the served file as it was before that page first opened it."""
+    lab, page, relative = presenter.lab, presenter.page, ran_notebook.path
+    path = browser_harness.NOTEBOOKS / pathlib.PurePosixPath(relative).name
     served = lab.root / relative
-    before = served.read_bytes()
+    before = ran_notebook.served_before
     has_slider = "interactive." in before.decode() and ".widget()" in before.decode()
     if has_slider and (reason := widget_manager_loads_in_rise()):
         pytest.skip(reason)
-    browser_harness.open_notebook(page, lab, relative)
-    browser_harness.restart_and_run_all(page)
+    ran_notebook.run_all()  # the session's run, or a new one if a test closed the notebook since
     page.evaluate("() => { window.jupyterapp.shell.currentWidget.content.activeCellIndex = 0; }")
     try:
         browser_harness.run_command(page, "RISE:preview")  # saves the notebook, then opens the slides
@@ -240,8 +223,7 @@ def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk
                                     " return now.loaded && now.src !== old.src && now.text !== old.text"
                                     " && now.readout !== old.readout; }", arg=[old, EXPLORER], timeout=TIMEOUT)
     finally:
-        browser_harness.run_command(page, "application:close-all")
-        page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=TIMEOUT)
+        presenter.close_all()  # the slideshow and the notebook, and its kernel
     after = served.read_bytes()
     # What nbval compares is as stored in any environment; in the one the notebooks were stored from
     # (their setup cell prints it), the file is byte for byte as stored. Elsewhere the figures' bytes and
