@@ -36,7 +36,7 @@ CHROMIUM_FLAGS = ("--disable-background-networking", "--disable-component-update
 CLONE = pathlib.Path(__file__).resolve().parents[2]  # the kernels import this clone's package
 NOTEBOOKS = CLONE / "notebooks"
 JUPYTER_CONFIG = CLONE / "jupyter-config" / "etc" / "jupyter"  # the clone's server configuration
-START_TIMEOUT = 60.0  # s, until JupyterLab answers its API
+START_TIMEOUT = 120.0  # s, until JupyterLab answers its API (about 60 s seen on the 2-core machine under load 15)
 # JupyterLab settings for the server under test: render every cell (no windowing, so every
 # equation and figure is in the page), and no news or update checks (no network).
 NO_NEWS = {"@jupyterlab/apputils-extension/notification.jupyterlab-settings": {"fetchNews": "false",
