@@ -491,6 +491,77 @@ def fit_file(path: str | os.PathLike, *, motion_threshold: float | None = None,
         prefix=f"{recording.name}/" if several else "")]
 
 
+MODES = ("common", "differential")  # a differential swerve module's two modes (coupled)
+
+
+def module_constants(fits: Iterable[Fit], turn_ratio: float) -> CoupledConstants:
+    """One module's ``CoupledConstants`` from the fits of its log: its common and differential fits.
+
+    ``fits`` is what ``fit_file`` returns for one module's log (or any fits among which exactly one
+    is named 'common' and one 'differential', possibly after a routine prefix 'routine/'). Each
+    mode's fit is converted to motor radians with ``Fit.per_radian`` (any angular unit), then
+
+    - ``ka_common`` and ``ka_differential`` are the two modes' K_a, V/(motor rad/s^2);
+    - ``kv`` is the plain mean of the two modes' K_v, V/(motor rad/s): the coupled model has one K_v
+      for both motors in both modes (eq. 22), and each mode measures it on its own runs, with
+      errors of similar size, so neither is preferred;
+    - ``ks`` is the plain mean of the two modes' K_s, V (per motor, as in ``CoupledConstants``),
+      for the same reason; a negative mean is refused (friction cannot push).
+
+    Parameters
+    ----------
+    fits : iterable of Fit
+        The fits of one module's log.
+    turn_ratio : float
+        Module rad per motor rad of the common mode (eq. 24); not in a SysId log.
+
+    Returns
+    -------
+    CoupledConstants
+        kv, ka_common, ka_differential (motor radians), ks (V) and ``turn_ratio``.
+
+    Raises
+    ------
+    TypeError
+        If fits holds something that is not a Fit.
+    ValueError
+        If a mode's fit is missing, given twice, has no K_a, or is not in an angular unit, or a
+        constant is out of ``CoupledConstants``' range.
+    """
+    from .coupled import CoupledConstants
+    fits = list(fits) if not isinstance(fits, (str, bytes)) and isinstance(fits, Iterable) else fits
+    if not isinstance(fits, list):
+        raise TypeError(f"fits must be an iterable of Fit (fit_file's result), got {type(fits).__name__}")
+    by_mode: dict[str, Fit] = {}
+    for fit in fits:
+        if not isinstance(fit, Fit):
+            raise TypeError(f"fits must hold Fit objects (fit_file's result), got {type(fit).__name__}")
+        mode = fit.name.rsplit("/", 1)[-1]
+        if mode in MODES:
+            if mode in by_mode:
+                raise ValueError(f"fits must hold one {mode!r} fit, got two ({by_mode[mode].name!r} and "
+                                 f"{fit.name!r}): pass the fits of one module's log")
+            by_mode[mode] = fit
+    missing = [mode for mode in MODES if mode not in by_mode]
+    if missing:
+        raise ValueError(f"fits must hold a 'common' and a 'differential' fit, got no "
+                         f"{' or '.join(map(repr, missing))} fit (names: {', '.join(repr(fit.name) for fit in fits) or 'none'}); record both modes")
+    radians = {}
+    for mode, fit in by_mode.items():
+        if fit.ka is None:
+            raise ValueError(f"fits: the {mode!r} fit has no K_a ({fit.note or 'not determined'})")
+        try:
+            radians[mode] = fit.per_radian()
+        except ValueError as error:
+            raise ValueError(f"fits: the {mode!r} fit {error}") from None
+    common, differential = radians["common"], radians["differential"]
+    ks = (common.ks + differential.ks) / 2
+    if ks < 0:
+        raise ValueError(f"fits: the modes' mean K_s is negative ({ks:.4g} V): friction cannot push; check the log")
+    return CoupledConstants(kv=(common.kv + differential.kv) / 2, ka_common=common.ka,
+                            ka_differential=differential.ka, turn_ratio=turn_ratio, ks=ks)
+
+
 # Reading ---------------------------------------------------------------------------------------
 
 def read(path: str | os.PathLike) -> list[Recording]:
@@ -945,8 +1016,21 @@ def _table(fits) -> str:
     return "\n".join(lines)
 
 
+def _write_constants(out: pathlib.Path, constants, source: pathlib.Path) -> None:
+    """Write ``constants`` to ``out`` as JSON (only that file); refuse to overwrite the log or a non-file."""
+    if out.exists() and (not out.is_file() or (source.exists() and out.samefile(source))):
+        raise SysIdError(f"--constants must name a new or regular file other than the log, got {out}")
+    data = {"kv": constants.kv, "ka_common": constants.ka_common, "ka_differential": constants.ka_differential,
+            "turn_ratio": constants.turn_ratio, "ks": constants.ks,
+            "units": "V, motor rad/s, motor rad/s^2; turn_ratio module rad per motor rad", "source": source.name}
+    try:
+        out.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+    except OSError as error:
+        raise SysIdError(f"cannot write --constants {out}: {error.strerror or error}") from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """The command line: ``python -m diffswerve_lite.sysid FILE [--json] [--max-voltage V] [--motion-threshold X]``.
+    """The command line: ``python -m diffswerve_lite.sysid FILE [--json] [--constants OUT.json --turn-ratio R] ...``.
 
     Parameters
     ----------
@@ -966,9 +1050,18 @@ def main(argv: Sequence[str] | None = None) -> int:
                         help="rows at or above this |voltage| are clipped and dropped (default 12)")
     parser.add_argument("--motion-threshold", type=float, default=None, metavar="X",
                         help="quasistatic rows with |velocity| below X units/s are at rest (default: noise floor)")
+    parser.add_argument("--constants", type=pathlib.Path, default=None, metavar="OUT.json",
+                        help="also write the module's CoupledConstants (kv, ka_common, ka_differential, "
+                             "turn_ratio, ks; motor radians, V) as JSON to OUT.json; needs --turn-ratio")
+    parser.add_argument("--turn-ratio", type=float, default=None, metavar="R",
+                        help="module rad per motor rad of the common mode, for --constants")
     args = parser.parse_args(argv)
+    if (args.constants is None) != (args.turn_ratio is None):
+        parser.error("--constants and --turn-ratio go together")
     try:
         fits = fit_file(args.file, motion_threshold=args.motion_threshold, max_voltage=args.max_voltage)
+        if args.constants is not None:
+            _write_constants(args.constants, module_constants(fits, args.turn_ratio), args.file)
     except (SysIdError, ValueError, TypeError) as error:
         print(f"{parser.prog}: error: {error}", file=sys.stderr)
         return 1

@@ -494,3 +494,66 @@ def test_java_code_mirrors_the_sysid_routine():
         assert piece in java, piece
     python = python_code()
     assert "SYSID_RAMP_RATE = 0.25" in python and "SYSID_STEP_VOLTAGE = 7.0" in python
+
+
+# One module's constants, for the robot code ------------------------------------------------------
+
+def both_modes_fits():
+    return [fit for mode in ("common", "differential")
+            for fit in sysid.fit_recording(recording(mode, velocity_period=0.01), prefix=f"diffswerve-{mode}/")]
+
+
+def test_module_constants_from_both_modes():
+    fits = both_modes_fits()
+    constants = sysid.module_constants(fits, TRUTH.turn_ratio)
+    assert isinstance(constants, ds.CoupledConstants) and constants.turn_ratio == TRUTH.turn_ratio
+    common, differential = (next(f for f in fits if f.name.endswith("/" + m)).per_radian()
+                            for m in ("common", "differential"))
+    assert constants.kv == pytest.approx((common.kv + differential.kv) / 2, rel=1e-12)
+    assert constants.ks == pytest.approx((common.ks + differential.ks) / 2, rel=1e-12)
+    assert (constants.ka_common, constants.ka_differential) == (common.ka, differential.ka)
+    assert constants.kv == pytest.approx(TRUTH.kv, rel=0.01) and constants.ks == pytest.approx(TRUTH.ks, rel=0.05)
+    assert constants.ka_differential == pytest.approx(TRUTH.ka_differential, rel=0.08)
+
+
+def test_module_constants_refuses_a_missing_mode_or_ka():
+    fits = both_modes_fits()
+    with pytest.raises(ValueError, match="got no 'differential' fit"):
+        sysid.module_constants([f for f in fits if not f.name.endswith("differential")], 0.05)
+    no_ka = [sysid.Fit(f.name, f.ks, f.kv, None, f.r2, f.rms, f.units, f.samples, "no dynamic test")
+             if f.name.endswith("/common") else f for f in fits]
+    with pytest.raises(ValueError, match="the 'common' fit has no K_a .no dynamic test"):
+        sysid.module_constants(no_ka, 0.05)
+    with pytest.raises(ValueError, match="one 'common' fit, got two"):
+        sysid.module_constants(fits + fits, 0.05)
+    with pytest.raises(TypeError, match="fits must hold Fit objects"):
+        sysid.module_constants([1.0], 0.05)
+    with pytest.raises(ValueError, match="turn_ratio"):
+        sysid.module_constants(fits, float("nan"))
+
+
+def test_command_line_writes_the_constants_file(tmp_path, capsys):
+    wpiutil()
+    common, differential = (recording(mode, velocity_period=0.01) for mode in ("common", "differential"))
+    later = sysid.Recording(differential.name, differential.motors, differential.units,
+                            [sysid.Run(r.test, r.t + 1000.0, r.voltage, r.position, r.velocity)
+                             for r in differential.runs])
+    write_recording([common, later], tmp_path / "both.wpilog")
+    before = set(tmp_path.iterdir())
+    code, out, err = cli(capsys, tmp_path / "both.wpilog", "--constants", str(tmp_path / "module.json"),
+                         "--turn-ratio", "0.05")
+    assert code == 0 and err == "", err
+    assert set(tmp_path.iterdir()) - before == {tmp_path / "module.json"}  # that file only
+    data = json.loads((tmp_path / "module.json").read_text())
+    constants = ds.CoupledConstants(**{k: data[k] for k in ("kv", "ka_common", "ka_differential", "turn_ratio", "ks")})
+    assert constants == sysid.module_constants(sysid.fit_file(tmp_path / "both.wpilog"), 0.05)
+    with pytest.raises(SystemExit) as exit_:
+        sysid.main([str(tmp_path / "both.wpilog"), "--constants", str(tmp_path / "module.json")])
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and "--turn-ratio" in err and err.count("\n") == 1
+    code, _, err = cli(capsys, tmp_path / "both.wpilog", "--constants", str(tmp_path / "both.wpilog"),
+                       "--turn-ratio", "0.05")
+    assert code == 1 and "other than the log" in err and err.count("\n") == 1
+    sysid.write_json(common, tmp_path / "common.json")
+    code, _, err = cli(capsys, tmp_path / "common.json", "--constants", str(tmp_path / "c.json"), "--turn-ratio", "1")
+    assert code == 1 and "no 'differential' fit" in err and not (tmp_path / "c.json").exists()
