@@ -544,8 +544,9 @@ def module_constants(fits: Iterable[Fit], turn_ratio: float) -> CoupledConstants
             by_mode[mode] = fit
     missing = [mode for mode in MODES if mode not in by_mode]
     if missing:
+        names = ", ".join(repr(fit.name) for fit in fits) or "none"
         raise ValueError(f"fits must hold a 'common' and a 'differential' fit, got no "
-                         f"{' or '.join(map(repr, missing))} fit (names: {', '.join(repr(fit.name) for fit in fits) or 'none'}); record both modes")
+                         f"{' or '.join(map(repr, missing))} fit (names: {names}); record both modes")
     radians = {}
     for mode, fit in by_mode.items():
         if fit.ka is None:
