@@ -196,7 +196,8 @@ def test_clipped_voltages_are_dropped():
     assert max(np.abs(r.voltage).max() for r in clipped.runs) > 14
     fit = sysid.fit_recording(clipped)[-1]
     assert np.all(relative_errors(fit, "differential") < TOLERANCE), fit
-    naive = sysid.fit_recording(clipped, max_voltage=100.0)[-1]
+    with pytest.warns(sysid.SysIdWarning, match="R\\^2 is"):  # the clipped rows do not fit the model
+        naive = sysid.fit_recording(clipped, max_voltage=100.0)[-1]
     assert naive.kv > truth("differential")[1] * 1.05
 
 
@@ -368,7 +369,7 @@ def bad_files(tmp_path):
     files["bad rows"] = tmp_path / "rows.json"
     files["bad rows"].write_text(json.dumps({"test": "Simple", "slow-forward": [[0, 1]]}))
     t = np.arange(0, 5, 0.005)
-    still = {"test": "Simple", "units": "Rotations"}
+    still = {"test": "Simple", "units": "Rotations", "unitsPerRotation": 1.0}
     for key in sysid.JSON_TESTS:
         still[key] = np.column_stack([t, np.full_like(t, 3.0), 0 * t, 0 * t]).tolist()
     files["a test with no motion"] = tmp_path / "still.json"
@@ -413,7 +414,7 @@ def test_bad_arguments_are_named():
         sysid.synthetic_recording(TRUTH, "sideways")
     with pytest.raises(TypeError, match="constants must be a CoupledConstants"):
         sysid.synthetic_recording(ds.ModuleConstants())
-    with pytest.raises(ValueError, match="units must be rotations"):
+    with pytest.raises(ValueError, match="units must be angular"):
         sysid.Fit("x", 0.1, 0.1, 0.1, 1.0, 0.0, "meters", 10).per_radian()
 
 
