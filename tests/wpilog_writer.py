@@ -32,8 +32,8 @@ class WpilogWriter:
         self.entries = {}  # name -> (id, type, metadata)
         self.records = []
 
-    def append(self, timestamp: float, name: str, value, metadata: str = "") -> None:
-        kind = "string" if isinstance(value, str) else "double"
+    def append(self, timestamp: float, name: str, value, metadata: str = "", kind: str | None = None) -> None:
+        kind = kind or ("string" if isinstance(value, str) else "double")
         if name not in self.entries:
             entry = len(self.entries) + 1
             self.entries[name] = (entry, kind, metadata)
@@ -42,13 +42,15 @@ class WpilogWriter:
         entry, known, _ = self.entries[name]
         if known != kind:
             raise ValueError(f"entry {name!r} is {known}, got a {kind}")
-        payload = value.encode("utf-8") if kind == "string" else struct.pack("<d", float(value))
+        payload = value.encode("utf-8") if kind == "string" else struct.pack("<q", int(value)) if kind == "int64" \
+            else struct.pack("<d", float(value))
         self.records.append(_record(entry, int(round(timestamp * 1e6)), payload))
 
-    def write(self, path) -> None:
+    def write(self, path, cut: int = 0) -> None:
+        """Write the file; ``cut`` bytes fewer at the end make a truncated log (a recording cut short)."""
+        data = b"WPILOG" + struct.pack("<HI", 0x0100, 0) + b"".join(self.records)
         with open(path, "wb") as f:
-            f.write(b"WPILOG" + struct.pack("<HI", 0x0100, 0))
-            f.write(b"".join(self.records))
+            f.write(data[:len(data) - cut])
 
 
 class SysIdRoutineSink:
@@ -71,19 +73,22 @@ class SysIdRoutineSink:
                                self.UNITS[quantity])
 
 
-def write_recording(recordings, path) -> None:
+def write_recording(recordings, path, units=None, prefix: str = "", cut: int = 0) -> None:
     """Synthetic Recordings (one, or a list of them: one routine each) as the WPILOG SysIdRoutine
-    would have written for them (state 'none' after each run)."""
+    would have written for them (state 'none' after each run). ``units`` replaces the unit metadata
+    ({quantity: unit}: robotpy writes "V", "turn", "turns_per_second"); ``prefix`` goes before every
+    entry name (AdvantageKit's "/RealOutputs/"); ``cut`` truncates the file by that many bytes."""
+    units = {**SysIdRoutineSink.UNITS, **(units or {})}
     writer = WpilogWriter()
     for recording in recordings if isinstance(recordings, (list, tuple)) else [recordings]:
         for run in recording.runs:
             for k, t in enumerate(run.t):
-                writer.append(t, f"sysid-test-state-{recording.name}", run.test)
+                writer.append(t, f"{prefix}sysid-test-state-{recording.name}", run.test)
                 for i, motor in enumerate(recording.motors):
                     for offset, (quantity, value) in enumerate((("voltage", run.voltage[k, i]),
                                                                 ("position", run.position[k, i]),
                                                                 ("velocity", run.velocity[k, i]))):
-                        writer.append(t + (1 + offset + 3 * i) * 1e-6, f"{quantity}-{motor}-{recording.name}",
-                                      value, SysIdRoutineSink.UNITS[quantity])
-            writer.append(run.t[-1] + 0.001, f"sysid-test-state-{recording.name}", "none")
-    writer.write(path)
+                        writer.append(t + (1 + offset + 3 * i) * 1e-6,
+                                      f"{prefix}{quantity}-{motor}-{recording.name}", value, units[quantity])
+            writer.append(run.t[-1] + 0.001, f"{prefix}sysid-test-state-{recording.name}", "none")
+    writer.write(path, cut)

@@ -30,7 +30,7 @@ from .. import _checks
 from ..coupled import CoupledConstants
 from .data import DEFAULT_MAX_VOLTAGE, METHODS, TESTS, Fit, Recording, SysIdError, SysIdWarning
 from .jsonlog import read_json
-from .preparation import channels, noise_floor, prepare
+from .preparation import channels, check_columns, noise_floor, prepare
 from .reading import open_log
 from .wpilib_method import sysid_fits
 from .wpilog import read_wpilog
@@ -204,6 +204,7 @@ def fit_recording(recording: Recording, *, motion_threshold: float | None = None
         raise TypeError(f"recording must be a Recording, got {type(recording).__name__}")
     if method not in METHODS:
         raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r:.60}")
+    check_columns(recording)
     if method == "sysid":
         return sysid_fits(recording, velocity_threshold=motion_threshold, test_duration=test_duration, prefix=prefix)
     if test_duration is not None:

@@ -34,7 +34,7 @@ import warnings
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .data import DEFAULT_MAX_VOLTAGE, Recording, SysIdWarning
+from .data import DEFAULT_MAX_VOLTAGE, Recording, SysIdError, SysIdWarning
 
 NOISE_WINDOW = 9  # SysId's kNoiseMeanWindow: the moving average behind its noise floor
 MODE_AGREEMENT = 0.95  # share of moving samples whose voltage signs must agree (or oppose) for a mode fit
@@ -156,6 +156,40 @@ def dead_motors(recording: Recording) -> list[str]:
         if driven.size and np.ptp(driven) == 0:
             dead.append(motor)
     return dead
+
+
+COLUMN_AGREEMENT = (0.8, 1.25)  # the range of (change of position) / (integral of velocity) each run must show
+
+
+def check_columns(recording: Recording) -> None:
+    """Refuse a log whose velocity is not the derivative of its position (swapped columns, a wrong layout).
+
+    For each motor and run where the position moves, the change of position against the velocity
+    integrated over time (trapezoids): the shared real logs give 0.999 to 1.022; a velocity column
+    that holds a position, or a sign or unit mismatch between the two, gives something else.
+
+    Parameters
+    ----------
+    recording : Recording
+        The routine.
+
+    Raises
+    ------
+    SysIdError
+        If the ratio is outside ``COLUMN_AGREEMENT`` for a motor.
+    """
+    for i, motor in enumerate(recording.motors):
+        for run in recording.runs:
+            if run.t.size < 2 or np.ptp(run.position[:, i]) == 0:
+                continue  # a log without positions, or a dead encoder: nothing to compare
+            moved = float(run.position[-1, i] - run.position[0, i])
+            integral = float(np.sum((run.velocity[1:, i] + run.velocity[:-1, i]) / 2 * np.diff(run.t)))
+            ratio = moved / integral if integral else np.inf
+            if not COLUMN_AGREEMENT[0] <= ratio <= COLUMN_AGREEMENT[1]:
+                label = f"routine {recording.name!r}, " if recording.name else ""
+                raise SysIdError(f"{label}motor {motor!r}, {run.test}: the position changes {ratio:.3g} times the "
+                                 "integral of the velocity (expected about 1): the columns do not match the "
+                                 "mechanism's layout, or position and velocity are in different units or signs")
 
 
 def channels(recording: Recording) -> dict[str, list[tuple]]:
