@@ -1,0 +1,223 @@
+"""The robot project (diffswerve_lite.robot_project): the command, and the project in WPILib's simulator.
+
+The simulator test runs the generated project the way a team does (``python -m robotpy test``, pyfrc's
+plugin: simulated time, the Driver Station enabled and disabled, the physics engine), on a simulated
+module whose constants this test knows and the project does not: first the SysId routine on a project
+generated from the paper's constants, then the design built from that fit.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from diffswerve_lite import robot_project, sysid
+from diffswerve_lite.coupled import CoupledConstants, coupled_plant_model
+from diffswerve_lite.model import ModuleConstants
+from diffswerve_lite.simulation import SimulationResult, turn_summary
+
+MISSING = [name for name in ("wpilib", "commands2", "pyfrc") if importlib.util.find_spec(name) is None]
+needs_robotpy = pytest.mark.skipif(bool(MISSING), reason=(
+    f"robotpy's {', '.join(MISSING)} not installed: the robot extra (pip install \"diffswerve-lite[robot]\", "
+    "wheels for glibc >= 2.35) runs the project in WPILib's simulator"))
+
+# The simulated module: another team's (diffswerve_lite.sysid.EXAMPLE_TEAMS), far from the paper's model
+# the first project is generated from: K_v 15 % lower, steering 40 % lighter, driving 2.4x heavier, K_s.
+TRUE_MODULE = CoupledConstants(kv=0.0195, ka_common=0.0006, ka_differential=0.0024, turn_ratio=1 / 28, ks=0.15)
+NOMINAL = CoupledConstants(turn_ratio=1 / 28)
+NOMINAL_JSON = {"kv": 0.023, "ka": 0.001, "turn_ratio": 1 / 28}  # the paper's ModuleConstants
+
+
+def write_json(path, data):
+    path.write_text(json.dumps(data), encoding="utf-8")
+    return path
+
+
+def generate(tmp_path, *args):
+    """The command in a fresh Python, as a team runs it: (exit status, stdout, stderr)."""
+    done = subprocess.run([sys.executable, "-m", "diffswerve_lite.robot_project", *map(str, args)],
+                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    return done.returncode, done.stdout, done.stderr
+
+
+def snapshot(folder):
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+# The command ----------------------------------------------------------------------------------------
+
+def test_the_project_holds_every_file_and_records_what_it_wrote(tmp_path):
+    constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    status, out, err = generate(tmp_path, tmp_path / "robot", "--constants", constants)
+    assert status == 0, err
+    files = set(snapshot(tmp_path / "robot"))
+    assert {"robot.py", "module.py", "diff_swerve_controller.py", "sysid_commands.py", "physics.py", "constants.py",
+            "pyproject.toml", "tests/pyfrc_test.py", "tests/test_module.py", robot_project.MANIFEST} == files
+    manifest = json.loads((tmp_path / "robot" / robot_project.MANIFEST).read_text())
+    assert set(manifest["files"]) == files - {robot_project.MANIFEST}
+    text = (tmp_path / "robot" / "constants.py").read_text()
+    assert "TOP_MOTOR_PWM = 0" in text and "KA_COMMON = 0.001" in text and "UNCERTAINTY_CORNERS = [" in text
+    for name in files - {robot_project.MANIFEST, "pyproject.toml"}:  # every Python file compiles
+        compile((tmp_path / "robot" / name).read_text(), name, "exec")
+    pyproject = (tmp_path / "robot" / "pyproject.toml").read_text()
+    assert 'robotpy_version = "2026.' in pyproject and 'components = ["commands2"]' in pyproject
+    # A second run overwrites its own files and nothing else.
+    status, _, err = generate(tmp_path, tmp_path / "robot", "--constants", constants)
+    assert status == 0, err
+
+
+def test_coupled_constants_as_sysid_writes_them(tmp_path):
+    data = {name: getattr(TRUE_MODULE, name) for name in ("kv", "ka_common", "ka_differential", "turn_ratio", "ks")}
+    assert robot_project.read_constants(write_json(tmp_path / "c.json", data)) == TRUE_MODULE
+    assert robot_project.read_constants(write_json(tmp_path / "m.json", NOMINAL_JSON)) == ModuleConstants(
+        turn_ratio=1 / 28)
+
+
+@pytest.mark.parametrize("content, message", [
+    (None, "cannot read"),
+    ("{", "is not JSON"),
+    ("[1, 2]", "must hold a JSON object"),
+    ('{"kv": 0.02}', "must hold"),
+    ('{"kv": -0.02, "ka": 0.001, "turn_ratio": 0.03}', "kv"),
+    ('{"kv": true, "ka": 0.001, "turn_ratio": 0.03}', "must be numbers"),
+    ('{"kv": 0.02, "ka": 0.001, "turn_ratio": 0.03, "gear": 1}', "unknown keys"),
+])
+def test_bad_constants_are_one_line_and_write_nothing(tmp_path, content, message):
+    path = tmp_path / "fit.json"
+    if content is not None:
+        path.write_text(content)
+    status, out, err = generate(tmp_path, tmp_path / "robot", "--constants", path)
+    assert status == 1 and message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
+    assert not (tmp_path / "robot").exists()
+
+
+def test_a_bad_design_is_refused(tmp_path):
+    constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    for design, message in (({"x_max": [1, 1]}, "x_max"), ({"gain": 3}, "unknown fields"),
+                            ({"latency_compensation": True}, "latency_compensation")):
+        status, _, err = generate(tmp_path, tmp_path / "robot", "--constants", constants, "--design",
+                                  write_json(tmp_path / "design.json", design))
+        assert status == 1 and message in err and len(err.strip().splitlines()) == 1, err
+        assert not (tmp_path / "robot").exists()
+
+
+def test_it_refuses_a_folder_holding_files_it_did_not_write(tmp_path):
+    constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    outdir = tmp_path / "robot"
+    outdir.mkdir()
+    (outdir / "robot.py").write_text("# the team's own robot\n")
+    (outdir / "notes.txt").write_text("ours\n")
+    before = snapshot(outdir)
+    status, _, err = generate(tmp_path, outdir, "--constants", constants)
+    assert status == 1 and "did not write" in err and len(err.strip().splitlines()) == 1, err
+    assert snapshot(outdir) == before
+    # --force writes beside the team's files, but never over one of them.
+    status, _, err = generate(tmp_path, outdir, "--constants", constants, "--force")
+    assert status == 1 and "robot.py" in err and "not written by this command" in err, err
+    assert snapshot(outdir) == before
+    (outdir / "robot.py").unlink()
+    status, _, err = generate(tmp_path, outdir, "--constants", constants, "--force")
+    assert status == 0, err
+    assert (outdir / "notes.txt").read_text() == "ours\n"
+
+
+def test_it_refuses_to_overwrite_a_file_changed_since_unless_forced(tmp_path):
+    constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    outdir = tmp_path / "robot"
+    assert generate(tmp_path, outdir, "--constants", constants)[0] == 0
+    edited = (outdir / "constants.py").read_text().replace("TOP_MOTOR_PWM = 0", "TOP_MOTOR_PWM = 7")
+    (outdir / "constants.py").write_text(edited)
+    status, _, err = generate(tmp_path, outdir, "--constants", constants)
+    assert status == 1 and "constants.py" in err and "changed" in err, err
+    assert (outdir / "constants.py").read_text() == edited
+    assert generate(tmp_path, outdir, "--constants", constants, "--force")[0] == 0
+    assert "TOP_MOTOR_PWM = 0" in (outdir / "constants.py").read_text()
+
+
+@pytest.mark.skipif(not hasattr(os, "symlink") or os.name == "nt", reason="symbolic links need a POSIX system")
+def test_it_never_writes_through_a_symbolic_link(tmp_path):
+    constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (tmp_path / "linked").symlink_to(elsewhere, target_is_directory=True)
+    status, _, err = generate(tmp_path, tmp_path / "linked", "--constants", constants)
+    assert status == 1 and "symbolic link" in err, err
+    outdir = tmp_path / "robot"
+    assert generate(tmp_path, outdir, "--constants", constants)[0] == 0
+    for name, link in (("robot.py", elsewhere / "robot.py"), ("tests", elsewhere)):
+        target = outdir / name
+        backup = tmp_path / "backup"
+        target.rename(backup)
+        target.symlink_to(link, target_is_directory=name == "tests")
+        status, _, err = generate(tmp_path, outdir, "--constants", constants, "--force")
+        assert status == 1 and "symbolic link" in err, err
+        assert list(elsewhere.iterdir()) == []
+        target.unlink()
+        backup.rename(target)
+
+
+# WPILib's simulator -------------------------------------------------------------------------------------
+
+def robotpy_test(project, report, *select):
+    """``python -m robotpy test`` in the project, on TRUE_MODULE; pytest's plugins limited to pyfrc's."""
+    module = write_json(project.parent / "true_module.json", {
+        name: getattr(TRUE_MODULE, name) for name in ("kv", "ka_common", "ka_differential", "turn_ratio", "ks")})
+    env = dict(os.environ, DIFFSWERVE_SIM_MODULE=str(module), DIFFSWERVE_SIM_REPORT=str(report),
+               PYTEST_DISABLE_PLUGIN_AUTOLOAD="1")  # this environment's other pytest plugins cost 20 s to load
+    done = subprocess.run([sys.executable, "-m", "robotpy", "test", "--", "-q", "-p", "pytest_reraise.reraise",
+                           "-p", "no:cacheprovider", *select], capture_output=True, text=True, timeout=900,
+                          cwd=project, env=env)
+    assert done.returncode == 0, done.stdout[-6000:] + done.stderr[-3000:]
+    return done
+
+
+def logged_turn(run, design, constants):
+    """A turn the project's test logged, judged by diffswerve_lite's turn_summary (from theta = 0)."""
+    t, x, u = (np.asarray(run[k], float) for k in ("t", "x", "u"))
+    x = x - np.array([0.0, 0.0, run["start"]])
+    loop = design.loop(coupled_plant_model(constants))  # turn_summary reads its voltage limit
+    return turn_summary(SimulationResult(t - t[0], x, x, x, u, np.zeros_like(x), loop), run["target"] - run["start"])
+
+
+@needs_robotpy
+@pytest.mark.slow
+def test_sysid_then_design_in_wpilibs_simulator(tmp_path):
+    # 1. A project from the paper's constants, on a module it does not know: the SysId routine.
+    nominal = write_json(tmp_path / "nominal.json", NOMINAL_JSON)
+    first = tmp_path / "first"
+    assert generate(tmp_path, first, "--constants", nominal)[0] == 0
+    robotpy_test(first, tmp_path / "first-report", "-k", "sysid")
+    fits = sysid.fit_file(tmp_path / "first-report" / "sysid.wpilog")
+    fit = sysid.module_constants(fits, TRUE_MODULE.turn_ratio)
+    errors = {name: getattr(fit, name) / getattr(TRUE_MODULE, name) - 1 for name in
+              ("kv", "ka_common", "ka_differential")}
+    print("SysId in the simulator, relative errors:", {k: f"{100 * v:+.2f} %" for k, v in errors.items()},
+          f"ks {fit.ks:.3f} V (true {TRUE_MODULE.ks})")
+    assert abs(errors["kv"]) <= 0.02 and abs(errors["ka_differential"]) <= 0.05 and abs(errors["ka_common"]) <= 0.15
+
+    # 2. The design built from that fit, exported, run at every corner, through a knock and a jam.
+    fitted = write_json(tmp_path / "fit.json", {name: getattr(fit, name) for name in
+                                                ("kv", "ka_common", "ka_differential", "turn_ratio", "ks")})
+    second = tmp_path / "second"
+    assert generate(tmp_path, second, "--constants", fitted)[0] == 0
+    report = tmp_path / "second-report"
+    robotpy_test(second, report)  # every test of the project, pyfrc's included
+    design = robot_project.shipped_design()
+    corners = json.loads((report / "corners.json").read_text())
+    summaries = [logged_turn(run, design, fit) for run in corners]
+    worst = max(summaries, key=lambda s: s.settling_time)
+    print(f"{len(corners)} corners: worst settling {worst.settling_time:.2f} s, "
+          f"worst overshoot {max(s.overshoot for s in summaries):.1f} %")
+    assert all(s.settled for s in summaries)
+    knock = json.loads((report / "knock.json").read_text())
+    jam = json.loads((report / "jam.json").read_text())
+    print(f"knock: overshoot {knock['overshoot_percent']:.2f} %, settled {knock['settling_time']:.2f} s; "
+          f"jam: overshoot {jam['overshoot_deg']:.2f} deg after release, settled {jam['settling_time']:.2f} s")
+    assert knock["overshoot_percent"] <= 5.0 and jam["overshoot_deg"] <= 10.0
