@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import math
 import os
 import subprocess
 import sys
@@ -40,11 +39,11 @@ def write_json(path, data):
     return path
 
 
-def generate(tmp_path, *args):
-    """The command in a fresh Python, as a team runs it: (exit status, stdout, stderr)."""
-    done = subprocess.run([sys.executable, "-m", "diffswerve_lite.robot_project", *map(str, args)],
-                          capture_output=True, text=True, timeout=300, cwd=tmp_path)
-    return done.returncode, done.stdout, done.stderr
+def generate(capsys, *args):
+    """The command line: (exit status, stdout, stderr)."""
+    status = robot_project.main([str(a) for a in args])
+    out, err = capsys.readouterr()
+    return status, out, err
 
 
 def snapshot(folder):
@@ -53,9 +52,9 @@ def snapshot(folder):
 
 # The command ----------------------------------------------------------------------------------------
 
-def test_the_project_holds_every_file_and_records_what_it_wrote(tmp_path):
+def test_the_project_holds_every_file_and_records_what_it_wrote(tmp_path, capsys):
     constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
-    status, out, err = generate(tmp_path, tmp_path / "robot", "--constants", constants)
+    status, out, err = generate(capsys, tmp_path / "robot", "--constants", constants)
     assert status == 0, err
     files = set(snapshot(tmp_path / "robot"))
     assert {"robot.py", "module.py", "diff_swerve_controller.py", "sysid_commands.py", "physics.py", "constants.py",
@@ -69,8 +68,17 @@ def test_the_project_holds_every_file_and_records_what_it_wrote(tmp_path):
     pyproject = (tmp_path / "robot" / "pyproject.toml").read_text()
     assert 'robotpy_version = "2026.' in pyproject and 'components = ["commands2"]' in pyproject
     # A second run overwrites its own files and nothing else.
-    status, _, err = generate(tmp_path, tmp_path / "robot", "--constants", constants)
+    status, _, err = generate(capsys, tmp_path / "robot", "--constants", constants)
     assert status == 0, err
+
+
+@pytest.mark.slow  # a fresh Python imports the package: about 5 s
+def test_a_fresh_python_gets_one_line_and_no_traceback(tmp_path):
+    done = subprocess.run([sys.executable, "-m", "diffswerve_lite.robot_project", str(tmp_path / "robot"),
+                           "--constants", str(tmp_path / "missing.json")], capture_output=True, text=True,
+                          timeout=300, cwd=tmp_path)
+    assert done.returncode == 1 and done.stdout == "" and len(done.stderr.splitlines()) == 1, done.stderr
+    assert "cannot read" in done.stderr and "Traceback" not in done.stderr
 
 
 def test_coupled_constants_as_sysid_writes_them(tmp_path):
@@ -89,74 +97,74 @@ def test_coupled_constants_as_sysid_writes_them(tmp_path):
     ('{"kv": true, "ka": 0.001, "turn_ratio": 0.03}', "must be numbers"),
     ('{"kv": 0.02, "ka": 0.001, "turn_ratio": 0.03, "gear": 1}', "unknown keys"),
 ])
-def test_bad_constants_are_one_line_and_write_nothing(tmp_path, content, message):
+def test_bad_constants_are_one_line_and_write_nothing(tmp_path, capsys, content, message):
     path = tmp_path / "fit.json"
     if content is not None:
         path.write_text(content)
-    status, out, err = generate(tmp_path, tmp_path / "robot", "--constants", path)
+    status, out, err = generate(capsys, tmp_path / "robot", "--constants", path)
     assert status == 1 and message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err, err
     assert not (tmp_path / "robot").exists()
 
 
-def test_a_bad_design_is_refused(tmp_path):
+def test_a_bad_design_is_refused(tmp_path, capsys):
     constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
     for design, message in (({"x_max": [1, 1]}, "x_max"), ({"gain": 3}, "unknown fields"),
                             ({"latency_compensation": True}, "latency_compensation")):
-        status, _, err = generate(tmp_path, tmp_path / "robot", "--constants", constants, "--design",
+        status, _, err = generate(capsys, tmp_path / "robot", "--constants", constants, "--design",
                                   write_json(tmp_path / "design.json", design))
         assert status == 1 and message in err and len(err.strip().splitlines()) == 1, err
         assert not (tmp_path / "robot").exists()
 
 
-def test_it_refuses_a_folder_holding_files_it_did_not_write(tmp_path):
+def test_it_refuses_a_folder_holding_files_it_did_not_write(tmp_path, capsys):
     constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
     outdir = tmp_path / "robot"
     outdir.mkdir()
     (outdir / "robot.py").write_text("# the team's own robot\n")
     (outdir / "notes.txt").write_text("ours\n")
     before = snapshot(outdir)
-    status, _, err = generate(tmp_path, outdir, "--constants", constants)
+    status, _, err = generate(capsys, outdir, "--constants", constants)
     assert status == 1 and "did not write" in err and len(err.strip().splitlines()) == 1, err
     assert snapshot(outdir) == before
     # --force writes beside the team's files, but never over one of them.
-    status, _, err = generate(tmp_path, outdir, "--constants", constants, "--force")
+    status, _, err = generate(capsys, outdir, "--constants", constants, "--force")
     assert status == 1 and "robot.py" in err and "not written by this command" in err, err
     assert snapshot(outdir) == before
     (outdir / "robot.py").unlink()
-    status, _, err = generate(tmp_path, outdir, "--constants", constants, "--force")
+    status, _, err = generate(capsys, outdir, "--constants", constants, "--force")
     assert status == 0, err
     assert (outdir / "notes.txt").read_text() == "ours\n"
 
 
-def test_it_refuses_to_overwrite_a_file_changed_since_unless_forced(tmp_path):
+def test_it_refuses_to_overwrite_a_file_changed_since_unless_forced(tmp_path, capsys):
     constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
     outdir = tmp_path / "robot"
-    assert generate(tmp_path, outdir, "--constants", constants)[0] == 0
+    assert generate(capsys, outdir, "--constants", constants)[0] == 0
     edited = (outdir / "constants.py").read_text().replace("TOP_MOTOR_PWM = 0", "TOP_MOTOR_PWM = 7")
     (outdir / "constants.py").write_text(edited)
-    status, _, err = generate(tmp_path, outdir, "--constants", constants)
+    status, _, err = generate(capsys, outdir, "--constants", constants)
     assert status == 1 and "constants.py" in err and "changed" in err, err
     assert (outdir / "constants.py").read_text() == edited
-    assert generate(tmp_path, outdir, "--constants", constants, "--force")[0] == 0
+    assert generate(capsys, outdir, "--constants", constants, "--force")[0] == 0
     assert "TOP_MOTOR_PWM = 0" in (outdir / "constants.py").read_text()
 
 
 @pytest.mark.skipif(not hasattr(os, "symlink") or os.name == "nt", reason="symbolic links need a POSIX system")
-def test_it_never_writes_through_a_symbolic_link(tmp_path):
+def test_it_never_writes_through_a_symbolic_link(tmp_path, capsys):
     constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
     elsewhere = tmp_path / "elsewhere"
     elsewhere.mkdir()
     (tmp_path / "linked").symlink_to(elsewhere, target_is_directory=True)
-    status, _, err = generate(tmp_path, tmp_path / "linked", "--constants", constants)
+    status, _, err = generate(capsys, tmp_path / "linked", "--constants", constants)
     assert status == 1 and "symbolic link" in err, err
     outdir = tmp_path / "robot"
-    assert generate(tmp_path, outdir, "--constants", constants)[0] == 0
+    assert generate(capsys, outdir, "--constants", constants)[0] == 0
     for name, link in (("robot.py", elsewhere / "robot.py"), ("tests", elsewhere)):
         target = outdir / name
         backup = tmp_path / "backup"
         target.rename(backup)
         target.symlink_to(link, target_is_directory=name == "tests")
-        status, _, err = generate(tmp_path, outdir, "--constants", constants, "--force")
+        status, _, err = generate(capsys, outdir, "--constants", constants, "--force")
         assert status == 1 and "symbolic link" in err, err
         assert list(elsewhere.iterdir()) == []
         target.unlink()
@@ -188,11 +196,11 @@ def logged_turn(run, design, constants):
 
 @needs_robotpy
 @pytest.mark.slow
-def test_sysid_then_design_in_wpilibs_simulator(tmp_path):
+def test_sysid_then_design_in_wpilibs_simulator(tmp_path, capsys):
     # 1. A project from the paper's constants, on a module it does not know: the SysId routine.
     nominal = write_json(tmp_path / "nominal.json", NOMINAL_JSON)
     first = tmp_path / "first"
-    assert generate(tmp_path, first, "--constants", nominal)[0] == 0
+    assert generate(capsys, first, "--constants", nominal)[0] == 0
     robotpy_test(first, tmp_path / "first-report", "-k", "sysid")
     fits = sysid.fit_file(tmp_path / "first-report" / "sysid.wpilog")
     fit = sysid.module_constants(fits, TRUE_MODULE.turn_ratio)
@@ -206,7 +214,7 @@ def test_sysid_then_design_in_wpilibs_simulator(tmp_path):
     fitted = write_json(tmp_path / "fit.json", {name: getattr(fit, name) for name in
                                                 ("kv", "ka_common", "ka_differential", "turn_ratio", "ks")})
     second = tmp_path / "second"
-    assert generate(tmp_path, second, "--constants", fitted)[0] == 0
+    assert generate(capsys, second, "--constants", fitted)[0] == 0
     report = tmp_path / "second-report"
     robotpy_test(second, report)  # every test of the project, pyfrc's included
     design = robot_project.shipped_design()
