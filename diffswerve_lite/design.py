@@ -15,11 +15,42 @@ import control
 import numpy as np
 
 from . import _checks
+from .coupled import CoupledConstants, coupled_plant_model
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter
 from .loop import FEEDBACK_REFERENCES, StateSpaceLoop, delay_in_steps
 from .lqr import LQR
-from .model import augment_with_input_error
+from .model import ModuleConstants, augment_with_input_error, plant_model
+
+
+def model_plant(model: ModuleConstants | CoupledConstants) -> control.StateSpace:
+    """The linear plant a design on ``model`` is built on.
+
+    Parameters
+    ----------
+    model : ModuleConstants or CoupledConstants
+        The constants the design is built on: the paper's model, or an identified coupled one.
+
+    Returns
+    -------
+    control.StateSpace
+        ``plant_model`` or ``coupled_plant_model`` of it.
+
+    Raises
+    ------
+    TypeError
+        If model is neither.
+    """
+    if isinstance(model, ModuleConstants):
+        return plant_model(model)
+    if isinstance(model, CoupledConstants):
+        return coupled_plant_model(model)
+    raise TypeError(f"model must be a ModuleConstants or a CoupledConstants, got {type(model).__name__}")
+
+
+def _plant(plant) -> control.StateSpace:
+    """A design's methods take the controller's model as a plant or as the constants it is built from."""
+    return model_plant(plant) if isinstance(plant, (ModuleConstants, CoupledConstants)) else plant
 
 
 def _tuple(value, name: str, length: int, what: str, *, allow_inf: bool = False) -> tuple:
@@ -125,28 +156,30 @@ class Design:
             raise TypeError(f"Design has no field {', '.join(sorted(unknown))}")
         return dataclasses.replace(self, **changes)
 
-    def lqr(self, plant: control.StateSpace) -> LQR:
+    def lqr(self, plant: control.StateSpace | ModuleConstants | CoupledConstants) -> LQR:
         """The design's LQR on ``plant`` (sections 4.2, eqs. 30-31).
 
         Parameters
         ----------
-        plant : control.StateSpace
-            The controller's model, continuous.
+        plant : control.StateSpace, ModuleConstants or CoupledConstants
+            The controller's model, continuous, or the constants it is built from
+            (``model_plant``).
 
         Returns
         -------
         LQR
             Built from x_max, u_max and dt.
         """
-        return LQR(plant, self.x_max, self.u_max, self.dt)
+        return LQR(_plant(plant), self.x_max, self.u_max, self.dt)
 
-    def kalman(self, plant: control.StateSpace) -> KalmanFilter:
+    def kalman(self, plant: control.StateSpace | ModuleConstants | CoupledConstants) -> KalmanFilter:
         """The design's Kalman filter on ``plant``, augmented with the input error if asked.
 
         Parameters
         ----------
-        plant : control.StateSpace
-            The controller's model, continuous.
+        plant : control.StateSpace, ModuleConstants or CoupledConstants
+            The controller's model, continuous, or the constants it is built from
+            (``model_plant``).
 
         Returns
         -------
@@ -154,18 +187,21 @@ class Design:
             Built from state_std, meas_std and dt; on ``augment_with_input_error(plant)`` (two
             more states, noise input_error_std) when input_error_std is set.
         """
+        plant = _plant(plant)
         if self.input_error_std is None:
             return KalmanFilter(plant, self.state_std, self.meas_std, self.dt)
         return KalmanFilter(augment_with_input_error(plant), self.state_std + self.input_error_std,
                             self.meas_std, self.dt)
 
-    def loop(self, plant: control.StateSpace, measurement_delay: float = 0.0) -> StateSpaceLoop:
+    def loop(self, plant: control.StateSpace | ModuleConstants | CoupledConstants,
+             measurement_delay: float = 0.0) -> StateSpaceLoop:
         """The section 4.4 loop for ``plant`` (the controller's model), as WPILib builds it.
 
         Parameters
         ----------
-        plant : control.StateSpace
-            The controller's model, continuous.
+        plant : control.StateSpace, ModuleConstants or CoupledConstants
+            The controller's model, continuous, or the constants it is built from
+            (``model_plant``).
         measurement_delay : float
             How late each measurement arrives, s (a multiple of dt); the design uses it only
             where ``latency_compensation`` or ``delay_aware_estimate`` say so.
@@ -181,6 +217,7 @@ class Design:
             If measurement_delay is not a whole number of loop periods up to ``MAX_DELAY_STEPS``.
         """
         steps = delay_in_steps(measurement_delay, self.dt)
+        plant = _plant(plant)
         lqr = self.lqr(plant)
         if self.latency_compensation:
             lqr.latency_compensate(steps * self.dt)
@@ -188,13 +225,14 @@ class Design:
                               feedback_reference=self.feedback_reference,
                               measurement_delay=steps * self.dt if self.delay_aware_estimate else 0.0)
 
-    def gains(self, plant: control.StateSpace) -> tuple[np.ndarray, np.ndarray]:
+    def gains(self, plant: control.StateSpace | ModuleConstants | CoupledConstants) -> tuple[np.ndarray, np.ndarray]:
         """(LQR K, steady-state Kalman K in filter form) of this design on ``plant``.
 
         Parameters
         ----------
-        plant : control.StateSpace
-            The controller's model, continuous.
+        plant : control.StateSpace, ModuleConstants or CoupledConstants
+            The controller's model, continuous, or the constants it is built from
+            (``model_plant``).
 
         Returns
         -------
@@ -204,6 +242,7 @@ class Design:
             The Kalman filter's steady-state K in filter (a-posteriori) form, (3, 3), or (5, 3)
             with the input error.
         """
+        plant = _plant(plant)
         return self.lqr(plant).K, self.kalman(plant).K
 
 

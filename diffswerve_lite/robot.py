@@ -27,9 +27,17 @@ from string import Template
 import numpy as np
 
 from . import __version__, _checks
-from .design import IMPROVED_DESIGN, Design
-from .model import ModuleConstants, augment_with_input_error, plant_model
+from .coupled import CoupledConstants
+from .design import IMPROVED_DESIGN, Design, model_plant
+from .model import ModuleConstants, augment_with_input_error
 from .printing import fmt
+
+# The bound on the input-error estimate the robot code cancels, V per motor (anti-windup): the
+# largest steady input error of the uncertainty set the design is checked over
+# (diffswerve_lite.robust.UNCERTAINTY) up to half the free speed: K_s 0.3 V plus K_v 20 % off at
+# 6 V of back-EMF, 1.2 V. A larger error (a jam, a wall) is not cancelled beyond it, so it cannot
+# wind the estimate up to 12 V and throw the module when the jam clears.
+INPUT_ERROR_LIMIT = 1.5
 
 # What the generated code promises, each line asserted by tests/test_robot.py (the robotpy code,
 # on the sampled true plant, with the design's sensor noise) and tests/test_robust.py.
@@ -37,7 +45,12 @@ CLAIMS = (
     "Verified by diffswerve-lite (tests/test_robot.py, tests/test_robust.py) for the paper's",
     "constants at 20 ms, over this uncertainty set (diffswerve_lite.robust.UNCERTAINTY): each mode's",
     "K_a 0.3 to 3 times the model's, K_v 0.8 to 1.2 times, K_s 0 to 0.3 V, measurements 0 to 1 loop",
-    "period old.",
+    "period old, with Gaussian sensor noise of standard deviation "
+    f"{IMPROVED_DESIGN.meas_std} (rad/s, rad/s, rad) per sample",
+    "(the design's meas_std), the module a coupled friction plant (diffswerve_lite.FrictionPlant).",
+    "- Safe to enable: steering jammed for 2 s, then released: at most 10 degrees past the goal",
+    "  (the input-error bound; unbounded, it winds up to 12 V and overshoots by about 70 degrees).",
+    "  Knocked 30 degrees while disabled, then enabled: at most 5 % overshoot (reset on enable).",
     "- The linear loop is stable on every plant of a 9 x 9 x 3 x 3 grid of that set (eigenvalues).",
     "- This code, 90 degree turns at 0 and 25 % of free speed, 3 s, with noise, saturation and",
     "  friction, at every corner of the set: the turn settles (theta in its 2 % band, both mode",
@@ -55,7 +68,8 @@ CLAIMS = (
 )
 
 
-def header_claims(constants: ModuleConstants, design: Design) -> tuple[str, ...]:
+def header_claims(constants: ModuleConstants | CoupledConstants, design: Design, *,
+                  input_error_limit: float = INPUT_ERROR_LIMIT) -> tuple[str, ...]:
     """What the generated file may promise about ``design`` on ``constants``.
 
     CLAIMS for the design and constants the tests verify, else only what the eigenvalue check
@@ -63,17 +77,19 @@ def header_claims(constants: ModuleConstants, design: Design) -> tuple[str, ...]
 
     Parameters
     ----------
-    constants : ModuleConstants
+    constants : ModuleConstants or CoupledConstants
         The module's constants.
     design : Design
         The design.
+    input_error_limit : float
+        The code's bound on the input-error estimate, V per motor.
 
     Returns
     -------
     tuple of str
         The header's lines.
     """
-    if constants == ModuleConstants() and design == IMPROVED_DESIGN:
+    if constants == ModuleConstants() and design == IMPROVED_DESIGN and input_error_limit == INPUT_ERROR_LIMIT:
         return CLAIMS
     from .robust import UNCERTAINTY, robust_stability  # the check, for other designs only
     report = robust_stability(constants, design, points=5)
@@ -81,6 +97,7 @@ def header_claims(constants: ModuleConstants, design: Design) -> tuple[str, ...]
                f"UNSTABLE on {100 * (1 - report.stable_share):.0f} % of its plants: do not deploy it")
     described = textwrap.wrap(f"Uncertainty set (diffswerve_lite.robust.UNCERTAINTY): {UNCERTAINTY.describe()}.", 96)
     return ("NOT verified by diffswerve-lite's tests: these are not the constants and design they run.",
+            f"Sensor noise: not simulated here; the filter assumes meas_std = {design.meas_std} (rad/s, rad/s, rad).",
             *described,
             f"Eigenvalue check at generation, a 5 x 5 x 3 x 3 grid of that set: worst spectral radius "
             f"{report.worst_radius:.3f},", f"{verdict}.",
@@ -103,9 +120,9 @@ def _literal(value, infinity: str) -> str:
     return repr(number)
 
 
-def _check(constants, design, margin):
-    if not isinstance(constants, ModuleConstants):
-        raise TypeError(f"constants must be a ModuleConstants, got {type(constants).__name__}")
+def _check(constants, design, margin, input_error_limit):
+    if not isinstance(constants, (ModuleConstants, CoupledConstants)):
+        raise TypeError(f"constants must be a ModuleConstants or a CoupledConstants, got {type(constants).__name__}")
     if not isinstance(design, Design):
         raise TypeError(f"design must be a Design, got {type(design).__name__}")
     if design.feedback_reference != "current":
@@ -117,24 +134,49 @@ def _check(constants, design, margin):
     margin = _checks.positive_scalar(margin, "margin")
     if margin > 1.0:
         raise ValueError(f"margin must be in (0, 1], got {margin}")
-    return plant_model(constants), margin
+    input_error_limit = _checks.positive_scalar(input_error_limit, "input_error_limit")
+    if input_error_limit > design.max_voltage:
+        raise ValueError(f"input_error_limit must be at most the design's max_voltage ({design.max_voltage} V), "
+                         f"got {input_error_limit}")
+    return model_plant(constants), margin, input_error_limit
 
 
-def _fields(constants: ModuleConstants, design: Design, margin: float, comment: str, infinity: str) -> dict:
-    plant, margin = _check(constants, design, margin)
+def _steering_ka(constants: ModuleConstants | CoupledConstants) -> float:
+    """The K_a of the mode that steers (the turn profile's), V/(rad/s^2)."""
+    return constants.ka_common if isinstance(constants, CoupledConstants) else constants.ka
+
+
+def _fields(constants, design: Design, margin: float, input_error_limit: float, comment: str,
+            infinity: str) -> dict:
+    plant, margin, input_error_limit = _check(constants, design, margin, input_error_limit)
     kalman = design.kalman(plant)
     filter_plant = plant if design.input_error_std is None else augment_with_input_error(plant)
     n = filter_plant.nstates
     lqr_k = design.lqr(plant).K
-    lines = [f"Differential swerve module controller, generated by diffswerve-lite {__version__}.",
-             f"kv = {constants.kv} V/(rad/s), ka = {constants.ka} V/(rad/s^2), "
-             f"turn_ratio = {constants.turn_ratio}, loop period {design.dt} s.",
+    if isinstance(constants, CoupledConstants):
+        model = (f"kv = {constants.kv} V/(rad/s), ka_common = {constants.ka_common} V/(rad/s^2) (steering), "
+                 f"ka_differential = {constants.ka_differential} V/(rad/s^2) (driving),",
+                 f"turn_ratio = {constants.turn_ratio}, loop period {design.dt} s; the coupled model "
+                 "(diffswerve_lite.coupled.coupled_plant_model), its K_s left to the input-error estimate.")
+    else:
+        model = (f"kv = {constants.kv} V/(rad/s), ka = {constants.ka} V/(rad/s^2), "
+                 f"turn_ratio = {constants.turn_ratio}, loop period {design.dt} s.",)
+    free_speed = design.max_voltage / constants.kv
+    lines = [f"Differential swerve module controller, generated by diffswerve-lite {__version__}.", *model,
              f"Design: x_max = {design.x_max}, u_max = {design.u_max}, input_error_std = {design.input_error_std}.",
+             "Safe use (DiffSwerveModuleController's docstring): it starts disabled; call update(y, enabled) every",
+             "loop period in every mode, or enable(y) on enable and disable() on disable. Enabling restarts the",
+             "estimate from the measurement (reset on enable); while disabled it gives 0 V and does not integrate.",
+             f"The input-error estimate is bounded to +-{input_error_limit:g} V per motor (anti-windup, "
+             "INPUT_ERROR_LIMIT).",
+             "Units: motor rad/s (not rot/s or rpm) and module rad; a measured motor speed beyond 1.5 x the free",
+             f"speed {design.max_voltage:g}/kv = {free_speed:.1f} rad/s, a wheel-speed goal at or beyond it, or a",
+             "non-finite value is refused (update holds its last output, then gives 0 V, and says why in .fault).",
              "Expected LQR gain K (volts per unit of error):"]
     lines += ["  " + row for row in fmt(lqr_k, 6).splitlines()]
     lines.append(f"Expected steady-state Kalman gain ({n} states, filter form):")
     lines += ["  " + row for row in fmt(kalman.K, 6).splitlines()]
-    lines += header_claims(constants, design)
+    lines += header_claims(constants, design, input_error_limit=input_error_limit)
     description = ("the module's 3 states" if n == 3 else
                    "the module's 3 states plus 2 input errors, x' = A x + B (u + e), e' = 0")
 
@@ -143,7 +185,8 @@ def _fields(constants: ModuleConstants, design: Design, margin: float, comment: 
 
     return {
         "HEADER": "\n".join(f"{comment}{line}".rstrip() for line in lines),
-        "DT": numbers(design.dt), "KV": numbers(constants.kv), "KA": numbers(constants.ka),
+        "DT": numbers(design.dt), "KV": numbers(constants.kv), "KA": numbers(_steering_ka(constants)),
+        "INPUT_ERROR_LIMIT": numbers(input_error_limit),
         "TURN_RATIO": numbers(constants.turn_ratio), "MAX_VOLTAGE": numbers(design.max_voltage),
         "MARGIN": numbers(margin), "X_MAX": numbers(design.x_max), "U_MAX": numbers(design.u_max),
         "STATE_STD": numbers(design.state_std), "MEAS_STD": numbers(design.meas_std),
@@ -158,19 +201,23 @@ def _fields(constants: ModuleConstants, design: Design, margin: float, comment: 
     }
 
 
-def python_code(constants: ModuleConstants = ModuleConstants(), design: Design = IMPROVED_DESIGN,
-                margin: float = 0.95) -> str:
+def python_code(constants: ModuleConstants | CoupledConstants = ModuleConstants(), design: Design = IMPROVED_DESIGN,
+                margin: float = 0.95, *, input_error_limit: float = INPUT_ERROR_LIMIT) -> str:
     """robotpy (wpimath + numpy) source for ``design`` on a module with ``constants``.
 
     Parameters
     ----------
-    constants : ModuleConstants
-        The module's constants.
+    constants : ModuleConstants or CoupledConstants
+        The module's constants: the paper's model, or an identified coupled one (one K_a per
+        mode, ``coupled_plant_model``; its K_s is left to the input-error estimate).
     design : Design
         The design (``feedback_reference="current"``, no latency compensation or delay-aware
         estimate).
     margin : float
         The share of the spare voltage the turn profile may use, in (0, 1].
+    input_error_limit : float
+        The bound on the input-error estimate, V per motor (anti-windup), at most the design's
+        max_voltage; ``INPUT_ERROR_LIMIT`` by default.
 
     Returns
     -------
@@ -182,24 +229,30 @@ def python_code(constants: ModuleConstants = ModuleConstants(), design: Design =
     TypeError
         If constants or design has the wrong type.
     ValueError
-        If the design uses what the robot code does not implement, or margin is out of range.
+        If the design uses what the robot code does not implement, or margin or
+        input_error_limit is out of range.
     """
-    return _template("diff_swerve_controller.py.txt").substitute(_fields(constants, design, margin, "# ", "math.inf"))
+    fields = _fields(constants, design, margin, input_error_limit, "# ", "math.inf")
+    return _template("diff_swerve_controller.py.txt").substitute(fields)
 
 
-def java_code(constants: ModuleConstants = ModuleConstants(), design: Design = IMPROVED_DESIGN,
-              margin: float = 0.95) -> str:
+def java_code(constants: ModuleConstants | CoupledConstants = ModuleConstants(), design: Design = IMPROVED_DESIGN,
+              margin: float = 0.95, *, input_error_limit: float = INPUT_ERROR_LIMIT) -> str:
     """WPILib Java source for ``design``, the same loop as ``python_code``.
 
     Parameters
     ----------
-    constants : ModuleConstants
-        The module's constants.
+    constants : ModuleConstants or CoupledConstants
+        The module's constants: the paper's model, or an identified coupled one (one K_a per
+        mode, ``coupled_plant_model``; its K_s is left to the input-error estimate).
     design : Design
         The design (``feedback_reference="current"``, no latency compensation or delay-aware
         estimate).
     margin : float
         The share of the spare voltage the turn profile may use, in (0, 1].
+    input_error_limit : float
+        The bound on the input-error estimate, V per motor (anti-windup), at most the design's
+        max_voltage; ``INPUT_ERROR_LIMIT`` by default.
 
     Returns
     -------
@@ -211,7 +264,8 @@ def java_code(constants: ModuleConstants = ModuleConstants(), design: Design = I
     TypeError
         If constants or design has the wrong type.
     ValueError
-        If the design uses what the robot code does not implement, or margin is out of range.
+        If the design uses what the robot code does not implement, or margin or
+        input_error_limit is out of range.
     """
-    fields = _fields(constants, design, margin, "// ", "Double.POSITIVE_INFINITY")
+    fields = _fields(constants, design, margin, input_error_limit, "// ", "Double.POSITIVE_INFINITY")
     return _template("DiffSwerveModuleController.java.txt").substitute(fields)

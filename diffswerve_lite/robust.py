@@ -28,16 +28,15 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
-import control
 import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _checks
-from .coupled import CoupledConstants, coupled_plant_model
-from .design import Design
+from .coupled import CoupledConstants
+from .design import Design, model_plant
 from .latency import loop_matrices
 from .loop import MAX_DELAY_STEPS, delay_in_steps
-from .model import ModuleConstants, plant_model
+from .model import ModuleConstants
 
 
 def _interval(value, name: str, *, minimum: float, positive: bool = False) -> tuple[float, float]:
@@ -162,24 +161,6 @@ def as_coupled(model: ModuleConstants | CoupledConstants) -> CoupledConstants:
         return CoupledConstants(kv=model.kv, ka_common=model.ka, ka_differential=model.ka,
                                 turn_ratio=model.turn_ratio)
     raise TypeError(f"model must be a ModuleConstants or a CoupledConstants, got {type(model).__name__}")
-
-
-def model_plant(model: ModuleConstants | CoupledConstants) -> control.StateSpace:
-    """The linear plant a design on ``model`` is built on.
-
-    Parameters
-    ----------
-    model : ModuleConstants or CoupledConstants
-        The constants the design is built on.
-
-    Returns
-    -------
-    control.StateSpace
-        ``plant_model`` or ``coupled_plant_model`` of it.
-    """
-    if isinstance(model, ModuleConstants):
-        return plant_model(model)
-    return coupled_plant_model(as_coupled(model))
 
 
 def true_constants(model: ModuleConstants | CoupledConstants, *, ka_common: float = 1.0,

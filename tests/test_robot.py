@@ -82,6 +82,7 @@ def run(constants, design, true_plant, fraction, trials=10, angle=math.pi / 2, s
     xs, us = np.empty((trials, steps, 3)), np.empty((trials, steps, 2))
     for trial in range(trials):
         controller = controller_class(x0)
+        controller.enable(x0)
         controller.set_goal(angle, w)
         if ours is not None:
             ours.reset(x0)
@@ -213,12 +214,14 @@ def test_robotpy_code_with_infinite_tolerances_imports_and_runs():
     assert namespace["X_MAX"] == (math.inf, math.inf, 0.002)
     controller = namespace["DiffSwerveModuleController"]()
     assert_close(controller.lqr.K(), INF_TOLERANCES.lqr(ds.plant_model(PAPER)).K)
+    controller.enable(np.zeros(3))
     controller.set_goal(1.0, 0.0)
     for _ in range(5):
         assert np.isfinite(controller.update(np.zeros(3))).all()
 
 
-JAVA_CASES = CASES + [(PAPER, INF_TOLERANCES), (PAPER, INF_TOLERANCES.replace(input_error_std=None, dt=0.005))]
+JAVA_CASES = CASES + [(PAPER, INF_TOLERANCES), (PAPER, INF_TOLERANCES.replace(input_error_std=None, dt=0.005)),
+                      (ds.CoupledConstants(kv=0.0235, ka_common=0.0006, ka_differential=0.0021), ds.IMPROVED_DESIGN)]
 
 
 @pytest.fixture(scope="module")
@@ -236,7 +239,7 @@ def wpilib_stubs(tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("constants, design", JAVA_CASES, ids=IDS + ["inf_tolerances", "inf_no_input_error"])
+@pytest.mark.parametrize("constants, design", JAVA_CASES, ids=IDS + ["inf_tolerances", "inf_no_input_error", "coupled"])
 def test_java_code_compiles_against_wpilibs_declarations(wpilib_stubs, tmp_path, constants, design):
     import subprocess
     source = tmp_path / "frc" / "robot" / "DiffSwerveModuleController.java"
@@ -275,3 +278,181 @@ def test_header_claims_only_what_was_checked_for_this_design(constants, design, 
     assert ("UNSTABLE" in header) == (not stable)
     assert "NOT verified" not in python_code().split("import math")[0]
     assert "NOT verified" in java_code(constants, design)
+
+
+# A controller that is safe to enable (issue 26): the generated robotpy code against the coupled
+# friction plant (an independent plant: the controller knows only the model), with the design's
+# sensor noise per sample.
+
+def controller_against(truth, design=ds.IMPROVED_DESIGN, constants=PAPER, seed=0, **code):
+    """The generated controller, its true plant's step and a noisy sensor (y = x + noise)."""
+    require()
+    namespace = {}
+    exec(compile(python_code(constants, design, **code), "<robot code>", "exec"), namespace)
+    rng = np.random.default_rng(seed)
+    return (namespace["DiffSwerveModuleController"](), ds.FrictionPlant(truth).sampled(design.dt).step,
+            lambda x: x + rng.normal(size=3) * np.asarray(design.meas_std))
+
+
+def jam_overshoot(truth, jam=2.0, after=3.0, **code):
+    """Degrees past a 90 degree goal after the steering was jammed for ``jam`` s, then released,
+    and the largest input-error estimate (V) meanwhile."""
+    controller, step, sensor = controller_against(truth, **code)
+    x = np.zeros(3)
+    controller.enable(sensor(x))
+    controller.set_goal(math.pi / 2, 0.0)
+    thetas, estimates = [], []
+    for k in range(int(round((jam + after) / 0.02))):
+        x = step(x, controller.update(sensor(x)))
+        if k * 0.02 < jam:  # jammed: theta and the common (steering) mode held, the wheel free
+            d = (x[0] - x[1]) / 2
+            x = np.array([d, -d, 0.0])
+        thetas.append(x[2])
+        estimates.append(np.abs(controller.input_error).max())
+    return math.degrees(max(thetas) - math.pi / 2), max(estimates)
+
+
+JAM_PLANTS = {"paper": ds.CoupledConstants(), "ks_0.3": ds.CoupledConstants(ks=0.3)}
+
+
+@pytest.mark.parametrize("name", JAM_PLANTS)
+def test_a_2_s_jam_overshoots_at_most_10_degrees_after_release(name):
+    overshoot, estimate = jam_overshoot(JAM_PLANTS[name])
+    assert overshoot <= 10.0 and estimate <= ds.robot.INPUT_ERROR_LIMIT + 1e-12, (overshoot, estimate)
+
+
+def test_the_jam_metric_sees_the_unbounded_estimate():
+    """Without the bound (input_error_limit = max_voltage) the estimate winds up to 12 V and the
+    module overshoots by tens of degrees: the metric catches what the bound fixes."""
+    overshoot, estimate = jam_overshoot(JAM_PLANTS["paper"], input_error_limit=12.0)
+    assert overshoot > 45.0 and estimate > 11.0, (overshoot, estimate)
+
+
+KNOCK = math.radians(30.0)
+
+
+def knock_overshoot(truth, *, disable, knock=KNOCK, wheel=0.0, off=1.0):
+    """% of the knock past the goal after the module, holding its goal, was knocked while disabled
+    and enabled again; disable=False: update() kept running while the motors were off (the bug)."""
+    controller, step, sensor = controller_against(truth)
+    w = wheel * PAPER.free_speed()
+    x = np.array([w, -w, 0.0])
+    controller.enable(sensor(x))
+    controller.set_goal(0.0, w)
+    for _ in range(100):
+        x = step(x, controller.update(sensor(x), enabled=True))
+    x = x + np.array([0.0, 0.0, knock])
+    for _ in range(int(round(off / 0.02))):
+        u = controller.update(sensor(x), enabled=False) if disable else controller.update(sensor(x))
+        assert not disable or (u == 0.0).all()
+        x = step(x, np.zeros(2))  # the motors are off: the module coasts
+    start, thetas = x[2], []
+    for _ in range(150):
+        x = step(x, controller.update(sensor(x), enabled=True))
+        thetas.append(x[2])
+    return 100 * max(0.0, -min(thetas)) / start
+
+
+@pytest.mark.parametrize("name", JAM_PLANTS)
+@pytest.mark.parametrize("wheel", [0.0, 0.25])
+def test_enabling_after_a_30_degree_knock_overshoots_at_most_5_percent(name, wheel):
+    assert knock_overshoot(JAM_PLANTS[name], disable=True, wheel=wheel) <= 5.0
+
+
+def test_the_knock_metric_sees_a_controller_left_running_while_disabled():
+    assert knock_overshoot(JAM_PLANTS["paper"], disable=False) > 15.0
+
+
+def test_while_disabled_the_controller_neither_integrates_nor_drives():
+    controller, _, _ = controller_against(JAM_PLANTS["paper"])
+    assert not controller.enabled and (controller.update([0.0, 0.0, 1.0]) == 0.0).all()  # it starts disabled
+    controller.enable([0.0, 0.0, 0.0])
+    controller.set_goal(1.0, 0.0)
+    assert np.abs(controller.update([0.0, 0.0, 0.0])).max() > 1.0
+    controller.disable()
+    xhat, r = controller.kalman.xhat.copy(), controller.r.copy()
+    for _ in range(50):
+        assert (controller.update([5.0, 5.0, 0.3]) == 0.0).all()
+    assert (controller.kalman.xhat == xhat).all() and (controller.r == r).all()
+    controller.update([0.0, 0.0, 0.3], enabled=True)  # the rising edge resets from the measurement
+    assert controller.enabled and controller.kalman.xhat[2] == pytest.approx(0.3, abs=0.1)
+    assert np.abs(controller.input_error).max() < 0.05 and controller.requested == (1.0, 0.0)
+    controller.update([0.0, 0.0, 0.3], enabled=False)
+    assert not controller.enabled
+
+
+def test_a_non_finite_goal_is_refused_and_the_last_goal_kept():
+    """Issue 27: set_goal(nan, 0) gave NaN volts. Now it is refused with nothing changed."""
+    controller, step, sensor = controller_against(JAM_PLANTS["paper"])
+    x = np.zeros(3)
+    controller.enable(x)
+    controller.set_goal(1.0, 0.0)
+    goal = (controller.goal.position, controller.wheel_speed, controller.requested)
+    for bad, match in (((math.nan, 0.0), "non-finite"), ((1.0, math.inf), "non-finite"),
+                       ((1.0, 1e4), "free speed")):  # 1e4: a wheel speed in rpm
+        with pytest.raises(ValueError, match=match):
+            controller.set_goal(*bad)
+        assert (controller.goal.position, controller.wheel_speed, controller.requested) == goal
+    for _ in range(100):
+        u = controller.update(sensor(x))
+        assert np.isfinite(u).all()
+        x = step(x, u)
+    assert x[2] == pytest.approx(1.0, abs=0.02)
+
+
+@pytest.mark.parametrize("bad, why", [([math.nan, 0.0, 0.0], "not finite"),
+                                      ([5000.0, 0.0, 0.0], "free speed")])  # 5000: rpm, not rad/s
+def test_a_refused_measurement_holds_the_last_output_then_gives_zero_volts(bad, why):
+    controller, _, _ = controller_against(JAM_PLANTS["paper"])
+    controller.enable([0.0, 0.0, 0.0])
+    controller.set_goal(1.0, 0.0)
+    last = controller.update([0.0, 0.0, 0.0])
+    xhat = controller.kalman.xhat.copy()
+    held = [controller.update(bad) for _ in range(8)]
+    assert why in controller.fault and (controller.kalman.xhat == xhat).all()
+    assert all((u == last).all() for u in held[:4]) and all((u == 0.0).all() for u in held[4:])
+    u = controller.update([0.0, 0.0, 0.5])  # a good measurement: restarted from it, to the goal
+    assert controller.fault is None and np.isfinite(u).all()
+    assert controller.kalman.xhat[2] == pytest.approx(0.5, abs=0.1)
+    with pytest.raises(ValueError, match="shape"):
+        controller.update([0.0, 0.0])
+
+
+def test_the_header_states_the_safe_use_the_bound_and_the_noise():
+    header = python_code().split("import math")[0]
+    for piece in ("starts disabled", "reset on enable", "bounded to +-1.5 V per motor",
+                  "rad/s (not rot/s", "sensor noise", "(1.0, 1.0, 0.01)"):
+        assert piece in header, piece
+
+
+IDENTIFIED = ds.CoupledConstants(kv=0.0235, ka_common=0.0006, ka_differential=0.0021, turn_ratio=1 / 28, ks=0.1)
+
+
+def test_the_exports_take_an_identified_coupled_model():
+    """A CoupledConstants (as notebook 10 identifies it) goes into both exports; the code carries
+    the coupled plant's gains and the steering mode's K_a."""
+    plant = ds.coupled_plant_model(IDENTIFIED)
+    namespace = load(IDENTIFIED, ds.IMPROVED_DESIGN)
+    assert_close(namespace["A"], plant.A) and assert_close(namespace["B"], plant.B)
+    assert namespace["KA"] == IDENTIFIED.ka_common
+    controller = namespace["DiffSwerveModuleController"]()
+    assert_close(controller.lqr.K(), ds.IMPROVED_DESIGN.lqr(plant).K)
+    assert_close(namespace["FILTER_K"], ds.IMPROVED_DESIGN.kalman(plant).K)
+    header = python_code(IDENTIFIED).split("import math")[0]
+    assert "ka_differential = 0.0021" in header and "coupled_plant_model" in header and "NOT verified" in header
+    assert "KalmanFilter<N5, N2, N3>" in java_code(IDENTIFIED)
+    with pytest.raises(TypeError, match="ModuleConstants or a CoupledConstants"):
+        python_code("paper")
+
+
+def test_the_coupled_export_settles_on_its_own_module():
+    """The code generated for the identified model turns its own (friction) module 90 degrees."""
+    controller, step, sensor = controller_against(IDENTIFIED, constants=IDENTIFIED)
+    x = np.zeros(3)
+    controller.enable(sensor(x))
+    controller.set_goal(math.pi / 2, 0.0)
+    thetas = []
+    for _ in range(150):
+        x = step(x, controller.update(sensor(x)))
+        thetas.append(x[2])
+    assert abs(thetas[-1] - math.pi / 2) < 0.02 * math.pi / 2 and max(thetas) < 1.2 * math.pi / 2

@@ -12,6 +12,10 @@ public class Matrix<R extends Num, C extends Num> {
     throw new UnsupportedOperationException("stub");
   }
 
+  public void set(int row, int col, double value) {
+    throw new UnsupportedOperationException("stub");
+  }
+
   public <R2 extends Num, C2 extends Num> Matrix<R2, C2> block(
       Nat<R2> height, Nat<C2> width, int startingRow, int startingCol) {
     throw new UnsupportedOperationException("stub");
