@@ -25,7 +25,7 @@ from .analysis import (
     stability,
 )
 from .coupled import CoupledConstants, FrictionPlant, coupled_plant_model
-from .design import FIRST_IMPROVED_DESIGN, IMPROVED_DESIGN, PAPER_DESIGN, Design
+from .design import FIRST_IMPROVED_DESIGN, IMPROVED_DESIGN, PAPER_DESIGN, SECOND_IMPROVED_DESIGN, Design
 from .envelope import TurnEnvelope, settling_band, turn_envelope
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter, discretize_aq, discretize_r
@@ -79,6 +79,6 @@ __all__ = [
     "PHASE_ENDS", "plant_model", "PlantInversionFeedforward", "print_versions", "printing", "profiled_turn", "rmse",
     "settling_band", "settling_time", "simulate", "SimulationResult", "Stability", "stability", "STATE_NAMES",
     "STATE_UNITS", "StateSpaceLoop", "step_response", "time_optimal_turn", "turn_envelope", "turn_summary",
-    "TurnEnvelope", "TurnPlan", "TurnSummary", "FIRST_IMPROVED_DESIGN", "UNCERTAINTY",
+    "TurnEnvelope", "TurnPlan", "TurnSummary", "FIRST_IMPROVED_DESIGN", "SECOND_IMPROVED_DESIGN", "UNCERTAINTY",
     "RobustStability", "UncertaintySet", "loop_radii", "robust", "robust_stability"
 ]

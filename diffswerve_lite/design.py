@@ -1,6 +1,7 @@
 """A controller design: everything the section 4 loop is built from, in one validated object.
 
-The paper's design (sections 4.2-4.3) is ``PAPER_DESIGN``; notebook 07's is ``IMPROVED_DESIGN``.
+The paper's design (sections 4.2-4.3) is ``PAPER_DESIGN``; notebook 07's is ``IMPROVED_DESIGN``
+(its predecessors, for comparison: ``SECOND_IMPROVED_DESIGN`` and ``FIRST_IMPROVED_DESIGN``).
 A design is what a team chooses and puts on the robot. The scenario it is tried in (the true
 plant, the start state, noise trials and seed, a measurement delay) is given to ``simulate``.
 """
@@ -248,18 +249,27 @@ class Design:
 
 PAPER_DESIGN = Design()  # sections 4.2-4.3 as the paper gives them, in WPILib's loop
 
-# Notebooks 07-08: tolerances that weigh theta much more (velocities 10x looser, theta 5x
-# tighter than the paper's), feedback on the current reference, and a slow input-error
-# estimate: the filter is told that the velocity measurements are noisy (meas_std 1 rad/s, a
-# continuous density as WPILib takes it: R_d = 1^2 / dt, 7 rad/s per sample at 20 ms; a CAN
-# velocity's quantization and age justify distrust, not that number) and that the input error
-# drifts slowly (0.1 V per sqrt(s)), so it leans on the model and its gains stay low (velocity
-# gain about 0.08). simulate's sensors default to meas_std per sample (pass sensor_std to vary).
-# Checked over diffswerve_lite.robust.UNCERTAINTY: stable on every plant of the grid (eigenvalues),
-# and the 90 degree turn settles at every corner with friction, saturation and noise
-# (tests/test_robust.py). The first version (input_error_std=(5, 5), the paper's meas_std) had a
-# velocity gain of 0.99994 and became unstable with one mode's K_a 22 % low or a measurement
-# 8.5 ms old (notebook 08).
-IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", meas_std=(1.0, 1.0, 0.01),
-                         input_error_std=(0.1, 0.1))
+# Notebooks 07-08: tolerances that weigh theta much more (velocities 30x looser, theta 5x tighter
+# than the paper's), feedback on the current reference, and a slow input-error estimate: the
+# filter is told that the velocity measurements are noisy (meas_std 1 rad/s, a continuous density
+# as WPILib takes it: R_d = 1^2 / dt, 7 rad/s per sample at 20 ms; a CAN velocity's quantization
+# and age justify distrust, not that number) and that the input error drifts slowly (0.3 V per
+# sqrt(s)), so it leans on the model and its gains stay low. simulate's sensors default to
+# meas_std per sample (pass sensor_std to vary).
+# Chosen over diffswerve_lite.robust.UNCERTAINTY (issue 26's independent retune; the candidates and
+# their figures are in tests/test_robust.py and notebook 08): stable on every plant of the
+# 9 x 9 x 3 x 3 grid (worst radius 0.958), and the 90 degree turn settles at every corner with
+# friction, saturation and noise, the worst in 1.66 s with 26 % overshoot (SECOND_IMPROVED_DESIGN:
+# 2.34 s, 43 %), nominal unchanged (0.18 s), a steady input error on the wheel cleared in 0.3 s
+# (0.8 s). Its price: turn_ratio 20 % low settles in 1.1 s (0.6 s), the wheel speed jitters
+# 1.1 rad/s at the end (0.5). Rejected: x_max 0.2 with input_error_std 0.5 (1.60 s, 16 %; a friction
+# hunt where steering is light and K_s 0.3 V), meas_std 0.5 (at a cliff: input_error_std 0.4 or
+# meas_std 0.4 is unstable on the set).
+# SECOND_IMPROVED_DESIGN (x_max 1 rad/s, input_error_std 0.1) shipped before; the first version
+# (input_error_std=(5, 5), the paper's meas_std) had a velocity gain of 0.99994 and became
+# unstable with one mode's K_a 22 % low or a measurement 8.5 ms old (notebook 08).
+IMPROVED_DESIGN = Design(x_max=(0.3, 0.3, 0.002), feedback_reference="current", meas_std=(1.0, 1.0, 0.01),
+                         input_error_std=(0.3, 0.3))
+SECOND_IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", meas_std=(1.0, 1.0, 0.01),
+                                input_error_std=(0.1, 0.1))
 FIRST_IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", input_error_std=(5.0, 5.0))

@@ -10,6 +10,13 @@ steady-state filter written with numpy (the gain WPILib's filter starts with and
 Java code uses KalmanFilter<N5, N2, N3>. The robotpy version is executed by the tests, against
 our loop and against wrong models; the Java version mirrors it line for line.
 
+The generated controller is safe to enable: it starts disabled, restarts its estimate from the
+measurement on enable (``update(y, enabled)`` or ``enable(y)`` / ``disable()``), gives 0 V and
+integrates nothing while disabled, bounds the input-error estimate (``INPUT_ERROR_LIMIT``), and
+refuses non-finite or implausible goals and measurements (motor rad/s, checked against the free
+speed 12/kv). ``constants`` may be the paper's ``ModuleConstants`` or an identified
+``CoupledConstants`` (the design is then built on ``coupled_plant_model``).
+
 Both also carry the SysId routine for the two modes (robotpy ``DiffSwerveSysId`` with a pluggable
 log sink, ``WpilibSysIdLog`` on the robot; Java ``DiffSwerveModuleController.SysId``): quasistatic
 ramps and dynamic steps, the same voltage on both motors for the common mode and opposite
@@ -45,26 +52,27 @@ CLAIMS = (
     "Verified by diffswerve-lite (tests/test_robot.py, tests/test_robust.py) for the paper's",
     "constants at 20 ms, over this uncertainty set (diffswerve_lite.robust.UNCERTAINTY): each mode's",
     "K_a 0.3 to 3 times the model's, K_v 0.8 to 1.2 times, K_s 0 to 0.3 V, measurements 0 to 1 loop",
-    "period old, with Gaussian sensor noise of standard deviation "
-    f"{IMPROVED_DESIGN.meas_std} (rad/s, rad/s, rad) per sample",
-    "(the design's meas_std), the module a coupled friction plant (diffswerve_lite.FrictionPlant).",
+    "period old; the module a coupled friction plant (diffswerve_lite.FrictionPlant), with Gaussian",
+    f"sensor noise of standard deviation {IMPROVED_DESIGN.meas_std} (rad/s, rad/s, rad) per sample",
+    "(the design's meas_std).",
     "- Safe to enable: steering jammed for 2 s, then released: at most 10 degrees past the goal",
-    "  (the input-error bound; unbounded, it winds up to 12 V and overshoots by about 70 degrees).",
-    "  Knocked 30 degrees while disabled, then enabled: at most 5 % overshoot (reset on enable).",
+    "  (the input-error bound: unbounded, the estimate winds up to 12 V and overshoots by 17 to 35",
+    "  degrees). Knocked 30 degrees while disabled, then enabled: at most 5 % overshoot.",
     "- The linear loop is stable on every plant of a 9 x 9 x 3 x 3 grid of that set (eigenvalues).",
     "- This code, 90 degree turns at 0 and 25 % of free speed, 3 s, with noise, saturation and",
     "  friction, at every corner of the set: the turn settles (theta in its 2 % band, both mode",
-    "  speeds within 10 rad/s, the input steady and below the limit) within 2.5 s, with no limit",
-    "  cycle, and the wheel ends within 1 rad/s of its speed. Where steering is 3x heavier than",
-    "  the model the reference asks for more than 12 V can give: up to 45 % overshoot there.",
+    "  speeds within 10 rad/s, the input steady and below the limit) within 1.3 s, with no limit",
+    "  cycle, and the wheel ends within 1.2 rad/s of its speed. Where steering is 3x heavier than",
+    "  the model a lightly damped loop mode (1.6 Hz, damping ratio 0.2) overshoots: up to 30 %",
+    "  there. Not the 12 V limit: a reference planned on that module's own K_a overshoots as much.",
     "- kv or ka 20 % off, or one motor's kv 20 % off: the turn settles within 1.0 s, the wheel",
     "  ends within 1 rad/s of its speed and theta within 0.01 rad of the target.",
     "- turn_ratio 20 % off: the input-error estimate cannot fix it (it is not an input error):",
-    "  the turn settles within 1.0 s, with up to 20 % overshoot.",
+    "  the turn settles within 1.2 s, with up to 20 % overshoot.",
     "- Without the input-error state (input_error_std=None), kv 20 % off leaves the wheel",
     "  15 to 35 rad/s off its speed at 25 % of free speed.",
     "- Not verified: a measurement more than one loop period old, or other constants: regenerate",
-    "  with your own and check them with diffswerve_lite.robust.robust_stability.",
+    "  with your own and check them with diffswerve_lite.robust.robust_stability and retune.",
 )
 
 
@@ -101,8 +109,8 @@ def header_claims(constants: ModuleConstants | CoupledConstants, design: Design,
             *described,
             f"Eigenvalue check at generation, a 5 x 5 x 3 x 3 grid of that set: worst spectral radius "
             f"{report.worst_radius:.3f},", f"{verdict}.",
-            "Friction, saturation and noise were not simulated: run diffswerve_lite's nonlinear checks",
-            "(notebook 08) on this design before you trust it on a robot.")
+            "Friction, saturation and noise were not simulated: diffswerve_lite.robust.retune(constants, design)",
+            "runs nonlinear turns at the set's worst corners; run it before you trust this on a robot.")
 
 
 def _template(name: str) -> Template:

@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _checks
-from .coupled import CoupledConstants
+from .coupled import CoupledConstants, FrictionPlant
 from .design import Design, model_plant
 from .latency import loop_matrices
 from .loop import MAX_DELAY_STEPS, delay_in_steps
@@ -326,3 +326,226 @@ def robust_stability(model: ModuleConstants | CoupledConstants, design: Design,
                            worst_case={name: float(values[worst]) for name, values in grid.items()},
                            stable_share=float(np.mean(radii < 1.0)), nominal_radius=nominal)
 
+
+
+# Measured on a 2-core machine shared with other jobs: one candidate's eigenvalue check (its loop
+# built twice, a 3 x 3 x 3 x 3 grid and the 16 linear corners), and one sample of a one-trial
+# friction simulation (loop, friction step, noise). retune's cost estimate, checked against
+# _checks.MAX_SECONDS before anything runs.
+RETUNE_RADIUS_SECONDS = 0.3
+FRICTION_STEP_SECONDS = 1.5e-3
+RETUNE_HOLD = 2.5  # s the turn is held after its profile: the runs are about 2.7 s
+
+
+@dataclass(frozen=True)
+class RetuneCandidate:
+    """One design ``retune`` tried: its eigenvalue check and its nonlinear turns.
+
+    Parameters
+    ----------
+    design : Design
+        The candidate.
+    worst_radius : float
+        The largest spectral radius on the grid (below 1: stable on all of it).
+    nominal_settling : float
+        s, the turn on the model itself (every band; inf: not settled).
+    worst_settling : float
+        s, the worst of the corners run (inf: one did not settle, or the loop is unstable on
+        the grid and no corner was run).
+    worst_overshoot : float
+        %, the worst of the corners run (inf when none was run).
+    """
+
+    design: Design
+    worst_radius: float
+    nominal_settling: float
+    worst_settling: float
+    worst_overshoot: float
+
+    @property
+    def passes(self) -> bool:
+        """Stable on the whole grid and settled at every corner run."""
+        return self.worst_radius < 1.0 and np.isfinite(self.worst_settling)
+
+
+@dataclass(frozen=True)
+class Retune:
+    """What ``retune`` found: every candidate, the best one, and which setting to change.
+
+    Parameters
+    ----------
+    base : Design
+        The design retune started from (the first candidate).
+    candidates : tuple of RetuneCandidate
+        Every design tried, the base first.
+    corners : tuple of dict
+        The corners of the set the nonlinear turns ran at (the worst by eigenvalues, each
+        with the lowest and the highest K_s).
+    """
+
+    base: Design
+    candidates: tuple
+    corners: tuple
+
+    @property
+    def best(self) -> RetuneCandidate | None:
+        """The passing candidate with the shortest worst-corner settling (then nominal), or None."""
+        passing = [c for c in self.candidates if c.passes]
+        return min(passing, key=lambda c: (c.worst_settling, c.nominal_settling)) if passing else None
+
+    def advice(self) -> str:
+        """Which setting to change, in one sentence.
+
+        Returns
+        -------
+        str
+            The changed fields of the best candidate, or why there is none.
+        """
+        best = self.best
+        if best is None:
+            return ("no candidate is stable on the whole set and settles at its worst corners: widen the search "
+                    "(lower velocity tolerances, slower input_error_std, larger meas_std) or narrow the set")
+        if best.design == self.base:
+            return "the design is already the best of those tried: keep it"
+        changes = [f"{name} from {getattr(self.base, name)} to {getattr(best.design, name)}"
+                   for name in ("x_max", "input_error_std", "meas_std")
+                   if getattr(self.base, name) != getattr(best.design, name)]
+        return "change " + " and ".join(changes) + (f": worst corner {best.worst_settling:.2f} s, "
+                                                    f"worst radius {best.worst_radius:.3f}")
+
+    def table(self) -> str:
+        """The trade-off, one candidate per row.
+
+        Returns
+        -------
+        str
+            Velocity tolerance, input_error_std, velocity meas_std, nominal and worst-corner
+            settling, worst overshoot, worst radius; the best row marked.
+        """
+        rows = [f"{'x_max v':>8s} {'e std':>6s} {'meas v':>6s} {'nominal':>8s} {'worst':>7s} {'over':>7s} "
+                f"{'radius':>7s}"]
+        best = self.best
+        for c in self.candidates:
+            error = "none" if c.design.input_error_std is None else f"{c.design.input_error_std[0]:g}"
+            rows.append(f"{c.design.x_max[0]:8g} {error:>6s} {c.design.meas_std[0]:6g} {c.nominal_settling:7.2f}s "
+                        f"{c.worst_settling:6.2f}s {c.worst_overshoot:6.1f}% {c.worst_radius:7.3f}"
+                        + ("  <- best" if c is best else ""))
+        return "\n".join(rows)
+
+    def __str__(self) -> str:
+        return self.table() + "\n" + self.advice()
+
+
+def _positive_values(value, name: str) -> tuple:
+    values = _checks.sequence(value, name)
+    checked = tuple(_checks.positive_scalar(v, name) for v in values)
+    if not checked:
+        raise ValueError(f"{name} must hold at least one positive number")
+    return checked
+
+
+def retune(model: ModuleConstants | CoupledConstants, design: Design | None = None,
+           uncertainty: UncertaintySet = UNCERTAINTY, *, velocity_tolerances: tuple = (0.3, 1.0),
+           input_error_stds: tuple = (0.1, 0.3), velocity_meas_stds: tuple = (0.5, 1.0), points: int = 3,
+           corners: int = 1, angle: float = np.pi / 2) -> Retune:
+    """Search x_max, input_error_std and meas_std for a design robust on ``model``'s set.
+
+    Each candidate is ``design`` with its velocity tolerances (x_max[0:2]), input_error_std
+    (both motors) and velocity meas_std (meas_std[0:2]) taken from the three tuples (theta's
+    tolerance and noise kept), the base design first. For each: the eigenvalue check
+    (``robust_stability`` on a ``points`` grid) and, if it is stable, a 90 degree turn from rest
+    (``exponential_turn``, the robot code's reference, on the model's steering K_a, held
+    RETUNE_HOLD s, the coupled ``FrictionPlant``, one noise
+    trial with the base design's meas_std as the sensors, the settled-turn metric
+    ``turn_summary``) on the model and at the ``corners`` linear corners of the set with the
+    largest radius, each with the set's lowest and highest K_s. The cost is estimated first and
+    refused beyond ``_checks.MAX_SECONDS``.
+
+    Parameters
+    ----------
+    model : ModuleConstants or CoupledConstants
+        The constants the design is built on (the set is centred on them).
+    design : Design, optional
+        The base design; ``IMPROVED_DESIGN`` when None. ``feedback_reference`` and the rest are kept.
+    uncertainty : UncertaintySet
+        The family of true modules.
+    velocity_tolerances : tuple of float
+        x_max[0] = x_max[1] values to try, rad/s.
+    input_error_stds : tuple of float
+        input_error_std values to try (both motors), V per sqrt(s).
+    velocity_meas_stds : tuple of float
+        meas_std[0] = meas_std[1] values to try, rad/s.
+    points : int
+        Points per K_a axis of the eigenvalue grid.
+    corners : int
+        How many of the 16 linear corners (worst radius first) get nonlinear turns, 1 to 16.
+    angle : float
+        The turn, rad.
+
+    Returns
+    -------
+    Retune
+        The candidates, the best, the advice (``str(result)`` prints the table and the advice).
+
+    Raises
+    ------
+    TypeError
+        If design is not a Design or uncertainty not an UncertaintySet.
+    ValueError
+        If a value is not positive, points or corners is out of range, or the search would
+        take longer than ``_checks.MAX_SECONDS``.
+    """
+    from .design import IMPROVED_DESIGN  # the default
+    from .simulation import simulate, turn_summary
+    from .turning import exponential_turn
+    base = IMPROVED_DESIGN if design is None else design
+    if not isinstance(base, Design):
+        raise TypeError(f"design must be a Design, got {type(base).__name__}")
+    if not isinstance(uncertainty, UncertaintySet):
+        raise TypeError(f"uncertainty must be an UncertaintySet, got {type(uncertainty).__name__}")
+    coupled = as_coupled(model)
+    tolerances = _positive_values(velocity_tolerances, "velocity_tolerances")
+    errors = _positive_values(input_error_stds, "input_error_stds")
+    noises = _positive_values(velocity_meas_stds, "velocity_meas_stds")
+    points = _checks.count(points, "points", 2, "an integer from 2 to 50", 50)
+    corners = _checks.count(corners, "corners", 1, "an integer from 1 to 16", 16)
+    angle = _checks.finite_scalar(angle, "angle")
+    if angle == 0.0:
+        raise ValueError("angle must be nonzero")
+    designs = [base] + [base.replace(x_max=(v, v, base.x_max[2]), input_error_std=(e, e),
+                                     meas_std=(m, m, base.meas_std[2]))
+                        for v, e, m in itertools.product(tolerances, errors, noises)]
+    designs = list(dict.fromkeys(designs))  # the base once
+    reference = exponential_turn(ModuleConstants(kv=coupled.kv, ka=coupled.ka_common, turn_ratio=coupled.turn_ratio),
+                                 base.dt, angle, hold=RETUNE_HOLD)
+    runs = 1 + 2 * corners
+    _checks.affordable(len(designs) * (RETUNE_RADIUS_SECONDS * (points / 3) ** 2
+                                       + runs * len(reference) * FRICTION_STEP_SECONDS), 0.0,
+                       f"retune of {len(designs)} candidates with {runs} turns each",
+                       "try fewer values or fewer corners")
+    plant = model_plant(model)
+    linear = {"ka_common": uncertainty.ka_common, "ka_differential": uncertainty.ka_differential,
+              "kv": uncertainty.kv, "measurement_age_steps": uncertainty.measurement_age_steps}
+    linear_corners = [dict(zip(linear, values)) for values in itertools.product(*linear.values())]
+    results, ran = [], []
+    for candidate in designs:
+        report = robust_stability(model, candidate, uncertainty, points=points)
+        if not report.stable:
+            results.append(RetuneCandidate(candidate, report.worst_radius, np.inf, np.inf, np.inf))
+            continue
+        radii = loop_radii(model, candidate, **{k: np.array([c[k] for c in linear_corners]) for k in linear})
+        worst = [linear_corners[i] for i in np.argsort(-radii, kind="stable")[:corners]]
+        scenarios = [dict(ka_common=1.0, ka_differential=1.0, kv=1.0, ks=coupled.ks, measurement_age_steps=0.0)]
+        scenarios += [{**c, "ks": ks} for c in worst for ks in uncertainty.ks]
+        summaries = []
+        for scenario in scenarios:
+            truth = true_constants(model, ka_common=scenario["ka_common"], ka_differential=scenario["ka_differential"],
+                                   kv=scenario["kv"], ks=scenario["ks"])
+            run = simulate(plant, reference, candidate, true_plant=FrictionPlant(truth), sensor_std=base.meas_std,
+                           measurement_delay=scenario["measurement_age_steps"] * candidate.dt)
+            summaries.append(turn_summary(run, angle))
+        ran.extend(s for s in scenarios[1:] if s not in ran)
+        results.append(RetuneCandidate(candidate, report.worst_radius, summaries[0].settling_time,
+                                       max(s.settling_time for s in summaries[1:]),
+                                       max(s.overshoot for s in summaries[1:])))
+    return Retune(base=base, candidates=tuple(results), corners=tuple(ran))

@@ -63,7 +63,8 @@ def test_stability_boundaries():
     assert max_stable_delay(PLANT, VARIANTS["lqr_compensated"]) == 0.0
     assert max_stable_delay(PLANT, VARIANTS["delay_aware"], max_delay=0.4) == pytest.approx(0.4)
     assert max_stable_delay(PLANT, ds.FIRST_IMPROVED_DESIGN.replace(dt=0.005)) == 0.0
-    assert max_stable_delay(PLANT, ds.IMPROVED_DESIGN) == pytest.approx(5 * 0.02)
+    assert max_stable_delay(PLANT, ds.IMPROVED_DESIGN) == pytest.approx(4 * 0.02)  # issue 26's retune
+    assert max_stable_delay(PLANT, ds.SECOND_IMPROVED_DESIGN) == pytest.approx(5 * 0.02)  # the one before
     assert max_stable_delay(PLANT, ds.PAPER_DESIGN) == pytest.approx(0.2)
     # None: not even an up-to-date measurement is stable (the first improved design on a module whose
     # K_a is 30 % below the model's: issue 17).

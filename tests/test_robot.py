@@ -145,13 +145,14 @@ def test_header_claim_the_linear_loop_is_stable_over_the_set():
 
 @pytest.mark.parametrize("fraction", [0.0, 0.25])
 def test_header_claim_every_corner_of_the_set_settles(fraction):
-    assert "within 2.5 s, with no limit cycle" in CLAIMED and "up to 45 % overshoot" in CLAIMED
+    assert "within 1.3 s, with no limit cycle" in CLAIMED and "overshoots: up to 30 % there" in CLAIMED
+    assert "within 1.2 rad/s of its speed" in CLAIMED
     for corner in ds.robust.UNCERTAINTY.corners():
         truth = ds.robust.true_constants(PAPER, ka_common=corner["ka_common"],
                                          ka_differential=corner["ka_differential"], kv=corner["kv"], ks=corner["ks"])
         _, summary = run(PAPER, ds.IMPROVED_DESIGN, truth, fraction, trials=1, age=corner["measurement_age_steps"])
-        assert summary.settled and summary.settling_time <= 2.5, (corner, summary)
-        assert summary.final_wheel_speed_error <= 1.0 and summary.overshoot <= 45.0, (corner, summary)
+        assert summary.settled and summary.settling_time <= 1.3, (corner, summary)  # 1.18 s measured
+        assert summary.final_wheel_speed_error <= 1.2 and summary.overshoot <= 30.0, (corner, summary)  # 1.10, 25.8
 
 
 @pytest.mark.parametrize("name, true_plant", INPUT_ERRORS, ids=[n for n, _ in INPUT_ERRORS])
@@ -166,9 +167,9 @@ def test_header_claim_input_errors_are_fixed(name, true_plant, fraction):
 @pytest.mark.parametrize("factor", [1.2, 0.8])
 @pytest.mark.parametrize("fraction", [0.0, 0.25])
 def test_header_claim_turn_ratio_is_not_fixed(factor, fraction):
-    assert "the turn settles within 1.0 s, with up to 20 % overshoot" in CLAIMED
+    assert "the turn settles within 1.2 s, with up to 20 % overshoot" in CLAIMED
     _, summary = run(PAPER, ds.IMPROVED_DESIGN, wrong("turn_ratio", factor), fraction)
-    assert summary.settling_time <= 1.0 and summary.overshoot <= 20.0, summary
+    assert summary.settling_time <= 1.2 and summary.overshoot <= 20.0, summary  # 1.10 s, 18.0 % measured
 
 
 def test_header_claim_without_the_input_error_state():
@@ -197,7 +198,7 @@ def test_java_code_mirrors_the_python_code():
                   "new LinearPlantInversionFeedforward<>", "ExponentialProfile.Constraints.fromCharacteristics",
                   "desaturateInputVector", "lqr.calculate(xhat, r)", ".minus(inputError())",
                   "kalman.getXhat().block(Nat.N2(), Nat.N1(), 3, 0)",
-                  "VecBuilder.fill(1.0, 1.0, 0.002)", "VecBuilder.fill(0.1, 0.1, 0.1, 0.1, 0.1)"):
+                  "VecBuilder.fill(0.3, 0.3, 0.002)", "VecBuilder.fill(0.1, 0.1, 0.1, 0.3, 0.3)"):
         assert piece in java, piece
     assert java.count("{") == java.count("}") and "$" not in java
     plain = java_code(design=ds.IMPROVED_DESIGN.replace(input_error_std=None))
@@ -312,7 +313,8 @@ def jam_overshoot(truth, jam=2.0, after=3.0, **code):
     return math.degrees(max(thetas) - math.pi / 2), max(estimates)
 
 
-JAM_PLANTS = {"paper": ds.CoupledConstants(), "ks_0.3": ds.CoupledConstants(ks=0.3)}
+JAM_PLANTS = {"paper": ds.CoupledConstants(), "ks_0.3": ds.CoupledConstants(ks=0.3),
+              "heavy_steering": ds.robust.true_constants(PAPER, ka_common=3.0, ks=0.3)}
 
 
 @pytest.mark.parametrize("name", JAM_PLANTS)
@@ -321,20 +323,24 @@ def test_a_2_s_jam_overshoots_at_most_10_degrees_after_release(name):
     assert overshoot <= 10.0 and estimate <= ds.robot.INPUT_ERROR_LIMIT + 1e-12, (overshoot, estimate)
 
 
-def test_the_jam_metric_sees_the_unbounded_estimate():
+@pytest.mark.parametrize("design, unbounded, bounded", [(ds.IMPROVED_DESIGN, 15.0, 1.0),
+                                                       (ds.SECOND_IMPROVED_DESIGN, 60.0, 7.0)])
+def test_the_jam_metric_sees_the_unbounded_estimate(design, unbounded, bounded):
     """Without the bound (input_error_limit = max_voltage) the estimate winds up to 12 V and the
-    module overshoots by tens of degrees: the metric catches what the bound fixes."""
-    overshoot, estimate = jam_overshoot(JAM_PLANTS["paper"], input_error_limit=12.0)
-    assert overshoot > 45.0 and estimate > 11.0, (overshoot, estimate)
+    module overshoots: 17 degrees with the shipped design, 70 with the previous one (issue 26
+    measured 77); the metric catches what the bound fixes (0.2 and 5.8 degrees with it)."""
+    overshoot, estimate = jam_overshoot(JAM_PLANTS["paper"], design=design, input_error_limit=12.0)
+    assert overshoot > unbounded and estimate > 11.0, (overshoot, estimate)
+    assert jam_overshoot(JAM_PLANTS["paper"], design=design)[0] < bounded
 
 
 KNOCK = math.radians(30.0)
 
 
-def knock_overshoot(truth, *, disable, knock=KNOCK, wheel=0.0, off=1.0):
+def knock_overshoot(truth, *, disable, design=ds.IMPROVED_DESIGN, knock=KNOCK, wheel=0.0, off=1.0):
     """% of the knock past the goal after the module, holding its goal, was knocked while disabled
     and enabled again; disable=False: update() kept running while the motors were off (the bug)."""
-    controller, step, sensor = controller_against(truth)
+    controller, step, sensor = controller_against(truth, design=design)
     w = wheel * PAPER.free_speed()
     x = np.array([w, -w, 0.0])
     controller.enable(sensor(x))
@@ -353,14 +359,50 @@ def knock_overshoot(truth, *, disable, knock=KNOCK, wheel=0.0, off=1.0):
     return 100 * max(0.0, -min(thetas)) / start
 
 
-@pytest.mark.parametrize("name", JAM_PLANTS)
+@pytest.mark.parametrize("name", ["paper", "ks_0.3"])
 @pytest.mark.parametrize("wheel", [0.0, 0.25])
 def test_enabling_after_a_30_degree_knock_overshoots_at_most_5_percent(name, wheel):
     assert knock_overshoot(JAM_PLANTS[name], disable=True, wheel=wheel) <= 5.0
 
 
+def fresh_turn_overshoot(truth, angle=-KNOCK):
+    """% past the goal of an ordinary turn by ``angle`` from rest, enabled there."""
+    controller, step, sensor = controller_against(truth)
+    x = np.zeros(3)
+    controller.enable(sensor(x))
+    controller.set_goal(angle, 0.0)
+    thetas = []
+    for _ in range(150):
+        x = step(x, controller.update(sensor(x)))
+        thetas.append(x[2])
+    return 100 * max(0.0, -min(thetas) / abs(angle) - 1.0)
+
+
+def test_enabling_after_a_knock_on_heavy_steering_is_an_ordinary_turn():
+    """Where steering is 3x heavier than the model the design's loop mode overshoots any turn (7 %
+    for 30 degrees); enabling after the knock, with the reset, is no worse than that ordinary turn."""
+    heavy = JAM_PLANTS["heavy_steering"]
+    ordinary = fresh_turn_overshoot(heavy)
+    assert knock_overshoot(heavy, disable=True) <= ordinary + 1.0, ordinary
+    assert knock_overshoot(heavy, disable=False, design=ds.SECOND_IMPROVED_DESIGN) > ordinary + 10.0
+
+
 def test_the_knock_metric_sees_a_controller_left_running_while_disabled():
-    assert knock_overshoot(JAM_PLANTS["paper"], disable=False) > 15.0
+    """The previous design, its update() left running while the motors were off: 25 % past the goal
+    (issue 26 measured a 79 degree swing in its scenario); reset on enable: under 5 %."""
+    assert knock_overshoot(JAM_PLANTS["paper"], disable=False, design=ds.SECOND_IMPROVED_DESIGN) > 15.0
+    assert knock_overshoot(JAM_PLANTS["paper"], disable=True, design=ds.SECOND_IMPROVED_DESIGN) <= 5.0
+
+
+def test_the_rejected_faster_estimate_hunts_with_friction():
+    """Why IMPROVED_DESIGN is not x_max 0.2 with input_error_std 0.5, the best candidate by the
+    simulated corners (1.60 s, 16 %): in this code, with steering 0.3x the model's, K_s 0.3 V and
+    measurements a period old, its mode speeds' ripple grows through the run in the first of six noise
+    trials (friction stick-slip the metric flags as not settled); the shipped one settles in all six."""
+    corner = ds.robust.true_constants(PAPER, ka_common=0.3, ka_differential=0.3, kv=0.8, ks=0.3)
+    faster = ds.IMPROVED_DESIGN.replace(x_max=(0.2, 0.2, 0.002), input_error_std=(0.5, 0.5))
+    assert not run(PAPER, faster, corner, 0.0, trials=1, age=1.0)[1].settled
+    assert run(PAPER, ds.IMPROVED_DESIGN, corner, 0.0, trials=1, age=1.0)[1].settled
 
 
 def test_while_disabled_the_controller_neither_integrates_nor_drives():

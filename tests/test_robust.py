@@ -81,7 +81,7 @@ def test_the_shipped_design_is_stable_over_the_whole_set(dt):
 def test_the_shipped_design_settles_at_every_corner():
     """Nonlinear runs at every corner of the set (friction, saturation, measurement noise, age):
     every one settles, theta, both mode speeds and the input; none ends in a limit cycle."""
-    worst = 0.0
+    worst = worst_overshoot = 0.0
     for corner in robust.UNCERTAINTY.corners():
         truth = robust.true_constants(PAPER, ka_common=corner["ka_common"],
                                       ka_differential=corner["ka_differential"], kv=corner["kv"], ks=corner["ks"])
@@ -90,7 +90,8 @@ def test_the_shipped_design_settles_at_every_corner():
         summary = ds.turn_summary(run, ANGLE)
         assert summary.settled and summary.final_peak_voltage < 1.0, (corner, summary)
         worst = max(worst, summary.settling_time)
-    assert worst < 2.5
+        worst_overshoot = max(worst_overshoot, summary.overshoot)
+    assert worst < 1.75 and worst_overshoot < 27.0, (worst, worst_overshoot)  # 1.66 s, 25.6 % measured
 
 
 def test_no_steady_theta_error_from_one_motor_or_from_friction():
@@ -138,3 +139,121 @@ def test_a_mode_still_growing_inside_the_bands_is_not_settled():
     # ... while the shipped design on the same module, with the same noise, is not flagged
     shipped = ds.simulate(PLANT, TURN, ds.IMPROVED_DESIGN, true_plant=ds.FrictionPlant(truth), trials=5)
     assert not ds.simulation.still_growing(shipped) and ds.turn_summary(shipped, ANGLE).settled
+
+
+HEAVY_STEERING = dict(ka_common=3.0, ka_differential=0.3, kv=0.8)  # the worst corner of both shipped designs
+
+
+def heavy_steering_turn(design, reference):
+    truth = robust.true_constants(PAPER, **HEAVY_STEERING)
+    run = ds.simulate(PLANT, reference, design, true_plant=ds.FrictionPlant(truth), trials=3, measurement_delay=0.02)
+    return ds.turn_summary(run, ANGLE)
+
+
+def loop_mode(design):
+    """(Hz, damping ratio) of the slowest lightly damped pair of the loop at the heavy-steering corner."""
+    truth = ds.coupled_plant_model(robust.true_constants(PAPER, **HEAVY_STEERING))
+    z = np.linalg.eigvals(ds.delayed_loop_matrix(PLANT, design, 0.02, true_plant=truth))
+    pair = max((p for p in z if p.imag > 1e-9), key=abs)
+    s = np.log(pair) / 0.02
+    return s.imag / (2 * math.pi), -s.real / abs(s)
+
+
+def test_the_heavy_steering_overshoot_is_a_loop_mode_not_the_12_v_limit():
+    """The previous design overshoots 43 % where steering is 3x heavier than the model. Notebook 08 and
+    the robot header blamed the reference, planned on the model, for asking more than 12 V can give.
+    Change that one thing, a reference planned on the heavy module's own K_a and K_v (feasible there),
+    and the overshoot stays (46 %): it comes from a lightly damped loop mode, 1.3 Hz, damping 0.2.
+    The shipped design's mode is 1.6 Hz, as lightly damped: 26 % on the model's reference, 41 % on
+    the feasible one."""
+    design = ds.SECOND_IMPROVED_DESIGN
+    truth = robust.true_constants(PAPER, **HEAVY_STEERING)
+    feasible = ds.profiled_turn(ds.ModuleConstants(kv=truth.kv, ka=truth.ka_common), 0.02, ANGLE, hold=3.0)
+    planned_on_model, planned_on_truth = heavy_steering_turn(design, TURN), heavy_steering_turn(design, feasible)
+    assert planned_on_model.overshoot > 40.0 and planned_on_truth.overshoot > 40.0, (planned_on_model, planned_on_truth)
+    frequency, damping = loop_mode(design)
+    assert 1.2 < frequency < 1.4 and damping < 0.25, (frequency, damping)
+    # the shipped design's mode is faster, as lightly damped, and its turn settles sooner with less overshoot
+    frequency, damping = loop_mode(ds.IMPROVED_DESIGN)
+    assert 1.5 < frequency < 1.7 and damping < 0.25, (frequency, damping)
+    shipped = heavy_steering_turn(ds.IMPROVED_DESIGN, TURN)
+    assert shipped.overshoot < 27.0 and shipped.settling_time < planned_on_model.settling_time - 0.5, shipped
+    assert heavy_steering_turn(ds.IMPROVED_DESIGN, feasible).overshoot > shipped.overshoot
+
+
+CANDIDATES = {  # issue 26's candidates, over the same set
+    "second (shipped before)": ds.SECOND_IMPROVED_DESIGN,
+    "x_max 0.2, input_error_std 0.5": ds.SECOND_IMPROVED_DESIGN.replace(x_max=(0.2, 0.2, 0.002),
+                                                                        input_error_std=(0.5, 0.5)),
+    "meas_std 0.5": ds.IMPROVED_DESIGN.replace(meas_std=(0.5, 0.5, 0.01)),
+    "shipped (the issue's retune)": ds.IMPROVED_DESIGN,
+}
+
+
+def test_the_shipped_design_against_the_other_candidates():
+    """Worst radius on the 9 x 9 x 3 x 3 grid / worst of the 32 simulated corners (3 trials):
+    second 0.968 / 2.34 s / 43 %; x_max 0.2 with input_error_std 0.5 0.954 / 1.60 s / 16 % but it
+    hunts in the robot code (tests/test_robot.py); meas_std 0.5 0.958 / 1.58 s / 13 % but at a cliff
+    (input_error_std 0.4 or meas_std 0.4 is unstable); shipped 0.958 / 1.66 s / 26 %, with
+    input_error_std 0.5 still 0.958."""
+    radius = {name: robust.robust_stability(PAPER, design, points=9).worst_radius
+              for name, design in CANDIDATES.items()}
+    shipped = radius["shipped (the issue's retune)"]
+    assert shipped < radius["second (shipped before)"] and shipped < 0.96, radius
+    cliff = CANDIDATES["meas_std 0.5"]
+    assert robust.robust_stability(PAPER, cliff.replace(input_error_std=(0.4, 0.4)), points=9).worst_radius > 1.0
+    assert robust.robust_stability(PAPER, cliff.replace(meas_std=(0.4, 0.4, 0.01)), points=9).worst_radius > 1.0
+    margin = ds.IMPROVED_DESIGN.replace(input_error_std=(0.5, 0.5))
+    assert robust.robust_stability(PAPER, margin, points=9).worst_radius < 0.96
+    worst = {name: heavy_steering_turn(design, TURN) for name, design in CANDIDATES.items()}
+    assert worst["shipped (the issue's retune)"].settling_time < worst["second (shipped before)"].settling_time - 0.5
+    assert worst["shipped (the issue's retune)"].overshoot < worst["second (shipped before)"].overshoot - 15.0
+
+
+def test_robust_stability_is_centred_on_an_identified_coupled_model():
+    """A CoupledConstants is the centre of the set: its nominal radius is the loop on itself, and the
+    design's loop is built on coupled_plant_model of it."""
+    identified = ds.CoupledConstants(kv=0.0235, ka_common=0.0006, ka_differential=0.0021)
+    report = robust.robust_stability(identified, ds.IMPROVED_DESIGN, points=3)
+    loop = ds.IMPROVED_DESIGN.loop(ds.coupled_plant_model(identified))
+    truth = ds.coupled_plant_model(identified)
+    assert report.nominal_radius == pytest.approx(ds.delayed_loop_radius(
+        ds.coupled_plant_model(identified), ds.IMPROVED_DESIGN, 0.0, true_plant=truth), rel=1e-10)
+    assert np.allclose(ds.IMPROVED_DESIGN.loop(identified).controller.K, loop.controller.K)
+    # the paper's model as a ModuleConstants and as the equal CoupledConstants: one check
+    same = ds.CoupledConstants(kv=PAPER.kv, ka_common=PAPER.ka, ka_differential=PAPER.ka, turn_ratio=PAPER.turn_ratio)
+    assert robust.robust_stability(same, ds.IMPROVED_DESIGN, points=3) == robust.robust_stability(
+        PAPER, ds.IMPROVED_DESIGN, points=3)
+
+
+def test_retune_finds_a_robust_design_for_a_failing_one_and_says_what_to_change():
+    """The first improved design fails the check; retune's table shows the trade-off and its advice
+    names the settings that make it pass (checked: the best is stable and settles at its corners)."""
+    result = robust.retune(PAPER, ds.FIRST_IMPROVED_DESIGN, velocity_tolerances=(0.2, 1.0),
+                           input_error_stds=(0.5, 5.0), velocity_meas_stds=(1.0,))
+    first = result.candidates[0]
+    assert first.design == ds.FIRST_IMPROVED_DESIGN and not first.passes and first.worst_radius > 1.0
+    best = result.best
+    assert best is not None and best.passes and best.design.input_error_std != (5.0, 5.0)
+    assert robust.robust_stability(PAPER, best.design, points=9).stable
+    assert "change" in result.advice() and "input_error_std" in result.advice()
+    table = str(result)
+    assert "<- best" in table and "radius" in table and len(table.splitlines()) == len(result.candidates) + 2
+    assert all(c.passes == (c.worst_radius < 1.0 and math.isfinite(c.worst_settling)) for c in result.candidates)
+
+
+def test_retune_keeps_a_design_that_is_already_best():
+    result = robust.retune(PAPER, ds.IMPROVED_DESIGN, velocity_tolerances=(1.0,), input_error_stds=(0.1,),
+                           velocity_meas_stds=(1.0,))  # the candidates: shipped and the previous design
+    assert [c.design for c in result.candidates] == [ds.IMPROVED_DESIGN, ds.SECOND_IMPROVED_DESIGN]
+    assert result.best.design == ds.IMPROVED_DESIGN and "keep it" in result.advice()
+
+
+def test_retune_bounds_its_cost_before_it_starts():
+    with pytest.raises(ValueError, match="MAX_SECONDS"):
+        robust.retune(PAPER, velocity_tolerances=(0.1, 0.2, 0.3, 1.0), input_error_stds=(0.1, 0.3, 1.0),
+                      velocity_meas_stds=(0.5, 1.0))
+    with pytest.raises(ValueError, match="velocity_tolerances"):
+        robust.retune(PAPER, velocity_tolerances=(0.0,))
+    with pytest.raises(TypeError, match="design must be a Design"):
+        robust.retune(PAPER, "improved")
