@@ -31,7 +31,6 @@ needs_robotpy = pytest.mark.skipif(bool(MISSING), reason=(
 # the first project is generated from: K_v 15 % lower, steering 40 % lighter, driving 2.4x heavier, K_s.
 TRUE_MODULE = CoupledConstants(kv=0.0195, ka_common=0.0006, ka_differential=0.0024, turn_ratio=1 / 28, ks=0.15)
 NOMINAL_JSON = {"kv": 0.023, "ka": 0.001, "turn_ratio": 1 / 28}  # the paper's ModuleConstants
-SAG_HEADROOM_VOLTAGE = 10.0  # V, the design's max_voltage on the simulated robot (its battery sags)
 
 
 def write_json(path, data):
@@ -210,18 +209,15 @@ def test_sysid_then_design_in_wpilibs_simulator(tmp_path, capsys):
           f"ks {fit.ks:.3f} V (true {TRUE_MODULE.ks})")
     assert abs(errors["kv"]) <= 0.02 and abs(errors["ka_differential"]) <= 0.05 and abs(errors["ka_common"]) <= 0.15
 
-    # 2. The design built from that fit, exported, run at every corner, through a knock and a jam. It
-    # leaves 2 V for the battery's sag: the simulated battery gives about 6 V to two stalled motors, and
-    # with the full 12 V the knock overshoots by 5.7 % (0.4 % on an ideal battery).
+    # 2. The shipped design built from that fit, exported, run at every corner, through a knock and a jam.
     fitted = write_json(tmp_path / "fit.json", {name: getattr(fit, name) for name in
                                                 ("kv", "ka_common", "ka_differential", "turn_ratio", "ks")})
     second = tmp_path / "second"
-    assert generate(capsys, second, "--constants", fitted, "--design",
-                    write_json(tmp_path / "design.json", {"max_voltage": SAG_HEADROOM_VOLTAGE}))[0] == 0
+    assert generate(capsys, second, "--constants", fitted)[0] == 0
     report = tmp_path / "second-report"
     # The module's tests (pyfrc's own tests, a practice match among them, are the team's to run: minutes)
     robotpy_test(second, report, "-k", "test_module and not sysid")
-    design = robot_project.shipped_design().replace(max_voltage=SAG_HEADROOM_VOLTAGE)
+    design = robot_project.shipped_design()
     corners = json.loads((report / "corners.json").read_text())
     summaries = [logged_turn(run, design, fit) for run in corners]
     worst = max(summaries, key=lambda s: s.settling_time)
