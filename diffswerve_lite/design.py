@@ -1,6 +1,7 @@
 """A controller design: everything the section 4 loop is built from, in one validated object.
 
-The paper's design (sections 4.2-4.3) is ``PAPER_DESIGN``; notebook 07's is ``IMPROVED_DESIGN``.
+The paper's design (sections 4.2-4.3) is ``PAPER_DESIGN``; notebook 07's is ``IMPROVED_DESIGN``
+(its predecessors, for comparison: ``SECOND_IMPROVED_DESIGN`` and ``FIRST_IMPROVED_DESIGN``).
 A design is what a team chooses and puts on the robot. The scenario it is tried in (the true
 plant, the start state, noise trials and seed, a measurement delay) is given to ``simulate``.
 """
@@ -15,11 +16,42 @@ import control
 import numpy as np
 
 from . import _checks
+from .coupled import CoupledConstants, coupled_plant_model
 from .feedforward import PlantInversionFeedforward
 from .kalman import KalmanFilter
 from .loop import FEEDBACK_REFERENCES, StateSpaceLoop, delay_in_steps
 from .lqr import LQR
-from .model import augment_with_input_error
+from .model import ModuleConstants, augment_with_input_error, plant_model
+
+
+def model_plant(model: ModuleConstants | CoupledConstants) -> control.StateSpace:
+    """The linear plant a design on ``model`` is built on.
+
+    Parameters
+    ----------
+    model : ModuleConstants or CoupledConstants
+        The constants the design is built on: the paper's model, or an identified coupled one.
+
+    Returns
+    -------
+    control.StateSpace
+        ``plant_model`` or ``coupled_plant_model`` of it.
+
+    Raises
+    ------
+    TypeError
+        If model is neither.
+    """
+    if isinstance(model, ModuleConstants):
+        return plant_model(model)
+    if isinstance(model, CoupledConstants):
+        return coupled_plant_model(model)
+    raise TypeError(f"model must be a ModuleConstants or a CoupledConstants, got {type(model).__name__}")
+
+
+def _plant(plant) -> control.StateSpace:
+    """A design's methods take the controller's model as a plant or as the constants it is built from."""
+    return model_plant(plant) if isinstance(plant, (ModuleConstants, CoupledConstants)) else plant
 
 
 def _tuple(value, name: str, length: int, what: str, *, allow_inf: bool = False) -> tuple:
@@ -125,28 +157,30 @@ class Design:
             raise TypeError(f"Design has no field {', '.join(sorted(unknown))}")
         return dataclasses.replace(self, **changes)
 
-    def lqr(self, plant: control.StateSpace) -> LQR:
+    def lqr(self, plant: control.StateSpace | ModuleConstants | CoupledConstants) -> LQR:
         """The design's LQR on ``plant`` (sections 4.2, eqs. 30-31).
 
         Parameters
         ----------
-        plant : control.StateSpace
-            The controller's model, continuous.
+        plant : control.StateSpace, ModuleConstants or CoupledConstants
+            The controller's model, continuous, or the constants it is built from
+            (``model_plant``).
 
         Returns
         -------
         LQR
             Built from x_max, u_max and dt.
         """
-        return LQR(plant, self.x_max, self.u_max, self.dt)
+        return LQR(_plant(plant), self.x_max, self.u_max, self.dt)
 
-    def kalman(self, plant: control.StateSpace) -> KalmanFilter:
+    def kalman(self, plant: control.StateSpace | ModuleConstants | CoupledConstants) -> KalmanFilter:
         """The design's Kalman filter on ``plant``, augmented with the input error if asked.
 
         Parameters
         ----------
-        plant : control.StateSpace
-            The controller's model, continuous.
+        plant : control.StateSpace, ModuleConstants or CoupledConstants
+            The controller's model, continuous, or the constants it is built from
+            (``model_plant``).
 
         Returns
         -------
@@ -154,18 +188,21 @@ class Design:
             Built from state_std, meas_std and dt; on ``augment_with_input_error(plant)`` (two
             more states, noise input_error_std) when input_error_std is set.
         """
+        plant = _plant(plant)
         if self.input_error_std is None:
             return KalmanFilter(plant, self.state_std, self.meas_std, self.dt)
         return KalmanFilter(augment_with_input_error(plant), self.state_std + self.input_error_std,
                             self.meas_std, self.dt)
 
-    def loop(self, plant: control.StateSpace, measurement_delay: float = 0.0) -> StateSpaceLoop:
+    def loop(self, plant: control.StateSpace | ModuleConstants | CoupledConstants,
+             measurement_delay: float = 0.0) -> StateSpaceLoop:
         """The section 4.4 loop for ``plant`` (the controller's model), as WPILib builds it.
 
         Parameters
         ----------
-        plant : control.StateSpace
-            The controller's model, continuous.
+        plant : control.StateSpace, ModuleConstants or CoupledConstants
+            The controller's model, continuous, or the constants it is built from
+            (``model_plant``).
         measurement_delay : float
             How late each measurement arrives, s (a multiple of dt); the design uses it only
             where ``latency_compensation`` or ``delay_aware_estimate`` say so.
@@ -181,6 +218,7 @@ class Design:
             If measurement_delay is not a whole number of loop periods up to ``MAX_DELAY_STEPS``.
         """
         steps = delay_in_steps(measurement_delay, self.dt)
+        plant = _plant(plant)
         lqr = self.lqr(plant)
         if self.latency_compensation:
             lqr.latency_compensate(steps * self.dt)
@@ -188,13 +226,14 @@ class Design:
                               feedback_reference=self.feedback_reference,
                               measurement_delay=steps * self.dt if self.delay_aware_estimate else 0.0)
 
-    def gains(self, plant: control.StateSpace) -> tuple[np.ndarray, np.ndarray]:
+    def gains(self, plant: control.StateSpace | ModuleConstants | CoupledConstants) -> tuple[np.ndarray, np.ndarray]:
         """(LQR K, steady-state Kalman K in filter form) of this design on ``plant``.
 
         Parameters
         ----------
-        plant : control.StateSpace
-            The controller's model, continuous.
+        plant : control.StateSpace, ModuleConstants or CoupledConstants
+            The controller's model, continuous, or the constants it is built from
+            (``model_plant``).
 
         Returns
         -------
@@ -204,23 +243,33 @@ class Design:
             The Kalman filter's steady-state K in filter (a-posteriori) form, (3, 3), or (5, 3)
             with the input error.
         """
+        plant = _plant(plant)
         return self.lqr(plant).K, self.kalman(plant).K
 
 
 PAPER_DESIGN = Design()  # sections 4.2-4.3 as the paper gives them, in WPILib's loop
 
-# Notebooks 07-08: tolerances that weigh theta much more (velocities 10x looser, theta 5x
-# tighter than the paper's), feedback on the current reference, and a slow input-error
-# estimate: the filter is told that the velocity measurements are noisy (meas_std 1 rad/s, a
-# continuous density as WPILib takes it: R_d = 1^2 / dt, 7 rad/s per sample at 20 ms; a CAN
-# velocity's quantization and age justify distrust, not that number) and that the input error
-# drifts slowly (0.1 V per sqrt(s)), so it leans on the model and its gains stay low (velocity
-# gain about 0.08). simulate's sensors default to meas_std per sample (pass sensor_std to vary).
-# Checked over diffswerve_lite.robust.UNCERTAINTY: stable on every plant of the grid (eigenvalues),
-# and the 90 degree turn settles at every corner with friction, saturation and noise
-# (tests/test_robust.py). The first version (input_error_std=(5, 5), the paper's meas_std) had a
-# velocity gain of 0.99994 and became unstable with one mode's K_a 22 % low or a measurement
-# 8.5 ms old (notebook 08).
-IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", meas_std=(1.0, 1.0, 0.01),
-                         input_error_std=(0.1, 0.1))
+# Notebooks 07-08: tolerances that weigh theta much more (velocities 30x looser, theta 5x tighter
+# than the paper's), feedback on the current reference, and a slow input-error estimate: the
+# filter is told that the velocity measurements are noisy (meas_std 1 rad/s, a continuous density
+# as WPILib takes it: R_d = 1^2 / dt, 7 rad/s per sample at 20 ms; a CAN velocity's quantization
+# and age justify distrust, not that number) and that the input error drifts slowly (0.3 V per
+# sqrt(s)), so it leans on the model and its gains stay low. simulate's sensors default to
+# meas_std per sample (pass sensor_std to vary).
+# Chosen over diffswerve_lite.robust.UNCERTAINTY (issue 26's independent retune; the candidates and
+# their figures are in tests/test_robust.py and notebook 08): stable on every plant of the
+# 9 x 9 x 3 x 3 grid (worst radius 0.958), and the 90 degree turn settles at every corner with
+# friction, saturation and noise, the worst in 1.66 s with 26 % overshoot (SECOND_IMPROVED_DESIGN:
+# 2.34 s, 43 %), nominal unchanged (0.18 s), a steady input error on the wheel cleared in 0.3 s
+# (0.8 s). Its price: turn_ratio 20 % low settles in 1.1 s (0.6 s), the wheel speed jitters
+# 1.1 rad/s at the end (0.5). Rejected: x_max 0.2 with input_error_std 0.5 (1.60 s, 16 %; a friction
+# hunt where steering is light and K_s 0.3 V), meas_std 0.5 (at a cliff: input_error_std 0.4 or
+# meas_std 0.4 is unstable on the set).
+# SECOND_IMPROVED_DESIGN (x_max 1 rad/s, input_error_std 0.1) shipped before; the first version
+# (input_error_std=(5, 5), the paper's meas_std) had a velocity gain of 0.99994 and became
+# unstable with one mode's K_a 22 % low or a measurement 8.5 ms old (notebook 08).
+IMPROVED_DESIGN = Design(x_max=(0.3, 0.3, 0.002), feedback_reference="current", meas_std=(1.0, 1.0, 0.01),
+                         input_error_std=(0.3, 0.3))
+SECOND_IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", meas_std=(1.0, 1.0, 0.01),
+                                input_error_std=(0.1, 0.1))
 FIRST_IMPROVED_DESIGN = Design(x_max=(1.0, 1.0, 0.002), feedback_reference="current", input_error_std=(5.0, 5.0))
