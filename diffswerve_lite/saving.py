@@ -42,8 +42,36 @@ def without_widget_views(model: dict, path: str | None = None, contents_manager:
         return
     for cell in notebook.get("cells", []):
         if cell.get("cell_type") == "code" and cell.get("outputs"):
-            cell["outputs"] = [output for output in cell["outputs"]
-                               if WIDGET_VIEW not in (output.get("data") or {})]
+            cell["outputs"] = without_widget_views(cell["outputs"])
+
+
+def without_widget_views(outputs: list) -> list:
+    """The outputs, each without its widget view; one left with only the widget's text is dropped.
+
+    An output that also holds an image or HTML (a figure shown beside a widget, say) keeps them:
+    only its widget view goes. One whose only other entry is text/plain (the widget's repr, such as
+    "IntSlider(value=3)") is dropped as a whole, as that text only stands in for the widget.
+
+    Parameters
+    ----------
+    outputs : list of dict
+        A code cell's outputs (nbformat's dicts, or NotebookNodes).
+
+    Returns
+    -------
+    list of dict
+        The outputs kept (the others are the same objects, changed in place).
+    """
+    kept = []
+    for output in outputs:
+        data = output.get("data") if isinstance(output, dict) else None
+        if not isinstance(data, dict) or WIDGET_VIEW not in data:
+            kept.append(output)
+            continue
+        del data[WIDGET_VIEW]
+        if set(data) - {"text/plain"}:
+            kept.append(output)
+    return kept
 
 
 def _jupyter_server_extension_points():

@@ -22,13 +22,14 @@ from __future__ import annotations
 import copy
 import html
 import importlib.util
+import os
 import pathlib
 import re
 import urllib.parse
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING
 
-from .files import ClassroomError, replace_folder, write_text_atomically
+from .files import ClassroomError, replace_folder, shown, write_text_atomically
 
 if TYPE_CHECKING:  # for the annotations only: nbformat and nbconvert load on first use
     from nbconvert import HTMLExporter
@@ -57,7 +58,7 @@ MATHJAX = f"{STATIC}/mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full,Safe"
 MATHJAX_CONFIG = r"""<script>
 window.MathJax = {
     "HTML-CSS": {availableFonts: [], preferredFont: null, webFont: "STIX-Web", imageFont: null},
-    tex2jax: {inlineMath: [["$", "$"], ["\(", "\)"]], processEscapes: true},
+    tex2jax: {inlineMath: [["$", "$"], ["\\(", "\\)"]], processEscapes: true},
     menuSettings: {assistiveMML: false},
     messageStyle: "none"
 };
@@ -203,8 +204,18 @@ def exporter(kind: str) -> HTMLExporter:
     raise ValueError(f"kind: expected 'slides' or 'html', got {kind!r}")
 
 
+# The page of a notebook whose name could be taken for another file's (index.ipynb's page would be the
+# index; a.slides.ipynb's page a.ipynb's deck) ends in .page.html: the names of every notebook's
+# page and deck, and the index, are all different (a.page.ipynb's page is a.page.page.html).
+ESCAPED_STEMS = (".slides", ".page")
+INDEX = "index.html"
+
+
 def page_name(path: pathlib.Path, kind: str) -> str:
     """The file name of a notebook's export: NN_name.html or NN_name.slides.html.
+
+    No two notebooks' pages and decks, nor the index, share a name: the page of ``index.ipynb``,
+    or of a notebook named ``*.slides.ipynb`` or ``*.page.ipynb``, is ``<name>.page.html``.
 
     Parameters
     ----------
@@ -218,7 +229,11 @@ def page_name(path: pathlib.Path, kind: str) -> str:
     str
         The file name.
     """
-    return path.stem + SUFFIX[kind]
+    stem = path.stem
+    folded = stem.casefold()  # as a case-insensitive file system compares them
+    if kind == "html" and (folded == INDEX[:-5] or folded.endswith(ESCAPED_STEMS)):
+        return stem + ".page" + SUFFIX["html"]
+    return stem + SUFFIX[kind]
 
 
 def linked_to_pages(source: str, kind: str = "html") -> str:
@@ -241,8 +256,9 @@ def linked_to_pages(source: str, kind: str = "html") -> str:
     """
     def target(match):
         stem, anchor = match.group(1), match.group(2) or ""
-        suffix = SUFFIX["slides"] if kind == "slides" and not anchor else SUFFIX["html"]
-        return f"]({stem}{suffix}{anchor})"
+        folder, slash, name = stem.rpartition("/")
+        page = page_name(pathlib.PurePosixPath(name + ".ipynb"), "slides" if kind == "slides" and not anchor else "html")
+        return f"]({folder}{slash}{page}{anchor})"
     return NOTEBOOK_LINK.sub(target, source)
 
 
@@ -286,7 +302,7 @@ def slider_pointer(path: pathlib.Path) -> NotebookNode:
     cell = nbformat.v4.new_markdown_cell(
         # The file name is the user's: escaped, in an HTML code element (a backtick in it would end a
         # markdown code span).
-        f"*The sliders run in the live notebook: open <code>{html.escape(path.name)}</code> in JupyterLab, "
+        f"*The sliders run in the live notebook: open <code>{html.escape(shown(path.name))}</code> in JupyterLab, "
         "or present it there with RISE.*")
     cell.metadata["slideshow"] = {"slide_type": "-"}
     return cell
@@ -446,13 +462,13 @@ def write(nb: NotebookNode, path: pathlib.Path, outdir: pathlib.Path, kind: str,
         If nbconvert cannot export it.
     """
     import jinja2
-    name = f"{path.stem} (instructor's key)" if with_solutions else path.stem
+    name = f"{shown(path.stem)} (instructor's key)" if with_solutions else shown(path.stem)
     try:
         body, _ = exporter(kind).from_notebook_node(prepared(nb, path, kind, with_solutions),
                                                     resources={"metadata": {"name": name}})
     except (ValueError, jinja2.TemplateError) as error:  # e.g. nbconvert's templates not found
         reason = (str(error).strip().splitlines() or [type(error).__name__])[0]
-        raise ClassroomError(f"{path}: nbconvert could not export it ({reason})") from error
+        raise ClassroomError(f"{shown(path)}: nbconvert could not export it ({reason})") from error
     target = outdir / page_name(path, kind)
     write_text_atomically(body, target)
     return target
@@ -507,6 +523,11 @@ def write_linked_pages(notebooks: Sequence[tuple[pathlib.Path, NotebookNode]], o
     return [write(nb, path, outdir, "html", with_solutions) for path, nb in pages_linked_from_decks(notebooks)]
 
 
+# What finish() writes into OUTDIR, relative to it: files, and folders each replaced as a whole.
+ASSET_FILES = (f"{STATIC}/README.md", INDEX)
+ASSET_FOLDERS = (f"{STATIC}/reveal.js", f"{STATIC}/mathjax")
+
+
 def asset_targets(outdir: pathlib.Path) -> list[pathlib.Path]:
     """The files (not folders) finish() writes into OUTDIR.
 
@@ -520,7 +541,7 @@ def asset_targets(outdir: pathlib.Path) -> list[pathlib.Path]:
     list of pathlib.Path
         The assets' README.md and index.html.
     """
-    return [outdir / STATIC / "README.md", outdir / "index.html"]
+    return [outdir / name for name in ASSET_FILES]
 
 
 def asset_folders(outdir: pathlib.Path) -> list[pathlib.Path]:
@@ -536,7 +557,7 @@ def asset_folders(outdir: pathlib.Path) -> list[pathlib.Path]:
     list of pathlib.Path
         _static and its reveal.js and mathjax folders.
     """
-    return [outdir / STATIC, outdir / STATIC / "reveal.js", outdir / STATIC / "mathjax"]
+    return [outdir / STATIC] + [outdir / name for name in ASSET_FOLDERS]
 
 
 def copy_assets(outdir: pathlib.Path) -> None:
@@ -604,18 +625,19 @@ def write_index(outdir: pathlib.Path, paths: Iterable[pathlib.Path]) -> pathlib.
     for path in paths:
         title, line = opening(nbformat.read(path, as_version=4))
         # A file name is the user's: quoted as a URL path, then escaped for the attribute.
-        links = [f'<a href="{html.escape(urllib.parse.quote(name))}">{label}</a>' for label, name in
+        # A name that is not UTF-8 is quoted byte for byte, as the browser reads the file system's names.
+        links = [f'<a href="{html.escape(urllib.parse.quote(os.fsencode(name)))}">{label}</a>' for label, name in
                  (("read", page_name(path, "html")), ("slides", page_name(path, "slides")))
                  if (outdir / name).exists()]
         items.append(f'<li><h2>{html.escape(title)}</h2>\n{markdown2html(linked_to_pages(line))}\n'
                      f'<p class="links">{" · ".join(links)}</p></li>')
-    target = outdir / "index.html"
-    write_text_atomically(INDEX.format(mathjax=MATHJAX_CONFIG + f'\n<script src="{MATHJAX}"></script>',
+    target = outdir / INDEX
+    write_text_atomically(INDEX_PAGE.format(mathjax=MATHJAX_CONFIG + f'\n<script src="{MATHJAX}"></script>',
                                        items="\n".join(items)), target)
     return target
 
 
-INDEX = """<!DOCTYPE html>
+INDEX_PAGE = """<!DOCTYPE html>
 <html lang="en">
 <head>
 <meta charset="utf-8">

@@ -28,6 +28,25 @@ class ClassroomError(Exception):
     """A user mistake, a failed notebook or a failed write: one line for the user."""
 
 
+def shown(path: object) -> str:
+    """A path (or any text) as it can be printed: bytes of a non-UTF-8 file name as backslash escapes.
+
+    A file name that is not UTF-8 reaches Python as surrogate escapes, which no UTF-8 stream can
+    print (UnicodeEncodeError); shown as ``\\udcff``, say.
+
+    Parameters
+    ----------
+    path : object
+        A path or a string.
+
+    Returns
+    -------
+    str
+        Printable text.
+    """
+    return str(path).encode("utf-8", "backslashreplace").decode("utf-8")
+
+
 def os_error_line(error: OSError) -> str:
     """An OSError as one line: the file it names and the system's reason.
 
@@ -43,7 +62,7 @@ def os_error_line(error: OSError) -> str:
     """
     reason = error.strerror or str(error) or type(error).__name__
     name = error.filename if error.filename is not None else ""
-    return f"{name}: {reason}" if name else reason
+    return shown(f"{name}: {reason}" if name else reason)
 
 
 def default_folder(cwd: pathlib.Path | None = None) -> pathlib.Path:
@@ -66,7 +85,7 @@ def default_folder(cwd: pathlib.Path | None = None) -> pathlib.Path:
     """
     folder = (cwd or pathlib.Path.cwd()) / "notebooks"
     if not folder.is_dir():
-        raise ClassroomError(f"no notebooks folder here ({folder}); pass --notebooks DIR")
+        raise ClassroomError(f"no notebooks folder here ({shown(folder)}); pass --notebooks DIR")
     return folder
 
 
@@ -105,10 +124,10 @@ def find_notebooks(folder: pathlib.Path) -> list[pathlib.Path]:
         If folder is not a folder or holds no notebook.
     """
     if not folder.is_dir():
-        raise ClassroomError(f"--notebooks {folder}: not a folder")
+        raise ClassroomError(f"--notebooks {shown(folder)}: not a folder")
     paths = notebook_paths(folder)
     if not paths:
-        raise ClassroomError(f"no notebook (*.ipynb) found in {folder.resolve()}")
+        raise ClassroomError(f"no notebook (*.ipynb) found in {shown(folder.resolve())}")
     return paths
 
 
@@ -132,17 +151,17 @@ def read(path: pathlib.Path) -> NotebookNode:
     """
     import nbformat
     if not path.is_file():
-        raise ClassroomError(f"{path}: no such notebook")
+        raise ClassroomError(f"{shown(path)}: no such notebook")
     if path.suffix != ".ipynb":
-        raise ClassroomError(f"{path}: not a notebook (expected a .ipynb file)")
+        raise ClassroomError(f"{shown(path)}: not a notebook (expected a .ipynb file)")
     try:
         nb = nbformat.read(path, as_version=4)
         nbformat.validate(nb)
     except OSError as error:
-        raise ClassroomError(f"{path}: cannot read it ({error.strerror or error})") from error
+        raise ClassroomError(f"{shown(path)}: cannot read it ({error.strerror or error})") from error
     except Exception as error:  # nbformat raises JSON, Unicode, key and validation errors alike
         reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        raise ClassroomError(f"{path}: not a valid notebook ({reason})") from error
+        raise ClassroomError(f"{shown(path)}: not a valid notebook ({reason})") from error
     return nb
 
 
@@ -182,7 +201,7 @@ def execute(nb: NotebookNode, cwd: pathlib.Path, path: pathlib.Path | None = Non
                             coalesce_streams=True, resources={"metadata": {"path": str(cwd)}},
                             extra_arguments=["--IPKernelApp.log_level=ERROR"],
                             on_cell_error=lambda cell, cell_index, execute_reply: failed.append(cell_index))
-    name = path if path is not None else "notebook"
+    name = shown(path) if path is not None else "notebook"
     try:
         client.execute(stderr=subprocess.DEVNULL)  # passed on to the kernel's Popen
     except CellExecutionError as error:
@@ -335,10 +354,10 @@ def check_outdir(outdir: pathlib.Path, notebooks: pathlib.Path) -> None:
     here, source = outdir.resolve(), notebooks.resolve()
     if here == source or source.is_relative_to(here) or here.is_relative_to(source):
         relation = ("is" if here == source else "contains" if source.is_relative_to(here) else "is inside")
-        raise ClassroomError(f"OUTDIR {outdir} {relation} the notebooks folder {notebooks}: "
+        raise ClassroomError(f"OUTDIR {shown(outdir)} {relation} the notebooks folder {shown(notebooks)}: "
                              "choose a folder outside it, so no notebook is overwritten")
     if outdir.exists() and not outdir.is_dir():
-        raise ClassroomError(f"OUTDIR {outdir}: exists and is not a folder")
+        raise ClassroomError(f"OUTDIR {shown(outdir)}: exists and is not a folder")
 
 
 def check_targets(targets: Iterable[pathlib.Path]) -> None:
@@ -356,7 +375,7 @@ def check_targets(targets: Iterable[pathlib.Path]) -> None:
     """
     for target in targets:
         if target.is_dir():
-            raise ClassroomError(f"{target}: a folder is in the place of the file to write; move it away")
+            raise ClassroomError(f"{shown(target)}: a folder is in the place of the file to write; move it away")
 
 
 # --- The student outfit: what the student command writes beside the copies --------------------------
@@ -447,10 +466,9 @@ def student_outfit(outdir: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path, pa
 
 
 def check_student_outfit(outdir: pathlib.Path) -> None:
-    """Refuse an OUTDIR where the outfit would replace a file that is not an earlier outfit's.
+    """Refuse an OUTDIR whose package folder is the running package itself (even with --force).
 
-    The package copy, requirements.txt and README.md may replace only an earlier student
-    outfit's, not the clone's own package or README, say.
+    Whether the outfit may replace an earlier one is the manifest's to decide (``manifest.plan``).
 
     Parameters
     ----------
@@ -462,15 +480,10 @@ def check_student_outfit(outdir: pathlib.Path) -> None:
     ClassroomError
         If outdir is refused.
     """
-    package, requirements, readme = student_outfit(outdir)
-    if package.exists() and (package.resolve() == PACKAGE or not (package / "exercises.py").is_file()):
-        raise ClassroomError(f"OUTDIR {outdir}: {package} would be replaced; pick another folder")
-    for existing, start in ((requirements, REQUIREMENTS_HEADER), (readme, STUDENT_README)):
-        if existing.is_file() and not existing.read_text(encoding="utf-8", errors="replace").startswith(
-                start.splitlines()[0]):
-            raise ClassroomError(f"OUTDIR {outdir}: {existing} exists and is not a student copy's; "
-                                 "pick another folder")
-    check_targets([requirements, readme])
+    package = student_outfit(outdir)[0]
+    if package.exists() and package.resolve() == PACKAGE:
+        raise ClassroomError(f"OUTDIR {shown(outdir)}: {shown(package)} is the running package itself and would be "
+                             "replaced; pick another folder")
 
 
 def write_student_outfit(outdir: pathlib.Path, requirements_lines: list[str]) -> list[pathlib.Path]:
