@@ -82,6 +82,11 @@ def float_array(value, name: str) -> np.ndarray:
     TypeError for what is not real numbers: strings (also numeric ones such as "1"), bools,
     complex numbers, None; ValueError for an integer too large for a float.
     """
+    if isinstance(value, np.ndarray) and value.size * 8.0 > MAX_BYTES:  # before the copy (a broadcast view is free)
+        raise ValueError(f"{name} must fit in memory: it holds {value.size:.4g} numbers, "
+                         f"{value.size * 8 / 1024**3:.3g} GiB as floats, more than the bound of "
+                         f"{MAX_BYTES / 1024**3:g} GiB "
+                         f"(diffswerve_lite._checks.MAX_BYTES): pass a smaller array")
     if type(value) is np.ndarray and value.dtype.kind in "fiu":  # the loop's case: fast
         return np.array(value, dtype=float)
     if isinstance(value, (str, bytes)) or value is None:
@@ -301,3 +306,30 @@ def continuous_plant(plant, name: str = "plant") -> control.StateSpace:
 def column_like(v: np.ndarray, like: np.ndarray) -> np.ndarray:
     """A vector shared by all trials, shaped to broadcast against ``like`` (3,) or (3, trials)."""
     return v[:, None] if v.ndim == 1 and like.ndim == 2 else v
+
+
+def read_only(value) -> np.ndarray:
+    """A read-only float copy of ``value``: a gain or model array nobody can change in place."""
+    array = np.array(value, dtype=float)
+    array.flags.writeable = False
+    return array
+
+
+class Fixed:
+    """Attributes named in ``_FIXED`` are set once, at construction, as WPILib's objects fix them.
+
+    Their arrays are stored as read-only copies (``K /= 2`` raises instead of changing the
+    controller); assigning one again raises AttributeError naming it.
+    """
+
+    _FIXED: frozenset = frozenset()
+
+    def __setattr__(self, name: str, value) -> None:
+        if name in self._FIXED:
+            if name in self.__dict__:
+                kind = type(self).__name__
+                raise AttributeError(f"{kind}.{name} is fixed when the {kind} is built (as in WPILib): build a new "
+                                     f"{kind} with the values you want")
+            if isinstance(value, np.ndarray):
+                value = read_only(value)
+        object.__setattr__(self, name, value)

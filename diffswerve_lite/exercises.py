@@ -87,15 +87,28 @@ def _exercise(expected):
             try:
                 bound = signature.bind(**parameters)
                 bound.apply_defaults()
+                arguments = _parameters(bound.arguments, signature)
+            except CHECK_ERRORS as error:  # the exercise's parameters (the notebook's), not the answer
+                return Feedback(False, f"That cannot be checked: {error} (check the checker's parameters).")
+            try:
                 if _unanswered(answer):
                     return UNANSWERED
-                value = expected(**bound.arguments)
+                value = expected(**arguments)
+            except _ParameterError as error:
+                return Feedback(False, f"That cannot be checked: {error} (check the checker's parameters).")
+            except CHECK_ERRORS as error:
+                return Feedback(False, f"Not yet: that cannot be checked ({error}).")
+            except Exception as error:  # noqa: BLE001 - a failure the answer cannot have caused
+                return Feedback(False, f"That cannot be checked ({_one_line(error)}).")
+            try:
                 if not _finite_expected(value):  # the instructor's parameters, not the student's answer
                     return Feedback(False, f"That cannot be checked: the expected value is {value!r}, not "
                                            f"finite (check the checker's parameters).")
-                return body(answer, value, **bound.arguments)
+                return body(answer, value, **arguments)
             except CHECK_ERRORS as error:
                 return Feedback(False, f"Not yet: that cannot be checked ({error}).")
+            except Exception as error:  # noqa: BLE001 - an answer whose __float__ or __array__ raises, say
+                return Feedback(False, f"Not yet: that cannot be checked ({_one_line(error)}).")
         # The annotations are strings, as ``from __future__ import annotations`` leaves every other one.
         answer = inspect.Parameter("answer", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation="object")
         keywords = [p.replace(kind=inspect.Parameter.KEYWORD_ONLY) for p in signature.parameters.values()]
@@ -103,6 +116,40 @@ def _exercise(expected):
         checker.expected = expected
         return checker
     return decorate
+
+
+class _ParameterError(ValueError):
+    """An exercise's parameters (the notebook's, not the student's answer) that cannot be checked."""
+
+
+def _one_line(error: BaseException) -> str:
+    """An exception as one short line: its type and its message's first line."""
+    text = (str(error).strip().splitlines() or [""])[0][:200]
+    return f"{type(error).__name__}: {text}" if text else type(error).__name__
+
+
+def _parameters(arguments: dict, signature: inspect.Signature) -> dict:
+    """The exercise's parameters, each checked as its annotation says: a ``float`` is a finite real
+    number (not a bool, complex, NaN or inf), an ``int`` an integer, a ``tuple`` finite real numbers,
+    a ``str`` a string. TypeError or ValueError naming the parameter."""
+    checked = {}
+    for name, value in arguments.items():
+        kind = signature.parameters[name].annotation
+        if kind == "float":
+            value = _checks.finite_scalar(value, name)
+        elif kind == "int":
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+                raise TypeError(f"{name} must be an integer, got {type(value).__name__}")
+            value = int(value)
+        elif kind == "tuple":
+            array = _checks.float_array(value, name)
+            if array.ndim != 1 or not np.isfinite(array).all():
+                raise ValueError(f"{name} must be a list of finite numbers, got {value!r}")
+            value = tuple(array.tolist())
+        elif kind == "str" and not isinstance(value, str):
+            raise TypeError(f"{name} must be a string, got {type(value).__name__}")
+        checked[name] = value
+    return checked
 
 
 def _finite_expected(value) -> bool:
@@ -172,6 +219,9 @@ def _as_number(answer):
     except OverflowError:
         return None, Feedback(False, "Not yet: the answer is one number; yours is an integer too large "
                                      "for a float.")
+    except Exception as error:  # noqa: BLE001 - its __float__ raised
+        return None, Feedback(False, f"Not yet: the answer is one number; yours cannot be read as one "
+                                     f"({_one_line(error)}).")
     if not math.isfinite(value):
         return None, Feedback(False, f"Not yet: the answer is a finite number; you gave {value!r}.")
     return value, None
@@ -212,11 +262,18 @@ def _number(answer, expected: float, why: str, hint: str, *, unit: str = "", rel
 def _array(answer, expected: np.ndarray, why: str, hint: str, *, rtol: float = 1e-3, atol: float = 1e-9,
            names=None, wrong=()) -> Feedback:
     """A list (or nested list) of numbers; the same voice as ``_number``."""
+    shape = getattr(answer, "shape", None)
+    if isinstance(answer, np.ndarray) and shape != expected.shape:  # before any copy: it may be huge
+        return Feedback(False, f"Not yet: the answer is {_shape_words(expected.shape)}; you gave "
+                               f"{_shape_words(shape)}. Hint: {hint}")
     try:
         given = _checks.float_array(answer, "answer")
     except (TypeError, ValueError):
         return Feedback(False, f"Not yet: the answer is {_shape_words(expected.shape)}; yours is not a "
                                f"list of real numbers.")
+    except Exception as error:  # noqa: BLE001 - its __array__ raised, or it would not fit in memory
+        return Feedback(False, f"Not yet: the answer is {_shape_words(expected.shape)}; yours cannot be read "
+                               f"as numbers ({_one_line(error)}).")
     if given.shape != expected.shape:
         return Feedback(False, f"Not yet: the answer is {_shape_words(expected.shape)}; you gave "
                                f"{_shape_words(given.shape)}. Hint: {hint}")
@@ -641,6 +698,7 @@ def check_velocity_gain(answer, expected, meas_std, dt):
 # 06_closed_loop --------------------------------------------------------------------------
 
 SETTLE_TRIALS = 20  # noisy runs whose spread of settling times the checker accepts
+MAX_SETTLE_SECONDS = 120.0  # s: 6000 steps x 21 runs, about 2 s; far beyond any settling time asked
 
 
 def _settling_time(velocity_tolerance: float = 0.3, seed: int = 1, seconds: float = 20.0):
@@ -650,7 +708,9 @@ def _settling_time(velocity_tolerance: float = 0.3, seed: int = 1, seconds: floa
 
 def _settling_runs(velocity_tolerance, seed, seconds, trials):
     design = PAPER_DESIGN.replace(x_max=(velocity_tolerance, velocity_tolerance, 0.01))
-    steps = int(round(seconds / design.dt))
+    if not 0.0 < seconds <= MAX_SETTLE_SECONDS:  # bounded before the reference is built
+        raise _ParameterError(f"seconds must be a run length from 0 to {MAX_SETTLE_SECONDS:g} s, got {seconds:g}")
+    steps = max(1, int(round(seconds / design.dt)))
     return simulate(plant_model(), np.tile([0.0, 0.0, math.pi / 2], (steps, 1)), design, seed=seed, trials=trials)
 
 
@@ -1000,9 +1060,9 @@ def check_quasistatic_kv(answer, expected, team):
 
 
 def _sysid_mode(v_top: float = -5.0, v_bottom: float = -5.0):
-    if v_top * v_bottom == 0:
-        raise ValueError("with one motor at 0 V both modes move: such a test identifies neither")
-    return "common" if v_top * v_bottom > 0 else "differential"
+    if v_top == 0 or v_bottom == 0:  # not the product: 1e-200 * 1e-200 is 0 too
+        raise _ParameterError("with one motor at 0 V both modes move: such a test identifies neither")
+    return "common" if (v_top > 0) == (v_bottom > 0) else "differential"
 
 
 @_exercise(_sysid_mode)

@@ -11,7 +11,7 @@ from .model import discretize
 from .printing import matrix_text
 
 
-class PlantInversionFeedforward:
+class PlantInversionFeedforward(_checks.Fixed):
     """WPILib's LinearPlantInversionFeedforward for a continuous plant sampled at ``dt``.
 
     Eq. 29 must use the discrete A_d and B_d of the sampled plant: the paper's A and B are
@@ -30,6 +30,9 @@ class PlantInversionFeedforward:
         If dt is so small for this plant that B_d underflows (or the plant or dt is refused
         by ``discretize``).
     """
+
+    # Fixed at construction, arrays read-only (WPILib's feedforward has no setters for them).
+    _FIXED = frozenset({"dt", "A_d", "B_d", "B_pinv", "nstates", "ninputs"})
 
     def __init__(self, plant: control.StateSpace, dt: float) -> None:
         sampled = discretize(plant, dt)

@@ -93,7 +93,7 @@ def discretize_r(R: ArrayLike, dt: float) -> np.ndarray:
     return _checks.finite_result(R_d, "R_d = R / dt", f"dt = {dt} s is too small for R")
 
 
-class KalmanFilter:
+class KalmanFilter(_checks.Fixed):
     """WPILib's KalmanFilter: time-varying covariance P, started at its steady state.
 
     ``K`` is the steady-state gain in filter (a-posteriori) form,
@@ -131,6 +131,10 @@ class KalmanFilter:
     TypeError
         If plant is not a control.StateSpace (a discrete one is a ValueError).
     """
+
+    # Fixed at construction, arrays read-only (WPILib's filter sets only P and x_hat: set_p, set_xhat).
+    _FIXED = frozenset({"dt", "A_d", "B_d", "C", "D", "has_feedthrough", "Q_c", "R_c", "Q_d", "R_d",
+                        "predictor_gain", "P_prior", "K", "P_posterior"})
 
     def __init__(self, plant: control.StateSpace, state_std: ArrayLike, meas_std: ArrayLike, dt: float) -> None:
         plant = _checks.continuous_plant(plant)

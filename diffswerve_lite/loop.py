@@ -60,17 +60,17 @@ FEEDBACK_REFERENCES = ("next", "current")
 MAX_DELAY_STEPS = 250
 
 
-def delay_in_steps(delay: float, dt: float, *, name: str = "measurement_delay") -> int:
+def delay_in_steps(measurement_delay: float, dt: float, *, name: str = "measurement_delay") -> int:
     """A delay in seconds as a whole number of loop periods of ``dt`` s.
 
     Parameters
     ----------
-    delay : float
+    measurement_delay : float
         The delay, s: zero or positive, a multiple of dt, at most ``MAX_DELAY_STEPS`` periods.
     dt : float
         The loop period, s.
     name : str
-        The parameter's name in an error message.
+        The parameter's name in an error message (the caller's, e.g. "assumed_delay").
 
     Returns
     -------
@@ -80,11 +80,11 @@ def delay_in_steps(delay: float, dt: float, *, name: str = "measurement_delay") 
     Raises
     ------
     ValueError
-        If delay is not finite, negative, longer than ``MAX_DELAY_STEPS`` periods, or not a
+        If measurement_delay is not finite, negative, longer than ``MAX_DELAY_STEPS`` periods, or not a
         whole number of them; if dt is not positive and finite.
     """
     dt = _checks.positive_scalar(dt, "dt")
-    delay = _checks.finite_scalar(delay, name)
+    delay = _checks.finite_scalar(measurement_delay, name)
     if delay < 0.0:
         raise ValueError(f"{name} must be zero or positive, got {delay}")
     if not delay / dt <= MAX_DELAY_STEPS + 0.5:
@@ -96,7 +96,7 @@ def delay_in_steps(delay: float, dt: float, *, name: str = "measurement_delay") 
     return int(steps)
 
 
-class StateSpaceLoop:
+class StateSpaceLoop(_checks.Fixed):
     """Feedforward + LQR + Kalman filter + voltage limit, stepped as in WPILib's LinearSystemLoop.
 
     Built as WPILib builds it, ``StateSpaceLoop(controller, feedforward, observer, max_voltage)``:
@@ -143,6 +143,10 @@ class StateSpaceLoop:
         is neither "next" nor "current", or measurement_delay is not a whole number of periods
         up to ``MAX_DELAY_STEPS``.
     """
+
+    # The components and settings are fixed at construction, where they are checked together (one plant, one
+    # dt): assigning one later raises (a 0.01 s filter would step in a 0.02 s loop).
+    _FIXED = frozenset({"controller", "feedforward", "observer", "dt", "nstates", "ninputs"})
 
     def __init__(self, controller: LQR, feedforward: PlantInversionFeedforward, observer: KalmanFilter,
                  max_voltage: float = 12.0, *, feedback_reference: str = "next",

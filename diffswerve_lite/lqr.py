@@ -97,7 +97,7 @@ def refine_gain(K: np.ndarray, S: np.ndarray, A_d: np.ndarray, B_d: np.ndarray, 
     return K_new, (S_K + S_K.T) / 2
 
 
-class LQR:
+class LQR(_checks.Fixed):
     """WPILib's LinearQuadraticRegulator: K from the discrete algebraic Riccati equation.
 
     The plant is discretized with a zero-order hold first; the weights are Bryson's
@@ -148,8 +148,28 @@ class LQR:
         _checks.finite_result(K, "the LQR gain K", cause)
         _checks.finite_result(S, "the Riccati solution S", cause)
         self.dt, self.A_d, self.B_d, self.Q, self.R = float(dt), A_d, B_d, Q, R
-        self.K, self.S = K, S
+        self._K, self.S = _checks.read_only(K), S
         self.u = np.zeros(m)
+
+    _FIXED = frozenset({"dt", "A_d", "B_d", "Q", "R", "S"})
+
+    @property
+    def K(self) -> np.ndarray:
+        """The gain, (inputs, states), read-only: u = K (r - x).
+
+        It can be set (a gain computed elsewhere, such as WPILib's) to an array of the same shape
+        and finite entries, stored as a read-only copy; ``latency_compensate`` changes it.
+        """
+        return self._K
+
+    @K.setter
+    def K(self, value: ArrayLike) -> None:
+        K = _checks.float_array(value, "K")
+        if K.shape != self._K.shape:
+            raise ValueError(f"K must have shape {self._K.shape} (inputs, states), got shape {K.shape}")
+        if not np.isfinite(K).all():
+            raise ValueError("K must hold only finite numbers")
+        self._K = _checks.read_only(K)
 
     @property
     def closed_loop_eigenvalues(self) -> np.ndarray:
@@ -256,4 +276,4 @@ class LQR:
             power = np.real(power)
         K = self.K @ power
         _checks.finite_result(K, "the latency-compensated K", f"delay = {delay} s")
-        self.K = K
+        self._K = _checks.read_only(K)

@@ -26,6 +26,7 @@ Why this set (``UncertaintySet`` defaults):
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass
 
 import control
@@ -35,7 +36,7 @@ from numpy.typing import ArrayLike
 from . import _checks
 from .coupled import CoupledConstants, coupled_plant_model
 from .design import Design
-from .latency import loop_matrices
+from .latency import EIGENVALUE_SECONDS, loop_matrices
 from .loop import MAX_DELAY_STEPS, delay_in_steps
 from .model import ModuleConstants, plant_model
 
@@ -206,6 +207,12 @@ def true_constants(model: ModuleConstants | CoupledConstants, *, ka_common: floa
                             turn_ratio=base.turn_ratio, ks=ks)
 
 
+# Measured cost of loop_radii per plant and per period of delay, s (the batched zero-order holds and the
+# loop's blocks), beside the eigenvalues (latency.EIGENVALUE_SECONDS per size^3): 3e-4 on a 2-core
+# laptop-class machine (8e-4 with the machine shared by five jobs).
+RADIUS_SECONDS_PER_PLANT = 3e-4
+
+
 def loop_radii(model: ModuleConstants | CoupledConstants, design: Design, *, ka_common: ArrayLike = 1.0,
                ka_differential: ArrayLike = 1.0, kv: ArrayLike = 1.0, measurement_age_steps: ArrayLike = 0.0,
                assumed_delay: float = 0.0) -> np.ndarray:
@@ -259,7 +266,15 @@ def loop_radii(model: ModuleConstants | CoupledConstants, design: Design, *, ka_
         raise ValueError("ka_common, ka_differential, kv and measurement_age_steps must broadcast together, got "
                          "shapes "
                          + ", ".join(str(a.shape) for a in (*arrays.values(), age))) from None
-    delay_in_steps(assumed_delay, design.dt, name="assumed_delay")
+    aware = delay_in_steps(assumed_delay, design.dt, name="assumed_delay")
+    # The cost, from the sizes, before anything is built: every plant's matrix has the size loop_matrices gives it.
+    plants, reach = math.prod(shape), max(math.ceil(float(age.max()) - 1e-9) if age.size else 0, aware)
+    size = 3 + 5 * reach + (3 if design.input_error_std is None else 5)
+    _checks.affordable(plants * (RADIUS_SECONDS_PER_PLANT * (1 + reach) + EIGENVALUE_SECONDS * size**3),
+                       8.0 * (40 * plants + 12 * min(plants, 512) * size**2),
+                       f"loop_radii on {plants} plants with measurements up to {reach} loop periods old "
+                       f"(ka_common, ka_differential, kv, measurement_age_steps)",
+                       "use a coarser grid (fewer points) or younger measurements")
     flat = {name: np.broadcast_to(a, shape).ravel() for name, a in arrays.items()}
     ages = np.broadcast_to(age, shape).ravel() * design.dt
     a = base.ka_common * flat["ka_common"]  # true common-mode K_a, V/(rad/s^2)

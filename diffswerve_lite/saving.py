@@ -42,10 +42,10 @@ def without_widget_views(model: dict, path: str | None = None, contents_manager:
         return
     for cell in notebook.get("cells", []):
         if cell.get("cell_type") == "code" and cell.get("outputs"):
-            cell["outputs"] = without_widget_views(cell["outputs"])
+            cell["outputs"] = outputs_without_widget_views(cell["outputs"])
 
 
-def without_widget_views(outputs: list) -> list:
+def outputs_without_widget_views(outputs: list) -> list:
     """The outputs, each without its widget view; one left with only the widget's text is dropped.
 
     An output that also holds an image or HTML (a figure shown beside a widget, say) keeps them:

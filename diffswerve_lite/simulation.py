@@ -18,6 +18,11 @@ from .model import discretize
 # simulate refuses runs whose arrays would need more memory than this (bytes); raise it
 # (diffswerve_lite.simulation.MAX_RUN_BYTES = ...) for a bigger run on a bigger machine.
 MAX_RUN_BYTES = 2 * 1024**3
+# Measured cost of one loop period of simulate (the loop's correct and predict, the plant's step) and of
+# each trial stepped with it, s: 1e-4 and 4e-7 on a 2-core laptop-class machine (3e-4 and 1e-6 with
+# the machine shared by five jobs). A run estimated past _checks.MAX_SECONDS is refused before it starts.
+STEP_SECONDS = 1e-4
+TRIAL_STEP_SECONDS = 4e-7
 
 
 def run_bytes(steps: int, trials: int, nstates: int = 3, ninputs: int = 2, noutputs: int = 3) -> int:
@@ -152,11 +157,13 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
             plant.nstates, plant.ninputs, plant.noutputs):
         raise ValueError("true_plant must have the same numbers of states, inputs and outputs as plant")
     n, p = plant.nstates, plant.noutputs
+    trials = _checks.count(trials, "trials", 1, "a positive integer")
+    if isinstance(references, np.ndarray) and references.ndim == 2:  # sized before it is copied (a broadcast view)
+        _affordable_run(references.shape[0], trials, n, plant.ninputs, p)
     references = _checks.moderate_array(references, "references")
     if references.ndim != 2 or references.shape[1] != n or references.shape[0] < 1:
         raise ValueError(f"references must have shape (steps, {n}), got shape {references.shape}")
     x0 = np.zeros(n) if x0 is None else _checks.vector(x0, "x0", n)
-    trials = _checks.count(trials, "trials", 1, "a positive integer")
     if squeeze is None:  # python-control's None: the default, which is True here
         squeeze = True
     if not isinstance(squeeze, (bool, np.bool_)):
@@ -166,12 +173,7 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
     if seed < 0:
         raise ValueError(f"seed must be zero or positive, got {seed}")
     steps = references.shape[0]
-    needed = run_bytes(steps, trials, n, plant.ninputs, p)
-    if needed > MAX_RUN_BYTES:
-        gib = f"{needed / 1024**3:.1f}" if needed < 10**300 else f"10^{len(str(needed // 1024**3)) - 1}"
-        raise ValueError(f"a run of {steps} steps x {trials} trials needs about {gib} GiB, "
-                         f"more than diffswerve_lite.simulation.MAX_RUN_BYTES = {MAX_RUN_BYTES / 1024**3:.1f} GiB: "
-                         f"use fewer steps or trials, or raise that limit")
+    _affordable_run(steps, trials, n, plant.ninputs, p)
     dt = design.dt
     age = _checks.finite_scalar(measurement_delay, "measurement_delay")
     if age < 0.0:
@@ -232,6 +234,18 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
 
     return SimulationResult(t=np.arange(steps) * dt, x=arrange(xs), y=arrange(ys),
                             xhat=arrange(xhats), u=arrange(us), r=references.copy(), loop=loop)
+
+
+def _affordable_run(steps, trials, n, m, p):
+    """Refuse, before anything is allocated, a run past MAX_RUN_BYTES or past _checks.MAX_SECONDS."""
+    needed = run_bytes(steps, trials, n, m, p)
+    if needed > MAX_RUN_BYTES:
+        gib = f"{needed / 1024**3:.1f}" if needed < 10**300 else f"10^{len(str(needed // 1024**3)) - 1}"
+        raise ValueError(f"a run of {steps} steps x {trials} trials needs about {gib} GiB, "
+                         f"more than diffswerve_lite.simulation.MAX_RUN_BYTES = {MAX_RUN_BYTES / 1024**3:.1f} GiB: "
+                         f"use fewer steps or trials, or raise that limit")
+    _checks.affordable(steps * (STEP_SECONDS + TRIAL_STEP_SECONDS * trials), 0.0,
+                       f"a run of {steps} steps (references) x {trials} trials", "use fewer steps or trials")
 
 
 def _linear_step(plant, dt):

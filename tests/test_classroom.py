@@ -21,7 +21,7 @@ import pytest
 matplotlib.use("Agg")
 
 from diffswerve_lite import classroom  # noqa: E402
-from diffswerve_lite.classroom import cli, exports, files  # noqa: E402
+from diffswerve_lite.classroom import cli, exports, files, manifest  # noqa: E402
 
 CLONE = pathlib.Path(__file__).resolve().parents[1]
 NOTEBOOKS = classroom.notebook_paths(CLONE / "notebooks")
@@ -281,14 +281,14 @@ def test_student_outdir_never_replaces_the_clone_or_foreign_files(tmp_path):
     (tmp_path / "diffswerve_lite" / "mine.py").unlink()
     (tmp_path / "diffswerve_lite").rmdir()
     (tmp_path / "README.md").write_text("my own notes\n")
-    with pytest.raises(classroom.ClassroomError, match="is not a student copy's"):
+    with pytest.raises(classroom.ClassroomError, match="not written by an export into this OUTDIR"):
         classroom.export(NOTEBOOKS[:1], tmp_path, "student")
     assert (tmp_path / "README.md").read_text() == "my own notes\n" and not list(tmp_path.glob("*.ipynb"))
     (tmp_path / "README.md").unlink()
     classroom.export(NOTEBOOKS[:1], tmp_path, "student")
     classroom.export(NOTEBOOKS[:1], tmp_path, "student")  # again, over its own outfit
     assert (tmp_path / "diffswerve_lite" / "exercises.py").is_file()
-    assert not [p.name for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temporary left
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == [manifest.MANIFEST]  # no temporary
 
 
 def test_the_package_itself_is_never_replaced(tmp_path, monkeypatch):
@@ -552,7 +552,7 @@ def test_a_full_disk_is_one_line_and_keeps_the_old_files(tmp_path, kind):
         for name, content in old.items():
             (disk / "old" / name).write_bytes(content)
         fill(disk)
-        done = run_cli(kind, "disk/old", cwd=tmp_path)
+        done = run_cli(kind, "disk/old", "--force", cwd=tmp_path)  # not the exports' own: replaced only by force
         assert_one_line_error(done, "No space left on device")
         assert tree(disk / "old") == old
 

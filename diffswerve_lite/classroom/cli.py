@@ -30,7 +30,7 @@ import sys
 from collections.abc import Iterable, Sequence
 from typing import NoReturn
 
-from ..saving import without_widget_views
+from ..saving import outputs_without_widget_views
 from . import exports, manifest
 from .files import (
     ClassroomError,
@@ -78,12 +78,12 @@ def refresh(paths: Iterable[str | pathlib.Path]) -> None:
         nb.metadata.pop("widgets", None)
         for cell in nb.cells:
             if cell.cell_type == "code":
-                cell.outputs = without_widget_views(cell.outputs)
+                cell.outputs = outputs_without_widget_views(cell.outputs)
         try:
             write_atomically(nb, path)
         except OSError as error:
-            raise ClassroomError(f"{shown(path)}: could not write ({error.strerror or error}); the old file is intact") \
-                from error
+            reason = error.strerror or error
+            raise ClassroomError(f"{shown(path)}: could not write ({reason}); the old file is intact") from error
         print(f"refreshed {shown(path)}")
 
 

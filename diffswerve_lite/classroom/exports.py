@@ -43,8 +43,11 @@ SUFFIX = {"slides": ".slides.html", "html": ".html"}
 NOTEBOOK_LINK = re.compile(r"\]\((?!\w+://)([^)\s#]+)\.ipynb(#[^)\s]*)?\)")
 SLIDER_CELL = re.compile(r"\binteractive\.\w+\([^)]*\)\.widget\(\)")
 SOLUTION_TAG = "solution"                # a cell holding an exercise's answer
-# A checker cell (ds.exercises.check_...(answer)): its stored verdict says what the answer is.
-CHECKER_CELL = re.compile(r"\bexercises\.check_\w+\(")
+# A checker cell: its stored verdict says what the answer is. Any call form counts (ds.exercises.check_x(a),
+# ex.check_x(a), check_x(a) after an import, getattr(exercises, "check_x")): any mention of a checker's name;
+# and so does a cell whose output holds a verdict (a checker called under another name).
+CHECKER_CELL = re.compile(r"check_\w+")
+VERDICT = re.compile(r"^\s*(Correct[:.]|Close:|Not yet:|Not answered yet:|That cannot be checked)", re.MULTILINE)
 KEY_BANNER = ("**Instructor's key.** This copy shows the solutions of the \"Try it\" exercises and the "
               "checkers' verdicts. Do not hand it out: export the class's copy without `--with-solutions`.")
 KEY_MARK = "**Solution (instructor's key):**"
@@ -257,7 +260,8 @@ def linked_to_pages(source: str, kind: str = "html") -> str:
     def target(match):
         stem, anchor = match.group(1), match.group(2) or ""
         folder, slash, name = stem.rpartition("/")
-        page = page_name(pathlib.PurePosixPath(name + ".ipynb"), "slides" if kind == "slides" and not anchor else "html")
+        page_kind = "slides" if kind == "slides" and not anchor else "html"
+        page = page_name(pathlib.PurePosixPath(name + ".ipynb"), page_kind)
         return f"]({folder}{slash}{page}{anchor})"
     return NOTEBOOK_LINK.sub(target, source)
 
@@ -324,8 +328,26 @@ def is_solution(cell: NotebookNode) -> bool:
     return SOLUTION_TAG in cell.get("metadata", {}).get("tags", [])
 
 
+def output_text(output: NotebookNode) -> str:
+    """The text an output shows: a stream's text, or a result's text/plain.
+
+    Parameters
+    ----------
+    output : nbformat.NotebookNode
+        A code cell's output.
+
+    Returns
+    -------
+    str
+        Its text ("" for none).
+    """
+    text = output.get("text", "") if output.get("output_type") == "stream" else \
+        output.get("data", {}).get("text/plain", "")
+    return "".join(text) if isinstance(text, list) else str(text)
+
+
 def is_checker(cell: NotebookNode) -> bool:
-    """True for a code cell that calls an exercise's checker (``exercises.check_...``).
+    """True for a code cell that calls an exercise's checker in any form, or shows a checker's verdict.
 
     Parameters
     ----------
@@ -337,7 +359,10 @@ def is_checker(cell: NotebookNode) -> bool:
     bool
         Whether it is a checker cell.
     """
-    return cell.cell_type == "code" and bool(CHECKER_CELL.search(cell.source))
+    if cell.cell_type != "code":
+        return False
+    outputs = cell.get("outputs", [])
+    return bool(CHECKER_CELL.search(cell.source)) or any(VERDICT.search(output_text(o)) for o in outputs)
 
 
 def marked(text: str) -> NotebookNode:

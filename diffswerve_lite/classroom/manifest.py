@@ -164,8 +164,9 @@ class Plan:
         """
         def at(name):
             return shown(self.outdir / name)
-        head = (f"plan for {shown(self.outdir)}: write {len(self.write)}, replace {len(self.replace) + len(self.forced)}, "
-                f"keep {len(self.keep)}" + (f", refuse {len(self.refused)}" if self.refused else ""))
+        head = (f"plan for {shown(self.outdir)}: write {len(self.write)}, "
+                f"replace {len(self.replace) + len(self.forced)}, keep {len(self.keep)}"
+                + (f", refuse {len(self.refused)}" if self.refused else ""))
         return ([head] + [f"  write    {at(n)}" for n in self.write]
                 + [f"  replace  {at(n)} (written by an earlier export, unchanged since)" for n in self.replace]
                 + [f"  replace  {at(n)} (not an export's or changed since: --force)" for n in self.forced]
