@@ -96,10 +96,11 @@ def _exercise(expected):
                 value = expected(**arguments)
             except _ParameterError as error:
                 return Feedback(False, f"That cannot be checked: {error} (check the checker's parameters).")
-            except CHECK_ERRORS as error:
-                return Feedback(False, f"Not yet: that cannot be checked ({error}).")
-            except Exception as error:  # noqa: BLE001 - a failure the answer cannot have caused
-                return Feedback(False, f"That cannot be checked ({_one_line(error)}).")
+            except Exception as error:  # noqa: BLE001 - the answer is not used here: the parameters caused it
+                given = {name: arguments[name] for name in parameters} or arguments
+                shown = ", ".join(f"{name} = {_short(value)}" for name, value in given.items())
+                return Feedback(False, f"That cannot be checked with {shown}: {_one_line(error)} (check the "
+                                       f"checker's parameters).")
             try:
                 if not _finite_expected(value):  # the instructor's parameters, not the student's answer
                     return Feedback(False, f"That cannot be checked: the expected value is {value!r}, not "
@@ -120,6 +121,14 @@ def _exercise(expected):
 
 class _ParameterError(ValueError):
     """An exercise's parameters (the notebook's, not the student's answer) that cannot be checked."""
+
+
+def _short(value) -> str:
+    """A parameter's value for a message: a huge integer is not spelled out."""
+    if isinstance(value, int) and abs(value) >= 10**30:
+        return "a huge integer"
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _one_line(error: BaseException) -> str:
@@ -1031,6 +1040,8 @@ def check_friction_speed(answer, expected, voltage, ks, kv):
 
 def _quasistatic_kv(team: str = "another team"):
     from .sysid import EXAMPLE_TEAMS
+    if team not in EXAMPLE_TEAMS:
+        raise _ParameterError(f"team must be one of {sorted(EXAMPLE_TEAMS)}, got {team!r}")
     return EXAMPLE_TEAMS[team]["kv"] * 2 * math.pi  # V/(rot/s): the log is in rotations, as SysIdRoutine logs
 
 

@@ -421,3 +421,223 @@ def test_loop_reset_refuses_trials_beyond_memory_before_allocating(loop):
         loop.reset([0.0, 0.0, 0.0], trials=10**19)  # was OverflowError from numpy
     for a, b in zip(snapshot(loop), before):
         np.testing.assert_array_equal(a, b)
+
+
+# --- Bounded before work starts (issue 27): the size and the limit, refused at once ------------------------
+
+def refused_quickly(call, *fragments, seconds=2.0):
+    """call() raises ValueError naming the fragments, within ``seconds`` (before any work)."""
+    import time
+    start = time.perf_counter()
+    with pytest.raises(ValueError) as error:
+        call()
+    assert time.perf_counter() - start < seconds, "the refusal came after the work"
+    for fragment in fragments:
+        assert fragment in str(error.value), str(error.value)
+    return str(error.value)
+
+
+def test_loop_radii_on_a_huge_grid_is_refused_before_it_starts():
+    message = refused_quickly(lambda: ds.loop_radii(ds.ModuleConstants(), ds.IMPROVED_DESIGN,
+                                                    kv=np.linspace(0.9, 1.1, 100_000)),
+                              "100000 plants", "MAX_SECONDS", "coarser grid")
+    assert "(estimated from its size)" in message
+    refused_quickly(lambda: ds.loop_radii(ds.ModuleConstants(), ds.IMPROVED_DESIGN,
+                                          kv=np.broadcast_to(1.0, (10**6, 10**6))), "kv must fit in memory")
+
+
+@pytest.mark.parametrize("age", [250.0, 230.0, np.linspace(0, 250, 3)])
+def test_old_measurements_are_refused_before_the_eigenvalues(age):
+    refused_quickly(lambda: ds.loop_radii(ds.ModuleConstants(), ds.IMPROVED_DESIGN, measurement_age_steps=age),
+                    "loop periods old", "measurement_age_steps")
+
+
+def test_robust_stability_with_ages_up_to_250_is_refused_before_it_starts():
+    ages = ds.UncertaintySet(measurement_age_steps=(0.0, 250.0))
+    refused_quickly(lambda: ds.robust_stability(ds.ModuleConstants(), ds.IMPROVED_DESIGN, ages), "250 loop periods")
+
+
+def test_the_default_robustness_checks_stay_affordable():
+    assert ds.robust_stability(ds.ModuleConstants(), ds.IMPROVED_DESIGN, points=9).worst_radius < 1.0
+
+
+@pytest.mark.parametrize("steps", [10**9, 10**7])
+def test_simulate_sizes_a_broadcast_reference_before_copying_it(plant, steps):
+    """A broadcast (steps, 3) reference is free; its copy was 22 GiB before the size check."""
+    references = np.broadcast_to([0.0, 0.0, 1.0], (steps, 3))
+    refused_quickly(lambda: ds.simulate(plant, references), f"{steps} steps")
+
+
+def test_simulate_refuses_a_run_that_would_take_too_long(plant):
+    """Small in memory (1.5 GiB is allowed), far too long: 1e7 steps of the loop."""
+    references = np.zeros((10**6, 3))
+    refused_quickly(lambda: ds.simulate(plant, references, trials=1000), "1000 trials")
+    refused_quickly(lambda: ds.simulate(plant, np.broadcast_to(0.0, (2 * 10**5, 3))), "200000 steps",
+                    "MAX_SECONDS")
+
+
+def test_any_array_argument_past_max_bytes_is_refused_before_its_copy(plant):
+    huge = np.broadcast_to(0.0, (10**5, 10**5))
+    for call, name in ((lambda: ds.rmse(huge, huge), None), (lambda: ds.settling_time(huge[0], huge, 1.0), None),
+                       (lambda: ds.simulate(plant, np.broadcast_to(0.0, (10**5, 10**5))), "references")):
+        try:
+            call()
+        except (ValueError, TypeError) as error:
+            assert "Memory" not in type(error).__name__
+            if name:
+                assert name in str(error)
+        # rmse and settling_time may answer: what matters is no MemoryError and no 75 GiB copy
+
+
+# --- Read-only where WPILib's objects cannot be changed ----------------------------------------------------
+
+@pytest.fixture
+def paper_loop(plant):
+    return ds.PAPER_DESIGN.loop(plant)
+
+
+GAINS = [("controller", name) for name in ("K", "A_d", "B_d", "Q", "R", "S")] + \
+        [("feedforward", name) for name in ("A_d", "B_d", "B_pinv")] + \
+        [("observer", name) for name in ("K", "A_d", "B_d", "C", "D", "Q_d", "R_d", "P_prior", "P_posterior",
+                                         "predictor_gain")]
+
+
+@pytest.mark.parametrize("component, name", GAINS)
+def test_gains_and_model_arrays_cannot_be_changed_in_place(paper_loop, component, name):
+    array = getattr(getattr(paper_loop, component), name)
+    before = array.copy()
+    with pytest.raises(ValueError, match="read-only"):
+        array *= 2  # K /= 2 changed the controller
+    with pytest.raises(ValueError, match="read-only"):
+        array[0, 0] = 1.0
+    np.testing.assert_array_equal(getattr(getattr(paper_loop, component), name), before)
+
+
+@pytest.mark.parametrize("component, name", [g for g in GAINS if g != ("controller", "K")]
+                         + [("controller", "dt"), ("feedforward", "dt"), ("observer", "dt")])
+def test_gains_and_settings_cannot_be_reassigned(paper_loop, component, name):
+    obj = getattr(paper_loop, component)
+    before = getattr(obj, name)
+    with pytest.raises(AttributeError, match=f"{name} is fixed when the"):
+        setattr(obj, name, before * 2)
+    assert getattr(obj, name) is before
+
+
+def test_the_lqr_gain_can_be_set_only_to_a_checked_gain(paper_loop):
+    lqr = paper_loop.controller
+    before = lqr.K
+    for bad, error in ((np.zeros((3, 3)), ValueError), ([[np.nan] * 3] * 2, ValueError), ("K", TypeError),
+                       (np.ones((2, 3)) * 1j, TypeError)):
+        with pytest.raises(error, match="K must"):
+            lqr.K = bad
+        assert lqr.K is before
+    mine = np.array(before) * 0.5
+    lqr.K = mine  # WPILib's gain, say (tests/test_lqr.py)
+    mine[0, 0] = 99.0
+    assert lqr.K[0, 0] != 99.0 and not lqr.K.flags.writeable  # a read-only copy, not the caller's array
+
+
+@pytest.mark.parametrize("name", ["observer", "controller", "feedforward", "dt", "nstates", "ninputs"])
+def test_a_loops_components_and_settings_cannot_be_reassigned(plant, paper_loop, name):
+    """A 0.01 s filter assigned to a 0.02 s loop would step in it without any check."""
+    other = ds.PAPER_DESIGN.replace(dt=0.01).loop(plant)
+    before = getattr(paper_loop, name)
+    with pytest.raises(AttributeError, match=f"StateSpaceLoop.{name} is fixed"):
+        setattr(paper_loop, name, getattr(other, name))
+    assert getattr(paper_loop, name) is before
+
+
+# --- Every message names the argument: a test over the public API -----------------------------------------
+
+class Wrong:
+    """No number, no array, no plant: what a careless call passes."""
+
+    def __repr__(self):
+        return "<Wrong>"
+
+
+# Valid values for the parameters without defaults, by name; every other parameter keeps its default.
+def valid_arguments(plant):
+    loop = ds.PAPER_DESIGN.loop(plant)
+    return {
+        "plant": plant, "true_plant": plant, "design": ds.PAPER_DESIGN, "constants": ds.ModuleConstants(),
+        "model": ds.ModuleConstants(), "dt": 0.02, "angle": 1.0, "x_max": (0.5, 0.5, 0.1), "u_max": (12.0, 12.0),
+        "state_std": (1.0, 1.0, 0.1), "meas_std": (0.1, 0.1, 0.01), "references": np.zeros((5, 3)),
+        "t": np.arange(5.0), "signal": np.ones(5), "target": 1.0, "a": np.ones((2, 3)), "b": np.ones((2, 3)),
+        "u": np.zeros(2), "A": plant.A, "B": plant.B, "C": plant.C, "Q": np.eye(3), "R": np.eye(3),
+        "delay": 0.0, "measurement_delay": 0.0, "value": 1.0, "v": (1.0, 2.0), "max_voltage": 12.0,
+        "goal_degrees": 10.0, "current_degrees": 0.0, "speed": 1.0, "x": np.zeros(3), "digits": 3,
+        "uncertainty": ds.UNCERTAINTY, "wanted": np.array([1.0, 2.0]), "t_final": 1.0, "x0": (0.0, 0.0, 0.0),
+        "max_values": (1.0, 2.0), "max_input": 12.0, "kv": 0.02, "ka": 0.002, "current_angle": 0.0,
+        "controller": loop.controller, "feedforward": loop.feedforward, "observer": loop.observer,
+        "result": ds.simulate(plant, np.zeros((5, 3))), "answer": 1.0,
+    }
+
+
+# Result records (built by the package, not by a user) and enums; sysid and the robot code have their own
+# hostile-input tests (tests/test_sysid.py, tests/test_robot.py); plots and widgets draw.
+NOT_CALLED = {"SimulationResult", "TurnEnvelope", "TurnPlan", "TurnSummary", "RobustStability", "Stability"}
+NOT_CALLED_MODULES = ("diffswerve_lite.sysid", "diffswerve_lite.robot", "diffswerve_lite.interactive",
+                      "diffswerve_lite.plots", "diffswerve_lite.printing")
+WRONG_VALUES = [Wrong(), np.zeros((7, 7)), math.nan, 1j, "x", 10**400, [math.inf, 1.0], None, np.float64("nan")]
+
+
+def public_calls():
+    import inspect
+
+    from diffswerve_lite import exercises
+    found = [(name, getattr(ds, name)) for name in ds.__all__
+             if inspect.isfunction(getattr(ds, name)) or inspect.isclass(getattr(ds, name))]
+    found += [(f"exercises.{name}", getattr(exercises, name)) for name in dir(exercises) if name.startswith("check_")]
+    return [(name, call) for name, call in found
+            if name not in NOT_CALLED and not getattr(call, "__module__", "").startswith(NOT_CALLED_MODULES)]
+
+
+def test_the_api_walk_reaches_the_package():
+    names = {name for name, _ in public_calls()}
+    assert {"simulate", "LQR", "KalmanFilter", "StateSpaceLoop", "loop_radii", "exercises.check_a_matrix"} <= names
+    assert len(names) > 50
+
+
+SLOW_CALLS = {"exercises.check_settling_time", "turn_envelope", "exercises.check_delay_radius"}  # 3 to 13 s each
+
+
+@pytest.mark.parametrize("name, call", [pytest.param(name, call, id=name,
+                                                     marks=[pytest.mark.slow] * (name in SLOW_CALLS))
+                                        for name, call in public_calls()])
+def test_every_message_names_a_parameter_of_the_signature(plant, name, call):
+    """Each public call, each of its parameters in turn given a wrong type, shape or value: a refusal is a
+    TypeError or ValueError whose message names a parameter of that call's signature (never an internal
+    variable such as A, or numpy's broadcast message); a checker answers with a Feedback naming it."""
+    import inspect
+    import re
+    import warnings
+    valid = valid_arguments(plant)
+    wrong = []
+    parameters = [p for p in inspect.signature(call).parameters.values()
+                  if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)]
+    required = {p.name: valid[p.name] for p in parameters if p.default is p.empty}
+    if name == "FrictionPlant":
+        required["constants"] = ds.CoupledConstants()
+    names = [p.name for p in parameters]
+    for parameter in parameters:
+        for value in WRONG_VALUES:
+            arguments = {**required, parameter.name: value}
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    result = call(**arguments)
+            except (TypeError, ValueError) as error:
+                message = str(error)
+                if not any(re.search(rf"(?<![\w.]){re.escape(n)}(?!\w)", message) for n in names):
+                    wrong.append((name, parameter.name, repr(value)[:12], message[:120]))
+            except Exception as error:  # noqa: BLE001 - what the test is looking for
+                wrong.append((name, parameter.name, repr(value)[:12], f"{type(error).__name__}: {error}"[:120]))
+            else:
+                if parameter.annotation == "int" and isinstance(value, int):
+                    continue  # a huge integer is a seed like any other (numpy takes it)
+                if name.startswith("exercises.") and parameter.name != "answer":
+                    message = result.message
+                    if not (message.startswith("That cannot be checked") and parameter.name in message):
+                        wrong.append((name, parameter.name, repr(value)[:12], result.message[:120]))
+    assert not wrong, "\n".join(map(str, wrong))

@@ -271,3 +271,32 @@ def test_the_index_and_pages_carry_the_fixed_delimiters(here, capfd):
     for page in ("index.html", "01_a.html"):
         text = (here / "out" / page).read_text()
         assert 'inlineMath: [["$", "$"], ["\\\\(", "\\\\)"]]' in text, page
+
+
+# --- A class export hides every checker's verdict, whatever the call form --------------------------------
+
+@pytest.mark.parametrize("source", ["ex.check_free_speed(answer)",
+                                    "from diffswerve_lite.exercises import check_free_speed\ncheck_free_speed(answer)",
+                                    "getattr(ds.exercises, 'check_free_speed')(answer)",
+                                    "verdict = ds.exercises.check_free_speed\nverdict(answer)",
+                                    "f = getattr(ds.exercises, 'check_' + 'free_speed')\nprint(f(answer))",
+                                    "judge(answer)"])
+def test_a_stored_verdict_is_hidden_in_the_class_export_for_any_call_form(source):
+    cell = nbformat.v4.new_code_cell(source, outputs=[
+        nbformat.v4.new_output("execute_result", {"text/plain": "Correct: 391.3 rad/s. At free speed ..."},
+                               execution_count=1)])
+    if source.startswith("f ="):
+        cell.outputs = [nbformat.v4.new_output("stream", name="stdout", text="Correct: 391.3 rad/s.\n")]
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# T"), cell])
+    for kind in ("html", "slides"):
+        shown = exports.prepared(nb, pathlib.Path("a.ipynb"), kind)
+        assert shown.cells[1].outputs == [], (kind, source)
+        key = exports.prepared(nb, pathlib.Path("a.ipynb"), kind, with_solutions=True)
+        assert any(c.get("outputs") for c in key.cells), (kind, source)  # the instructor's key keeps it
+
+
+def test_a_cell_without_a_checker_keeps_its_outputs():
+    cell = nbformat.v4.new_code_cell("print(2 + 2)", outputs=[nbformat.v4.new_output("stream", name="stdout",
+                                                                                     text="4\nCorrectly rounded\n")])
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_markdown_cell("# T"), cell])
+    assert exports.prepared(nb, pathlib.Path("a.ipynb"), "html").cells[1].outputs == cell.outputs

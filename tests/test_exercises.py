@@ -176,8 +176,10 @@ def test_a_design_that_saturates_or_leaves_theta_alone_is_never_correct():
 
 
 def test_unknown_parameter_is_feedback():
+    """The parameters are the notebook's, not the student's: the verdict says so (not "Not yet")."""
     verdict = ex.check_free_speed(1.0, volts=9.0)
-    assert verdict.correct is False and verdict.message.startswith("Not yet: that cannot be checked")
+    assert verdict.correct is False and verdict.message.startswith("That cannot be checked")
+    assert "volts" in verdict.message and "check the checker's parameters" in verdict.message
 
 
 def test_settling_time():
@@ -317,3 +319,117 @@ def test_no_printed_number_passes_its_checker(notebook, name, parameters, printe
                 tries.append(array.reshape(np.shape(expected)))
     passing = [t for t in tries if check(t, **parameters).correct]
     assert not passing, f"{notebook}: {name} accepts {passing[:3]}, printed before it"
+
+
+# --- No NaN in, no NaN out; nothing escapes a checker (issue 27) -----------------------------------------
+
+def checkers():
+    return [getattr(ex, name) for name in sorted(dir(ex)) if name.startswith("check_")]
+
+
+def numeric_parameters():
+    """(checker, parameter, annotation) for every parameter of every checker."""
+    import inspect
+    return [(checker, name, parameter.annotation) for checker in checkers()
+            for name, parameter in inspect.signature(checker).parameters.items() if name != "answer"]
+
+
+def test_check_sysid_mode_refuses_a_nan_voltage():
+    """It answered "Correct" (nan * -5 > 0 is False: "differential")."""
+    for v_top, v_bottom in ((math.nan, -5.0), (-5.0, math.nan), (math.inf, -5.0), (1j, -5.0), (True, -5.0)):
+        verdict = ex.check_sysid_mode("differential", v_top=v_top, v_bottom=v_bottom)
+        assert verdict.correct is False and verdict.message.startswith("That cannot be checked"), verdict
+        assert "v_top" in verdict.message or "v_bottom" in verdict.message, verdict
+    tiny = ex.check_sysid_mode("common", v_top=1e-200, v_bottom=1e-200)  # the product underflows to 0
+    assert tiny.correct is True, tiny
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf, 1j, complex(1, 0), np.complex128(2), "1.0", None,
+                                 True, [1.0], 10**400],
+                         ids=["nan", "inf", "-inf", "1j", "complex", "complex128", "str", "None", "True", "list",
+                              "huge"])
+def test_every_checker_refuses_a_parameter_that_is_no_finite_real_number(bad):
+    for checker, name, annotation in numeric_parameters():
+        if annotation not in ("float", "int") or (annotation == "int" and isinstance(bad, int) and bad > 1):
+            continue  # a huge integer is a seed like any other (numpy takes it)
+        verdict = checker(1.0, **{name: bad})
+        assert isinstance(verdict, ex.Feedback) and verdict.correct is False, (checker.__name__, name, verdict)
+        assert verdict.message.startswith("That cannot be checked"), (checker.__name__, name, verdict)
+        assert name in verdict.message, (checker.__name__, name, verdict)
+
+
+def test_a_tuple_parameter_must_be_finite_real_numbers():
+    for wanted in ((math.nan, 1.0), (1j, 1.0), "ab", (math.inf, 0.0)):
+        verdict = ex.check_desaturated([1.0, 2.0], wanted=wanted)
+        assert verdict.message.startswith("That cannot be checked") and "wanted" in verdict.message, verdict
+
+
+class Hostile:
+    """An answer whose conversions raise what no checker expects."""
+
+    def __float__(self):
+        raise RuntimeError("no float here")
+
+    def __array__(self, *args, **kwargs):
+        raise RuntimeError("no array here")
+
+    def __len__(self):
+        raise RuntimeError("no length here")
+
+    def __iter__(self):
+        raise RuntimeError("no items here")
+
+
+class HostileReal(Hostile):
+    pass
+
+
+import numbers  # noqa: E402
+
+numbers.Real.register(HostileReal)  # passes the isinstance check, then float() raises
+
+
+HOSTILE_ANSWERS = [Hostile(), HostileReal(), complex(1, 1), np.complex128(1), [1j, 2, 3], math.nan, [math.nan] * 3,
+                   np.full((3, 3), np.nan)]
+
+
+@pytest.mark.parametrize("answer", HOSTILE_ANSWERS)
+def test_no_answer_escapes_a_number_or_an_array_checker(answer):
+    for checker in (ex.check_free_speed, ex.check_a_matrix, ex.check_desaturated, ex.check_sysid_mode):
+        verdict = checker(answer)
+        assert isinstance(verdict, ex.Feedback), checker.__name__
+        assert verdict.correct is False, (checker.__name__, verdict)
+
+
+@pytest.mark.slow  # every checker (some simulate or solve LPs), 5 s per answer
+@pytest.mark.parametrize("answer", HOSTILE_ANSWERS)
+def test_no_answer_escapes_a_checker(answer):
+    for checker in checkers():
+        verdict = checker(answer)
+        assert isinstance(verdict, ex.Feedback), checker.__name__
+        assert verdict.correct is False, (checker.__name__, verdict)
+
+
+def test_a_huge_broadcast_answer_is_refused_without_a_copy():
+    """A (1e5, 1e5) broadcast view is 75 GiB once copied: MemoryError escaped check_a_matrix."""
+    huge = np.broadcast_to(0.0, (10**5, 10**5))
+    for checker in (ex.check_a_matrix, ex.check_pseudoinverse, ex.check_discrete_eigenvalues, ex.check_hold_voltage):
+        verdict = checker(huge)
+        assert verdict.correct is False and "you gave a list of 100000 rows" in verdict.message, verdict
+
+
+def test_check_settling_time_is_bounded_before_it_builds_the_run():
+    """seconds=1e9 built a 1 TiB reference before anything checked it."""
+    for seconds in (1e9, 1e300, math.inf, 0.0, -1.0):
+        verdict = ex.check_settling_time(1.0, seconds=seconds)
+        assert verdict.correct is False and verdict.message.startswith("That cannot be checked"), verdict
+        assert "seconds" in verdict.message, verdict
+
+
+def test_a_parameter_that_the_computation_refuses_names_the_parameter_not_an_internal_one():
+    verdict = ex.check_settling_time(1.0, velocity_tolerance=-1.0)
+    assert verdict.message.startswith("That cannot be checked with velocity_tolerance = -1.0"), verdict
+    verdict = ex.check_quasistatic_kv(1.0, team="no such team")
+    assert "team must be one of" in verdict.message, verdict
+    verdict = ex.check_delay_radius(0.5, delay_steps=10**400)
+    assert "delay_steps = a huge integer" in verdict.message, verdict

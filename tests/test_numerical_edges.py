@@ -148,10 +148,11 @@ def test_a_checkers_parameters_are_feedback_too(checker, parameters):
     assert "cannot be checked" in feedback.message
 
 
-@pytest.mark.parametrize("kwargs", [{"voltage": NAN}, {"voltage": 1e308}])
-def test_a_checker_whose_expected_value_is_not_finite_says_so(kwargs):
-    feedback = exercises.check_free_speed(1.0, **kwargs)
+def test_a_checker_whose_expected_value_is_not_finite_says_so():
+    feedback = exercises.check_free_speed(1.0, voltage=1e308)
     assert feedback.correct is False and "cannot be checked: the expected value" in feedback.message
+    feedback = exercises.check_free_speed(1.0, voltage=NAN)  # refused as the parameter it is
+    assert feedback.correct is False and "cannot be checked: voltage must be finite" in feedback.message
 
 
 # 5. fmt -----------------------------------------------------------------------------------

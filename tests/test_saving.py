@@ -49,3 +49,25 @@ def test_the_shipped_configuration_enables_the_extension():
     config = json.loads((JUPYTER_CONFIG / "jupyter_server_config.d" / "diffswerve_lite.json").read_text())
     assert config == {"ServerApp": {"jpserver_extensions": {"diffswerve_lite.saving": True}}}
     assert saving._jupyter_server_extension_points() == [{"module": "diffswerve_lite.saving"}]
+
+
+def test_a_png_beside_a_widget_view_is_kept_and_only_the_view_dropped():
+    """An output holding a widget view and a figure lost the figure too (issue 27)."""
+    figure = {"output_type": "display_data", "metadata": {},
+              "data": {saving.WIDGET_VIEW: {"model_id": "77", "version_major": 2, "version_minor": 0},
+                       "image/png": "iVBORw0KGgo=", "text/plain": "<Figure size 640x480 with 1 Axes>"}}
+    saved = model()
+    saved["content"]["cells"][0]["outputs"].append(copy.deepcopy(figure))
+    saving.without_widget_views(model=saved, path="a.ipynb", contents_manager=None)
+    outputs = saved["content"]["cells"][0]["outputs"]
+    assert outputs == [{"output_type": "display_data", "metadata": {},
+                        "data": {"image/png": "iVBORw0KGgo=", "text/plain": "<Figure size 640x480 with 1 Axes>"}}]
+
+
+def test_refresh_keeps_the_png_too():
+    """classroom refresh strips widget views by the same rule."""
+    from diffswerve_lite.classroom import cli
+    outputs = [copy.deepcopy(VIEW), {"output_type": "display_data", "metadata": {},
+                                     "data": {saving.WIDGET_VIEW: {"model_id": "1"}, "image/png": "AA=="}}]
+    assert cli.outputs_without_widget_views(outputs) == [{"output_type": "display_data", "metadata": {},
+                                                          "data": {"image/png": "AA=="}}]
