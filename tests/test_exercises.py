@@ -86,7 +86,7 @@ CASES = {
                                  [[0.1 * KV * 180, -0.1 * KV * 180], (0.414, -0.414)],
                                  [[-0.414, 0.414], [0.2 * KV * 130, -0.2 * KV * 130], [4.14, -4.14],
                                   [0.9 * 4.14, -0.9 * 4.14]]),
-    ex.check_delay_radius: (dict(delay_steps=2), [_radius(0.04)], [_radius(0.02), _radius(0.0), 1.0]),
+    ex.check_delay_radius: (dict(delay_steps=4), [_radius(0.08)], [_radius(0.02), _radius(0.0), 1.0]),
     ex.check_coupling_term: (dict(ka_common=0.0005, ka_differential=0.002), [-KV * (1 / 0.0005 - 1 / 0.002) / 2],
                              [KV * (1 / 0.0005 - 1 / 0.002) / 2, 0.0, -KV * (1 / 0.0005 + 1 / 0.002) / 2]),
     ex.check_friction_speed: (dict(voltage=3.0, ks=0.3, kv=0.023), [2.7 / KV, 117.4, 117.39],
