@@ -74,6 +74,9 @@ def main(out_dir: str, file_name: str) -> None:
                 loop()
                 module.position += (before + module.x[:2]) / 2 * LOOP  # motor rad, trapezoids
             module.u = np.zeros(2)
+    log = wpilib.DataLogManager.getLog()  # DataLogManager.stop() leaves the writer's last buffers unwritten, and
+    log.flush()  # os._exit below would lose them (the last test or two, on a loaded machine): write them now
+    log.stop()
     wpilib.DataLogManager.stop()
 
 
