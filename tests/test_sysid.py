@@ -196,9 +196,11 @@ def test_clipped_voltages_are_dropped():
     assert max(np.abs(r.voltage).max() for r in clipped.runs) > 14
     fit = sysid.fit_recording(clipped)[-1]
     assert np.all(relative_errors(fit, "differential") < TOLERANCE), fit
-    with pytest.warns(sysid.SysIdWarning, match="R\\^2 is"):  # the clipped rows do not fit the model
+    with pytest.warns(sysid.SysIdWarning) as caught:  # the clipped rows do not fit the model
         naive = sysid.fit_recording(clipped, max_voltage=100.0)[-1]
     assert naive.kv > truth("differential")[1] * 1.05
+    said = " ".join(str(w.message) for w in caught)
+    assert "R^2 is" in said and "K_s is negative" in said  # and they pull K_s below 0
 
 
 # Both file formats ------------------------------------------------------------------------------------

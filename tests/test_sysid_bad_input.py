@@ -143,6 +143,55 @@ def test_a_low_r2_warns_and_says_what_it_means():
         sysid.fit_recording(rec)
 
 
+def test_a_low_r2_warns_with_method_sysid_too():
+    """SysId's own R^2 (a real 2023 drivetrain log gives 0.09) gets the same warning as ours, saying whose it is."""
+    rec = sysid.synthetic_recording(TRUTH, "differential", seed=3, **SHORT, velocity_noise=1.0)
+    with pytest.warns(sysid.SysIdWarning, match=r"SysId's R\^2 is 0\.\d+: the fit explains only"):
+        sysid.fit_recording(rec, method="sysid")
+
+
+def with_voltage_offset(rec, offset):
+    """``rec`` with each driven voltage ``offset`` V nearer 0 than the motors got (K_s comes out ``offset`` lower)."""
+    return sysid.Recording(rec.name, rec.motors, rec.units,
+                           [sysid.Run(r.test, r.t, r.voltage - offset * np.sign(r.voltage), r.position, r.velocity)
+                            for r in rec.runs])
+
+
+@pytest.mark.parametrize("method", sysid.METHODS)
+def test_a_negative_ks_warns(method):
+    """A real swerve log fitted K_s -0.68 V on one side without a word; friction cannot push, so it warns."""
+    rec = sysid.synthetic_recording(TRUTH, "differential", seed=3, **SHORT)
+    with pytest.warns(sysid.SysIdWarning, match=r"K_s is negative \(-0\.\d+ V\): friction cannot push") as caught:
+        fits = sysid.fit_recording(with_voltage_offset(rec, 0.5), method=method)
+    assert all(fit.ks < sysid.NEGATIVE_KS for fit in fits)
+    assert len([w for w in caught if "K_s is negative" in str(w.message)]) == len(fits)  # one warning per fit
+
+
+def test_a_positive_ks_does_not_warn():
+    """The check can fail: the same log without the offset fits K_s 0.2 V, and nothing is said."""
+    rec = sysid.synthetic_recording(TRUTH, "differential", seed=3, **SHORT)
+    for method in sysid.METHODS:
+        assert all(fit.ks > 0.1 for fit in sysid.fit_recording(rec, method=method))  # warnings are errors here
+
+
+def test_sysid_logger_configuration_is_named(tmp_path, capsys):
+    """Teams commit SysId's logger configuration (motor ports, gearing) beside their logs; it is not data."""
+    config = {"counts per rotation": 2048.0, "gearing numerator": 6.75, "gearing denominator": 1.0,
+              "is drivetrain": True, "motor controllers": ["TalonFX", "TalonFX"], "primary motor ports": [0, 2]}
+    (tmp_path / "config.json").write_text(json.dumps(config))
+    err = one_line_error(capsys, tmp_path / "config.json")
+    assert "SysId's logger configuration" in err and "not recorded data" in err
+
+
+@pytest.mark.parametrize("method, unit", [("ours", "rms [V]"), ("sysid", "rms [u/s^2]")])
+def test_the_table_names_the_rms_unit_of_each_method(tmp_path, capsys, method, unit):
+    """Ours is a voltage residual, SysId's an acceleration RMSE (a 100x larger number on a real shooter log)."""
+    rec = sysid.synthetic_recording(TRUTH, "differential", seed=3, **SHORT)
+    sysid.write_json(rec, tmp_path / "log.json")
+    code, out, _ = cli(capsys, tmp_path / "log.json", "--method", method)
+    assert code == 0 and unit in out.splitlines()[0]
+
+
 def test_the_command_line_prints_warnings_on_one_line_each(tmp_path, capsys):
     rec = sysid.synthetic_recording(TRUTH, "differential", seed=3, **SHORT)
     sysid.write_json(rec, tmp_path / "log.json")

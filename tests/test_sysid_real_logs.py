@@ -31,10 +31,18 @@ def by_name(fits):
     return {fit.name: fit for fit in fits}
 
 
+def fit_sysid(name):
+    """method='sysid' on a shared log; 5409's "Combined" fit has SysId's own R^2 of 0.389, which is warned of."""
+    if name != BUILTIN:
+        return sysid.fit_file(shared(name), method="sysid", **SETTINGS[name])
+    with pytest.warns(sysid.SysIdWarning, match=r"combined: SysId's R\^2 is 0\.389"):
+        return sysid.fit_file(shared(name), method="sysid", **SETTINGS[name])
+
+
 @pytest.mark.parametrize("name", [BUILTIN, SHOOTER])
 def test_method_sysid_gives_the_published_gains(name):
     """WPILib SysId's analysis, reproduced: every gain within 1 % (measured: within 0.01 %)."""
-    fits = by_name(sysid.fit_file(shared(name), method="sysid", **SETTINGS[name]))
+    fits = by_name(fit_sysid(name))
     fit = fits["combined" if name == BUILTIN else "motor"]  # 5409 published SysId's "Combined" drivetrain fit
     assert fit.method == "sysid"
     assert (fit.ks, fit.kv, fit.ka) == pytest.approx(PUBLISHED[name], rel=0.01)
@@ -69,8 +77,7 @@ def test_common_fit_agrees_with_the_two_sides():
 
 def test_methods_differ_in_ka_as_notebook_10_says():
     """Ours is 2-3x SysId's per-side K_a on the 5409 log (it drops the repeated rows SysId keeps)."""
-    ours, theirs = (by_name(sysid.fit_file(shared(BUILTIN), method=m, **kw))
-                    for m, kw in (("ours", {}), ("sysid", SETTINGS[BUILTIN])))
+    ours, theirs = by_name(sysid.fit_file(shared(BUILTIN))), by_name(fit_sysid(BUILTIN))
     for side in ("left", "right"):
         assert 1.5 < ours[side].ka / theirs[side].ka < 3.5
         assert ours[side].kv == pytest.approx(theirs[side].kv, rel=0.02)

@@ -42,8 +42,8 @@ from .data import (
     SysIdWarning,
     unit_name,
 )
-from .fits import LOW_R2, MODES, fit_feedforward, fit_file, fit_recording, module_constants, read
-from .jsonlog import JSON_MECHANISMS, JSON_TESTS, UNSUPPORTED, read_json, write_json
+from .fits import LOW_R2, MODES, NEGATIVE_KS, fit_feedforward, fit_file, fit_recording, module_constants, read
+from .jsonlog import CONFIG_KEYS, JSON_MECHANISMS, JSON_TESTS, UNSUPPORTED, read_json, write_json
 from .preparation import (
     COLUMN_AGREEMENT,
     MODE_AGREEMENT,
@@ -61,10 +61,10 @@ from .wpilib_method import sysid_fits
 from .wpilog import QUANTITIES, STATE_PREFIX, read_wpilog, wpilog_is_truncated
 
 __all__ = [
-    "COLUMN_AGREEMENT", "DEFAULT_MAX_VOLTAGE", "EXAMPLE_TEAMS", "Fit", "JSON_MECHANISMS", "JSON_TESTS", "LOW_R2",
-    "MAX_FILE_BYTES", "METHODS", "MODES", "MODE_AGREEMENT", "NOISE_WINDOW", "QUANTITIES", "Recording", "Run",
-    "STATE_PREFIX", "SysIdError", "SysIdWarning", "TESTS", "UNIT_NAMES", "UNSUPPORTED", "channels", "check_columns",
-    "dead_motors", "example_recording", "excited_mode", "fit_feedforward", "fit_file", "fit_recording", "main",
-    "module_constants", "noise_floor", "prepare", "read", "read_json", "read_wpilog", "synthetic_recording",
-    "synthetic_recordings", "sysid_fits", "unit_name", "wpilog_is_truncated", "write_json"
+    "COLUMN_AGREEMENT", "CONFIG_KEYS", "DEFAULT_MAX_VOLTAGE", "EXAMPLE_TEAMS", "Fit", "JSON_MECHANISMS", "JSON_TESTS",
+    "LOW_R2", "MAX_FILE_BYTES", "METHODS", "MODES", "MODE_AGREEMENT", "NEGATIVE_KS", "NOISE_WINDOW", "QUANTITIES",
+    "Recording", "Run", "STATE_PREFIX", "SysIdError", "SysIdWarning", "TESTS", "UNIT_NAMES", "UNSUPPORTED", "channels",
+    "check_columns", "dead_motors", "example_recording", "excited_mode", "fit_feedforward", "fit_file",
+    "fit_recording", "main", "module_constants", "noise_floor", "prepare", "read", "read_json", "read_wpilog",
+    "synthetic_recording", "synthetic_recordings", "sysid_fits", "unit_name", "wpilog_is_truncated", "write_json"
 ]

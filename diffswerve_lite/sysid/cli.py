@@ -34,11 +34,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _table(fits) -> str:
-    lines = [f"{'fit':<24s}{'ks [V]':>10s}{'kv [V/(u/s)]':>14s}{'ka [V/(u/s^2)]':>16s}{'R^2':>8s}{'rms':>9s}"
+    # rms: ours is the voltage residual; SysId's is its acceleration RMSE (what its GUI shows)
+    rms = "rms [u/s^2]" if fits and all(fit.method == "sysid" for fit in fits) else "rms [V]"
+    lines = [f"{'fit':<24s}{'ks [V]':>10s}{'kv [V/(u/s)]':>14s}{'ka [V/(u/s^2)]':>16s}{'R^2':>8s}{rms:>12s}"
              f"  units (u)"]
     for fit in fits:
         ka = f"{fit.ka:16.6g}" if fit.ka is not None else f"{'not determined':>16s}"
-        lines.append(f"{fit.name:<24s}{fit.ks:10.5g}{fit.kv:14.6g}{ka}{fit.r2:8.4f}{fit.rms:9.4g}  {fit.units}")
+        lines.append(f"{fit.name:<24s}{fit.ks:10.5g}{fit.kv:14.6g}{ka}{fit.r2:8.4f}{fit.rms:12.4g}  {fit.units}")
     return "\n".join(lines)
 
 

@@ -14,7 +14,8 @@ regression; ``rms`` is the residual in volts, V - (K_s sgn v + K_v v + K_a a).
 only K_s and K_v are fitted (V on sgn v and v) and ``ka`` is None with the reason in ``note``.
 Dynamic tests alone, a constant voltage, or dependent columns are refused; so is a negative K_v
 (the voltage does not drive the velocity: a wrong column layout, unit or sign). An R^2 below
-``LOW_R2`` is fitted with a warning saying what it means.
+``LOW_R2``, or a K_s below ``NEGATIVE_KS``, is fitted with a warning saying what it means (both
+methods; for ``method="sysid"`` the R^2 is SysId's own).
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ from .wpilib_method import sysid_fits
 from .wpilog import read_wpilog
 
 LOW_R2 = 0.5  # below it the model explains less than half the acceleration's variance: warn
+NEGATIVE_KS = -0.02  # V: a K_s below it is not the scatter of a zero friction but a fit that is not physical: warn
 MODES = ("common", "differential")  # a differential swerve module's two modes (coupled)
 
 
@@ -71,7 +73,7 @@ def fit_feedforward(runs: Iterable[tuple[str, ArrayLike, ArrayLike, ArrayLike]],
     Warns
     -----
     SysIdWarning
-        For an R^2 below ``LOW_R2``.
+        For an R^2 below ``LOW_R2`` or a K_s below ``NEGATIVE_KS``.
     """
     max_voltage = _checks.positive_scalar(max_voltage, "max_voltage")
     runs = [(test, *(np.asarray(x, float).ravel() for x in arrays)) for test, *arrays in runs]
@@ -137,13 +139,19 @@ def _positive_kv(kv, name, units):
                          "the velocity; check the rows' layout (the mechanism type), the units and the voltage sign")
 
 
-def _checked(fit: Fit) -> Fit:
+def _checked(fit: Fit, stacklevel: int = 4) -> Fit:
+    """Warn on a low R^2 and on a negative K_s (either method); return ``fit``."""
     if fit.r2 < LOW_R2:
         what = "acceleration" if fit.ka is not None else "voltage"
-        warnings.warn(f"{fit.name}: R^2 is {fit.r2:.3f}: the fit explains only {100 * max(fit.r2, 0):.0f} % of the "
-                      f"{what}'s variation, so the log is mostly noise or the model does not fit it (gravity, "
+        whose = "SysId's " if fit.method == "sysid" else ""
+        warnings.warn(f"{fit.name}: {whose}R^2 is {fit.r2:.3f}: the fit explains only {100 * max(fit.r2, 0):.0f} % "
+                      f"of the {what}'s variation, so the log is mostly noise or the model does not fit it (gravity, "
                       "a slipping or loaded mechanism, a wrong layout); check the data before using these gains",
-                      SysIdWarning, stacklevel=4)
+                      SysIdWarning, stacklevel=stacklevel)
+    if fit.ks < NEGATIVE_KS:
+        warnings.warn(f"{fit.name}: K_s is negative ({fit.ks:.3g} V): friction cannot push, so the fit is not "
+                      "physical (too little acceleration in the log to separate K_s, K_v and K_a, or a voltage "
+                      "offset); do not use this K_s", SysIdWarning, stacklevel=stacklevel)
     return fit
 
 
@@ -199,6 +207,12 @@ def fit_recording(recording: Recording, *, motion_threshold: float | None = None
         If recording is not a Recording.
     ValueError
         If method is not one of ``METHODS``.
+
+    Warns
+    -----
+    SysIdWarning
+        For a fit (of either method) with an R^2 below ``LOW_R2`` or a K_s below ``NEGATIVE_KS``,
+        and for a dead motor.
     """
     if not isinstance(recording, Recording):
         raise TypeError(f"recording must be a Recording, got {type(recording).__name__}")
@@ -206,7 +220,10 @@ def fit_recording(recording: Recording, *, motion_threshold: float | None = None
         raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r:.60}")
     check_columns(recording)
     if method == "sysid":
-        return sysid_fits(recording, velocity_threshold=motion_threshold, test_duration=test_duration, prefix=prefix)
+        fits = sysid_fits(recording, velocity_threshold=motion_threshold, test_duration=test_duration, prefix=prefix)
+        for fit in fits:
+            _checked(fit, stacklevel=3)
+        return fits
     if test_duration is not None:
         raise ValueError("test_duration is SysId's setting: it needs method='sysid'")
     return [fit_feedforward(runs, name=prefix + name, units=recording.units, motion_threshold=motion_threshold,

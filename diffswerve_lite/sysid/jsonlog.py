@@ -18,7 +18,10 @@ JSON_MECHANISMS = {"Simple": 1, "Drivetrain": 2}  # mechanism -> motors; the row
 ROW_WIDTHS = {1: 4, 2: 9}  # [t, V, pos, vel]; [t, V_l, V_r, pos_l, pos_r, vel_l, vel_r, angle, rate]
 UNSUPPORTED = {"Arm": "an arm needs a gravity term K_g cos(angle)",
                "Elevator": "an elevator needs a constant gravity term K_g",
-               "Drivetrain (Angular)": "the angular drivetrain test measures the track width, not one mode"}
+               "Drivetrain (Angular)": "SysId reports the turning test per radian of the robot's turn, with the "
+                                       "track width; this fit does not model the turn"}
+CONFIG_KEYS = {"motor controllers", "primary motor ports", "is drivetrain", "gearing numerator",
+               "counts per rotation"}  # SysId's logger configuration (its config.json), which teams commit beside logs
 MAX_DIGITS = 300  # an integer literal longer than this is beyond any float
 
 
@@ -63,6 +66,9 @@ def read_json(path: str | os.PathLike) -> Recording:
         raise SysIdError(f"{path.name} is not SysId data: its JSON is nested too deeply") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as error:
         raise SysIdError(f"{path.name} is not SysId data: neither a WPILOG nor JSON ({error})") from None
+    if isinstance(data, dict) and not any(key in data for key in JSON_TESTS) and CONFIG_KEYS & data.keys():
+        raise SysIdError(f"{path.name} is SysId's logger configuration (motor ports, gearing, encoder settings), "
+                         "not recorded data: fit the sysid_data*.json file SysId saved after the tests")
     if not isinstance(data, dict) or "test" not in data or not any(key in data for key in JSON_TESTS):
         raise SysIdError(f"{path.name} is not SysId data: a SysId JSON has the keys 'test' and "
                          f"{', '.join(repr(k) for k in JSON_TESTS)}")
