@@ -12,18 +12,22 @@ process: DataLogManager and the HAL's clock are process-wide.
 import math
 import os
 import sys
+import time
 
 import commands2
 import numpy as np
 import wpilib
 import wpilib.simulation as sim
 from commands2.sysid import SysIdRoutine
+from wpiutil.log import DataLogReader, StringLogEntry
 
 import diffswerve_lite as ds
 
 TRUTH = ds.CoupledConstants.from_mode_ratio(4.0, ks=0.2)  # ka_common 0.0005, ka_differential 0.002 V/(rad/s^2)
 LOOP = 0.02  # s: TimedRobot's period, the rate SysIdRoutine logs at
 QUASISTATIC, DYNAMIC, REST = 5.0, 1.2, 0.5  # s
+END_ENTRY = "recorder/end"  # written last: once it is in the file, so is everything before it
+WRITER_TIMEOUT = 120.0  # s of real time for the DataLog writer to finish the file
 
 
 class Module(commands2.Subsystem):
@@ -74,10 +78,33 @@ def main(out_dir: str, file_name: str) -> None:
                 loop()
                 module.position += (before + module.x[:2]) / 2 * LOOP  # motor rad, trapezoids
             module.u = np.zeros(2)
-    log = wpilib.DataLogManager.getLog()  # DataLogManager.stop() leaves the writer's last buffers unwritten, and
-    log.flush()  # os._exit below would lose them (the last test or two, on a loaded machine): write them now
-    log.stop()
+    # DataLogManager writes in a background thread, in real time, and nothing says when it is done: the file
+    # was cut at a varying point (the last test or two) when the process ended first. Append a last entry and
+    # wait until it can be read back from the file (the writer's state, not a fixed time), then stop.
+    log = wpilib.DataLogManager.getLog()
+    StringLogEntry(log, END_ENTRY).append("done")
+    path = os.path.join(out_dir, file_name)
+    deadline = time.monotonic() + WRITER_TIMEOUT
+    while not _written(path):
+        if time.monotonic() > deadline:
+            raise SystemExit(f"the DataLog writer did not finish {path} within {WRITER_TIMEOUT:g} s")
+        log.flush()
+        time.sleep(0.05)
     wpilib.DataLogManager.stop()
+
+
+def _written(path: str) -> bool:
+    """Whether the file holds END_ENTRY's record yet (a half-written file reads as far as it goes)."""
+    if not os.path.exists(path):
+        return False
+    started = set()
+    for record in DataLogReader(path):
+        if record.isStart():
+            if record.getStartData().name == END_ENTRY:
+                started.add(record.getStartData().entry)
+        elif not record.isControl() and record.getEntry() in started:
+            return True
+    return False
 
 
 if __name__ == "__main__":
