@@ -498,3 +498,16 @@ def test_the_coupled_export_settles_on_its_own_module():
         x = step(x, controller.update(sensor(x)))
         thetas.append(x[2])
     assert abs(thetas[-1] - math.pi / 2) < 0.02 * math.pi / 2 and max(thetas) < 1.2 * math.pi / 2
+
+
+def test_enable_restores_the_goal_angle_with_the_wheel_at_rest():
+    """Review of issue 26, item 2: enable() restored the whole last goal, so after disable/enable the
+    wheel spun up to the last requested speed on its own. Now it keeps the angle, the wheel at 0."""
+    controller, _, _ = controller_against(JAM_PLANTS["paper"])
+    controller.enable([0.0, 0.0, 0.0])
+    controller.set_goal(1.0, 100.0)
+    controller.update([0.0, 0.0, 0.0])
+    controller.disable()
+    controller.update([0.0, 0.0, 0.2], enabled=True)
+    assert controller.requested == (1.0, 0.0) and controller.wheel_speed == 0.0
+    assert controller.goal.position == pytest.approx(1.0)

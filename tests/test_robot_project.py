@@ -13,6 +13,7 @@ import json
 import os
 import subprocess
 import sys
+import types
 
 import numpy as np
 import pytest
@@ -168,6 +169,73 @@ def test_it_never_writes_through_a_symbolic_link(tmp_path, capsys):
         assert list(elsewhere.iterdir()) == []
         target.unlink()
         backup.rename(target)
+
+
+# The project's code, in this process (fast: no simulator) -----------------------------------------------
+
+@pytest.fixture
+def project(tmp_path, capsys, monkeypatch):
+    """The generated project's modules (robot, module, constants), imported from a fresh project."""
+    if MISSING:
+        pytest.skip(f"robotpy's {', '.join(MISSING)} not installed: the project's code imports it")
+    constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    assert generate(capsys, tmp_path / "robot", "--constants", constants)[0] == 0
+    names = ("robot", "module", "constants", "hardware", "diff_swerve_controller", "sysid_commands")
+    for name in names:
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    monkeypatch.syspath_prepend(str(tmp_path / "robot"))
+    import module
+    import robot
+    yield types.SimpleNamespace(robot=robot, module=module, folder=tmp_path / "robot")
+    for name in names:
+        sys.modules.pop(name, None)
+
+
+class FakeModule:
+    """The subsystem's interface as ModuleControl and teleop use it, with a real controller."""
+
+    def __init__(self, controller, y=(0.0, 0.0, 0.0), goal=(0.0, 0.0)):
+        self.controller, self.y, self.goal, self.volts, self.fault = controller, np.array(y, float), goal, None, None
+
+    def set_goal(self, angle, wheel_speed=0.0):
+        self.goal = (float(angle), float(wheel_speed))
+
+    def drive_volts(self, top, bottom):
+        self.volts = (top, bottom)
+
+    def stop(self):
+        self.drive_volts(0.0, 0.0)
+
+
+class FakeDriver:
+    def __init__(self, left=(0.0, 0.0), trigger=0.0):
+        self.left, self.trigger = left, trigger
+
+    def getLeftX(self):
+        return self.left[0]
+
+    def getLeftY(self):
+        return self.left[1]
+
+    def getRightTriggerAxis(self):
+        return self.trigger
+
+
+def test_the_wheel_stops_when_the_driver_lets_go(project):
+    """Review of issue 26, item 2: the goal changed only while the stick was past half way, so letting
+    go of the trigger kept the wheel spinning, and enabling again restored the last wheel speed."""
+    controller = project.module.DiffSwerveModuleController()
+    fake = types.SimpleNamespace(module=FakeModule(controller, y=(0.0, 0.0, 1.0), goal=(1.0, 100.0)),
+                                 driver=FakeDriver())
+    project.robot.MyRobot.teleopPeriodic(fake)  # stick and trigger released
+    assert fake.module.goal == (1.0, 0.0)
+    fake.driver.trigger = 1.0  # the trigger alone spins the wheel; the angle holds
+    project.robot.MyRobot.teleopPeriodic(fake)
+    assert fake.module.goal[0] == 1.0 and fake.module.goal[1] > 0.0
+    fake.module.goal = (1.0, 100.0)
+    command = types.SimpleNamespace(module=fake.module, goal=None)
+    project.module.ModuleControl.initialize(command)  # on enable: the angle kept, the wheel at rest
+    assert fake.module.goal == (1.0, 0.0)
 
 
 # WPILib's simulator -------------------------------------------------------------------------------------
