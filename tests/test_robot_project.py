@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import math
 import os
 import subprocess
 import sys
@@ -236,6 +237,54 @@ def test_the_wheel_stops_when_the_driver_lets_go(project):
     command = types.SimpleNamespace(module=fake.module, goal=None)
     project.module.ModuleControl.initialize(command)  # on enable: the angle kept, the wheel at rest
     assert fake.module.goal == (1.0, 0.0)
+
+
+@pytest.mark.parametrize("bad", [[math.nan, 0.0, 0.0], [5000.0, 0.0, 0.0]])  # 5000: rpm, not rad/s
+def test_enabling_on_a_bad_measurement_is_zero_volts_and_a_fault_not_a_crash(project, bad):
+    """Review of issue 26, item 3: ModuleControl.initialize called controller.enable(y), which raises
+    ValueError on a measurement it cannot start from: an exception in a command ends the robot program."""
+    controller = project.module.DiffSwerveModuleController()
+    fake = FakeModule(controller, y=bad, goal=(1.0, 0.0))
+    fake.io = types.SimpleNamespace(fault=None)
+    command = types.SimpleNamespace(module=fake, goal=None)
+    control = project.module.ModuleControl
+    control.initialize(command)
+    for _ in range(3):
+        control.execute(command)
+        assert fake.volts == (0.0, 0.0) and "refused" in fake.fault and not controller.enabled
+    fake.y = np.zeros(3)  # a good measurement: enabled from it, driving to the goal
+    control.execute(command)
+    assert controller.enabled and fake.fault is None and abs(fake.volts[0]) > 0.0
+
+
+class FakeAbsoluteEncoder:
+    def __init__(self, connected, reading):
+        self.connected, self.reading = connected, reading
+
+    def isConnected(self):
+        return self.connected
+
+    def get(self):
+        return self.reading
+
+
+def test_the_angle_offset_waits_for_a_connected_absolute_encoder(project):
+    """Review of issue 26, item 7: the offset was latched from the first reading, connected or not
+    (a disconnected duty-cycle encoder reads 0): theta was silently wrong for the whole match."""
+    io = types.SimpleNamespace(positions=lambda: np.array([28.0, 28.0]), velocities=lambda: np.zeros(2),
+                               absolute=FakeAbsoluteEncoder(False, 0.0), angle_offset=None, fault=None)
+    y = project.module.ModuleIO.measure(io)
+    assert math.isnan(y[2]) and io.angle_offset is None and "not connected" in io.fault
+    controller = project.module.DiffSwerveModuleController()
+    fake = FakeModule(controller, y=y, goal=(0.0, 0.0))
+    fake.io = io
+    command = types.SimpleNamespace(module=fake, goal=None)
+    project.module.ModuleControl.initialize(command)
+    project.module.ModuleControl.execute(command)
+    assert fake.volts == (0.0, 0.0) and "not connected" in fake.fault and not controller.enabled
+    io.absolute = FakeAbsoluteEncoder(True, 0.5)
+    y = project.module.ModuleIO.measure(io)
+    assert y[2] == pytest.approx(0.5) and io.fault is None
 
 
 # WPILib's simulator -------------------------------------------------------------------------------------
