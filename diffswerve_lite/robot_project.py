@@ -11,9 +11,13 @@ writes into OUTDIR (the templates in ``diffswerve_lite/templates/project``):
 - ``sysid_commands.py``: both modes' ``commands2.sysid.SysIdRoutine``, logged by DataLogManager;
 - ``physics.py``: pyfrc's physics engine, the coupled module (per-mode inertia, static friction,
   measurements as old as the CAN status frames, the battery's sag);
-- ``constants.py``: every ID, direction and offset, with the model and the uncertainty set;
+- ``hardware.py``: every ID, direction and offset (the bring-up's answers): the team's file, written once
+  and never overwritten;
+- ``constants.py``: the model, the uncertainty set, SysId's and the simulator's settings (and hardware.py's
+  names);
 - ``tests/``: pyfrc's standard tests and the module's own (``python -m robotpy test``);
 - ``pyproject.toml``: robotpy's project file (``python -m robotpy sync``, ``deploy``).
+- ``README.md``: the files, SysId, and the bring-up checklist for the real robot.
 
 CONSTANTS.json holds the module's model in radians and volts, as ``python -m diffswerve_lite.sysid``
 writes it: ``{"kv", "ka_common", "ka_differential", "turn_ratio", "ks"}`` (a ``CoupledConstants``), or
@@ -23,7 +27,10 @@ that replace the shipped design's (``diffswerve_lite.robot.python_code``'s defau
 The command writes only files it owns: it records each file it wrote, with its SHA-256, in
 ``OUTDIR/.diffswerve-project.json``, and refuses (unless ``--force``) an OUTDIR holding any other file,
 or one of its files changed since it wrote it; with ``--force`` it overwrites its own files and leaves
-every other file alone. It never writes through a symbolic link.
+every other file alone. ``hardware.py`` (TEAM_FILES) is written only where it is missing and then
+belongs to the team: never refused, never overwritten, not even with ``--force``. What running the
+project writes (TOOL_OUTPUT: caches, the data logs in ``logs/``, robotpy's ``.wpilib/``, the simulator
+GUI's settings) is neither refused nor touched. It never writes through a symbolic link.
 """
 
 from __future__ import annotations
@@ -47,7 +54,12 @@ from .design import Design
 from .model import ModuleConstants
 
 MANIFEST = ".diffswerve-project.json"  # the files this command wrote, each with its SHA-256
-TOOL_FOLDERS = ("__pycache__", ".pytest_cache")  # what running the project's tests leaves: not the team's files
+# What running the project leaves (folders anywhere, or top-level files), neither refused nor touched:
+# pytest's caches, DataLogManager's logs/ (the simulator writes <cwd>/logs), robotpy deploy's .wpilib/
+# (the team number) and the simulator GUI's settings.
+TOOL_OUTPUT = ("__pycache__", ".pytest_cache", "logs", ".wpilib", "networktables.json", "networktables.json.bck",
+               "simgui.json", "simgui-ds.json", "simgui-window.json")
+TEAM_FILES = ("hardware.py",)  # written once where missing, then the team's: never overwritten
 ROBOTPY_VERSION = "2026.2.2"  # the robotpy the project asks for when robotpy is not installed here
 CONSTANT_FIELDS = {"coupled": ("kv", "ka_common", "ka_differential", "turn_ratio", "ks"),
                    "paper": ("kv", "ka", "turn_ratio")}
@@ -231,18 +243,21 @@ def _no_link(path: pathlib.Path, outdir: pathlib.Path) -> None:
             raise ProjectError(f"{current} is a symbolic link: refusing to write through it")
 
 
-def _owned(outdir: pathlib.Path) -> dict[str, str]:
+def _owned(outdir: pathlib.Path) -> tuple[dict[str, str], set[str]]:
+    """The manifest: {file this command owns: SHA-256}, and the team's files it wrote once."""
     manifest = outdir / MANIFEST
     if manifest.is_symlink():
         raise ProjectError(f"{manifest} is a symbolic link: refusing to read or write it")
     if not manifest.exists():
-        return {}
+        return {}, set()
     try:
         data = json.loads(manifest.read_text(encoding="utf-8"))
-        files = data["files"]
+        files, team = data["files"], data.get("team", [])
         if not isinstance(files, dict) or not all(isinstance(v, str) for v in files.values()):
             raise TypeError
-        return files
+        if not isinstance(team, list) or not all(isinstance(name, str) for name in team):
+            raise TypeError
+        return files, set(team)
     except (OSError, ValueError, KeyError, TypeError):
         raise ProjectError(f"{manifest} is not a manifest this command wrote: remove it or use --force") from None
 
@@ -250,7 +265,8 @@ def _owned(outdir: pathlib.Path) -> dict[str, str]:
 def _existing(outdir: pathlib.Path):
     for path in sorted(outdir.rglob("*")):
         relative = path.relative_to(outdir)
-        if any(part in TOOL_FOLDERS for part in relative.parts) or relative.as_posix() == MANIFEST:
+        if (any(part in TOOL_OUTPUT for part in relative.parts[:-1]) or relative.as_posix() == MANIFEST
+                or relative.parts[0] in TOOL_OUTPUT):
             continue
         if path.is_symlink() or path.is_file():
             yield relative.as_posix(), path
@@ -270,12 +286,12 @@ def write_project(outdir: str | os.PathLike, constants: CoupledConstants | Modul
         The controller's design; ``diffswerve_lite.robot.python_code``'s default when None.
     force : bool
         Overwrite this command's files even where they were changed, and write beside files it did
-        not write (which are left alone).
+        not write (which are left alone). A team file (``TEAM_FILES``) that exists is never written.
 
     Returns
     -------
     list of str
-        The files written, relative to outdir.
+        The files written, relative to outdir (a team file only when it was missing).
 
     Raises
     ------
@@ -291,16 +307,20 @@ def write_project(outdir: str | os.PathLike, constants: CoupledConstants | Modul
     if outdir.exists() and not outdir.is_dir():
         raise ProjectError(f"{outdir} exists and is not a folder")
     files = project_files(constants, design)  # every check of the input before anything is written
-    owned = _owned(outdir) if outdir.exists() else {}
+    owned, team = _owned(outdir) if outdir.exists() else ({}, set())
+    kept = {name for name in TEAM_FILES if (outdir / name).exists() or (outdir / name).is_symlink()}
     if outdir.exists() and not force:
-        foreign = [name for name, path in _existing(outdir) if name not in owned]
+        foreign = [name for name, path in _existing(outdir) if name not in owned and name not in team]
         if foreign:
             raise ProjectError(f"{outdir} holds files this command did not write ({', '.join(foreign[:3])}"
                                f"{', ...' if len(foreign) > 3 else ''}): choose an empty folder or use --force")
-        changed = [name for name, path in _existing(outdir) if _digest(path.read_bytes()) != owned[name]]
+        changed = [name for name, path in _existing(outdir)
+                   if name in owned and _digest(path.read_bytes()) != owned[name]]
         if changed:
             raise ProjectError(f"{', '.join(changed[:3])} in {outdir} changed since this command wrote it: "
                                "keep your copy elsewhere or use --force")
+    files = {name: text for name, text in files.items() if name not in kept}  # the team's: never overwritten
+    team |= set(TEAM_FILES)
     for name in files:
         target = outdir / name
         if target.is_symlink() or any(p.is_symlink() for p in target.parents if outdir in (p, *p.parents)):
@@ -323,7 +343,8 @@ def write_project(outdir: str | os.PathLike, constants: CoupledConstants | Modul
             with os.fdopen(descriptor, "wb") as f:
                 f.write(data)
             os.replace(temporary, target)
-            owned[name] = _digest(data)
+            if name not in TEAM_FILES:
+                owned[name] = _digest(data)
             written.append(name)
     except OSError as error:
         raise ProjectError(f"cannot write {outdir}: {error.strerror or error}") from None
@@ -331,8 +352,9 @@ def write_project(outdir: str | os.PathLike, constants: CoupledConstants | Modul
         if written:
             manifest = outdir / MANIFEST
             if not manifest.is_symlink():
-                manifest.write_text(json.dumps({"generator": f"diffswerve-lite {__version__}", "files": owned},
-                                               indent=1, sort_keys=True) + "\n", encoding="utf-8")
+                manifest.write_text(json.dumps({"generator": f"diffswerve-lite {__version__}", "files": owned,
+                                                "team": sorted(team)}, indent=1, sort_keys=True) + "\n",
+                                    encoding="utf-8")
     return written
 
 
@@ -366,7 +388,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--design", type=pathlib.Path, default=None, metavar="FILE",
                         help="Design fields (JSON) replacing the shipped design's")
     parser.add_argument("--force", action="store_true",
-                        help="overwrite this command's own files even if changed; write beside other files")
+                        help="overwrite this command's own files even if changed; write beside other files "
+                             "(never over them, nor over hardware.py)")
     args = parser.parse_args(argv)
     try:
         constants = read_constants(args.constants)
@@ -381,8 +404,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"{parser.prog}: interrupted", file=sys.stderr)
         return 130
-    print(f"wrote {len(written)} files into {args.outdir}: python -m robotpy test there, then python -m robotpy "
-          "deploy")
+    kept = [name for name in TEAM_FILES if name not in written]
+    print(f"wrote {len(written)} files into {args.outdir}" + (f" (kept your {', '.join(kept)})" if kept else "")
+          + ": python -m robotpy test there, then python -m robotpy deploy")
     return 0
 
 

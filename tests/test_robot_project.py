@@ -59,12 +59,17 @@ def test_the_project_holds_every_file_and_records_what_it_wrote(tmp_path, capsys
     assert status == 0, err
     files = set(snapshot(tmp_path / "robot"))
     assert {"robot.py", "module.py", "diff_swerve_controller.py", "sysid_commands.py", "physics.py", "constants.py",
-            "pyproject.toml", "tests/pyfrc_test.py", "tests/test_module.py", robot_project.MANIFEST} == files
+            "hardware.py", "README.md", "pyproject.toml", "tests/pyfrc_test.py", "tests/test_module.py",
+            robot_project.MANIFEST} == files
     manifest = json.loads((tmp_path / "robot" / robot_project.MANIFEST).read_text())
-    assert set(manifest["files"]) == files - {robot_project.MANIFEST}
+    assert set(manifest["files"]) == files - {robot_project.MANIFEST, "hardware.py"}
+    assert manifest["team"] == ["hardware.py"]
     text = (tmp_path / "robot" / "constants.py").read_text()
-    assert "TOP_MOTOR_PWM = 0" in text and "KA_COMMON = 0.001" in text and "UNCERTAINTY_CORNERS = [" in text
-    for name in files - {robot_project.MANIFEST, "pyproject.toml"}:  # every Python file compiles
+    assert "KA_COMMON = 0.001" in text and "UNCERTAINTY_CORNERS = [" in text
+    assert "TOP_MOTOR_PWM = 0" in (tmp_path / "robot" / "hardware.py").read_text()
+    readme = (tmp_path / "robot" / "README.md").read_text()  # what constants.py and hardware.py refer to
+    assert "## Bring-up on the real robot" in readme and "ABSOLUTE_ENCODER_OFFSET" in readme
+    for name in files - {robot_project.MANIFEST, "pyproject.toml", "README.md"}:  # every Python file compiles
         compile((tmp_path / "robot" / name).read_text(), name, "exec")
     pyproject = (tmp_path / "robot" / "pyproject.toml").read_text()
     assert 'robotpy_version = "2026.' in pyproject and 'components = ["commands2"]' in pyproject
@@ -141,13 +146,39 @@ def test_it_refuses_to_overwrite_a_file_changed_since_unless_forced(tmp_path, ca
     constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
     outdir = tmp_path / "robot"
     assert generate(capsys, outdir, "--constants", constants)[0] == 0
-    edited = (outdir / "constants.py").read_text().replace("TOP_MOTOR_PWM = 0", "TOP_MOTOR_PWM = 7")
+    edited = (outdir / "constants.py").read_text().replace("SYSID_TIMEOUT = 10.0", "SYSID_TIMEOUT = 7.0")
     (outdir / "constants.py").write_text(edited)
     status, _, err = generate(capsys, outdir, "--constants", constants)
     assert status == 1 and "constants.py" in err and "changed" in err, err
     assert (outdir / "constants.py").read_text() == edited
     assert generate(capsys, outdir, "--constants", constants, "--force")[0] == 0
-    assert "TOP_MOTOR_PWM = 0" in (outdir / "constants.py").read_text()
+    assert "SYSID_TIMEOUT = 10.0" in (outdir / "constants.py").read_text()
+
+
+def test_regenerating_keeps_the_teams_bring_up_work_and_ignores_tool_output(tmp_path, capsys):
+    """Review of issue 26, item 1: the bring-up answers went into constants.py, which the command owns:
+    regenerating was refused (constants.py changed, and the simulator's logs/*.wpilog), and --force put
+    the defaults back. Now they live in hardware.py, written once and never overwritten, and what
+    robotpy writes (logs/, .wpilib/) is neither refused nor touched."""
+    fit = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    outdir = tmp_path / "robot"
+    assert generate(capsys, outdir, "--constants", fit)[0] == 0
+    hardware = outdir / "hardware.py"
+    edited = hardware.read_text().replace("TOP_MOTOR_INVERTED = False", "TOP_MOTOR_INVERTED = True")
+    assert edited != hardware.read_text()
+    hardware.write_text(edited)
+    (outdir / "logs").mkdir()
+    (outdir / "logs" / "FRC_20260101.wpilog").write_bytes(b"WPILOG")
+    (outdir / ".wpilib").mkdir()
+    (outdir / ".wpilib" / "wpilib_preferences.json").write_text('{"teamNumber": 1234}')
+    tool_output = {name: data for name, data in snapshot(outdir).items() if name.startswith(("logs/", ".wpilib/"))}
+    refit = write_json(tmp_path / "refit.json", dict(NOMINAL_JSON, kv=0.021))
+    for extra in ((), ("--force",)):
+        status, out, err = generate(capsys, outdir, "--constants", refit, *extra)
+        assert status == 0, err
+        assert hardware.read_text() == edited and "KV = 0.021" in (outdir / "constants.py").read_text()
+        assert {name: data for name, data in snapshot(outdir).items() if name in tool_output} == tool_output
+    assert "hardware.py" in out
 
 
 @pytest.mark.skipif(not hasattr(os, "symlink") or os.name == "nt", reason="symbolic links need a POSIX system")
