@@ -60,7 +60,7 @@ MANIFEST = ".diffswerve-project.json"  # the files this command wrote, each with
 TOOL_OUTPUT = ("__pycache__", ".pytest_cache", "logs", ".wpilib", "networktables.json", "networktables.json.bck",
                "simgui.json", "simgui-ds.json", "simgui-window.json")
 TEAM_FILES = ("hardware.py",)  # written once where missing, then the team's: never overwritten
-ROBOTPY_VERSION = "2026.2.2"  # the robotpy the project asks for when robotpy is not installed here
+ROBOTPY_VERSION = "2026.2.2"  # the robotpy the project asks for when neither robotpy nor wpilib is installed here
 CONSTANT_FIELDS = {"coupled": ("kv", "ka_common", "ka_differential", "turn_ratio", "ks"),
                    "paper": ("kv", "ka", "turn_ratio")}
 
@@ -172,10 +172,13 @@ def _model_fields(constants: CoupledConstants | ModuleConstants) -> dict[str, fl
 
 
 def _robotpy_version() -> str:
-    try:
-        return version("robotpy")
-    except PackageNotFoundError:
-        return ROBOTPY_VERSION
+    """The robotpy installed here (the meta-package, else wpilib, which has robotpy's version)."""
+    for name in ("robotpy", "wpilib"):
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            continue
+    return ROBOTPY_VERSION
 
 
 def project_files(constants: CoupledConstants | ModuleConstants, design: Design | None = None) -> dict[str, str]:

@@ -146,13 +146,13 @@ def test_it_refuses_to_overwrite_a_file_changed_since_unless_forced(tmp_path, ca
     constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
     outdir = tmp_path / "robot"
     assert generate(capsys, outdir, "--constants", constants)[0] == 0
-    edited = (outdir / "constants.py").read_text().replace("SYSID_TIMEOUT = 10.0", "SYSID_TIMEOUT = 7.0")
+    edited = (outdir / "constants.py").read_text().replace("SIM_START_ANGLE = 0.0", "SIM_START_ANGLE = 0.5")
     (outdir / "constants.py").write_text(edited)
     status, _, err = generate(capsys, outdir, "--constants", constants)
     assert status == 1 and "constants.py" in err and "changed" in err, err
     assert (outdir / "constants.py").read_text() == edited
     assert generate(capsys, outdir, "--constants", constants, "--force")[0] == 0
-    assert "SYSID_TIMEOUT = 10.0" in (outdir / "constants.py").read_text()
+    assert "SIM_START_ANGLE = 0.0" in (outdir / "constants.py").read_text()
 
 
 def test_regenerating_keeps_the_teams_bring_up_work_and_ignores_tool_output(tmp_path, capsys):
@@ -377,3 +377,23 @@ def test_sysid_then_design_in_wpilibs_simulator(tmp_path, capsys):
     print(f"knock: overshoot {knock['overshoot_percent']:.2f} %, settled {knock['settling_time']:.2f} s; "
           f"jam: overshoot {jam['overshoot_deg']:.2f} deg after release, settled {jam['settling_time']:.2f} s")
     assert knock["overshoot_percent"] <= 5.0 and jam["overshoot_deg"] <= 10.0
+
+
+def test_the_projects_robotpy_version_is_the_installed_wpilib(monkeypatch):
+    """Review of issue 26, item 4: without the robotpy meta-package (the robot extra installs wpilib,
+    commands2 and pyfrc, not it) the project asked for a hard-coded robotpy, not the installed one."""
+    def installed(name):
+        if name == "wpilib":
+            return "2026.9.1"
+        raise robot_project.PackageNotFoundError(name)
+    monkeypatch.setattr(robot_project, "version", installed)
+    assert robot_project._robotpy_version() == "2026.9.1"
+
+
+def test_one_set_of_sysid_settings(project):
+    """Review of issue 26, item 17: the controller's DiffSwerveSysId stepped 7 V, the project's
+    SysIdRoutine 6 V. The project now runs the controller file's settings."""
+    import constants
+    import diff_swerve_controller
+    for name in ("SYSID_RAMP_RATE", "SYSID_STEP_VOLTAGE", "SYSID_TIMEOUT"):
+        assert getattr(constants, name) == getattr(diff_swerve_controller, name), name
