@@ -60,7 +60,8 @@ def test_every_dependency_has_a_lower_bound_and_the_floor_pins_it():
     for name, specifier in declared().items():
         lower = re.search(r">=\s*([0-9][0-9a-z.]*)", specifier)
         assert lower, f"{name}: no lower bound in {specifier!r}"
-        if name in ("robotpy-wpimath", "robotpy-wpiutil", "wpilib", "robotpy-commands-v2", "pyfrc", "robotpy-installer"):
+        if name in ("robotpy-wpimath", "robotpy-wpiutil", "wpilib", "robotpy-commands-v2", "pyfrc",
+                    "robotpy-installer"):
             # glibc >= 2.35 wheels: the oracle, sysid and robot extras
             assert name not in floor, "the floor environment runs without the oracle"
             continue

@@ -26,8 +26,8 @@ from diffswerve_lite.simulation import SimulationResult, turn_summary
 
 MISSING = [name for name in ("wpilib", "commands2", "pyfrc") if importlib.util.find_spec(name) is None]
 needs_robotpy = pytest.mark.skipif(bool(MISSING), reason=(
-    f"robotpy's {', '.join(MISSING)} not installed: the robot extra (python -m pip install -e \".[robot]\" in the clone, "
-    "wheels for glibc >= 2.35) runs the project in WPILib's simulator"))
+    f"robotpy's {', '.join(MISSING)} not installed: the robot extra (python -m pip install -e \".[robot]\" in the "
+    "clone, wheels for glibc >= 2.35) runs the project in WPILib's simulator"))
 
 # The simulated module: another team's (diffswerve_lite.sysid.EXAMPLE_TEAMS), far from the paper's model
 # the first project is generated from: K_v 15 % lower, steering 40 % lighter, driving 2.4x heavier, K_s.
