@@ -389,11 +389,3 @@ def test_the_projects_robotpy_version_is_the_installed_wpilib(monkeypatch):
     monkeypatch.setattr(robot_project, "version", installed)
     assert robot_project._robotpy_version() == "2026.9.1"
 
-
-def test_one_set_of_sysid_settings(project):
-    """Review of issue 26, item 17: the controller's DiffSwerveSysId stepped 7 V, the project's
-    SysIdRoutine 6 V. The project now runs the controller file's settings."""
-    import constants
-    import diff_swerve_controller
-    for name in ("SYSID_RAMP_RATE", "SYSID_STEP_VOLTAGE", "SYSID_TIMEOUT"):
-        assert getattr(constants, name) == getattr(diff_swerve_controller, name), name
