@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import math
 import os
 import subprocess
 import sys
+import types
 
 import numpy as np
 import pytest
@@ -24,8 +26,8 @@ from diffswerve_lite.simulation import SimulationResult, turn_summary
 
 MISSING = [name for name in ("wpilib", "commands2", "pyfrc") if importlib.util.find_spec(name) is None]
 needs_robotpy = pytest.mark.skipif(bool(MISSING), reason=(
-    f"robotpy's {', '.join(MISSING)} not installed: the robot extra (pip install \"diffswerve-lite[robot]\", "
-    "wheels for glibc >= 2.35) runs the project in WPILib's simulator"))
+    f"robotpy's {', '.join(MISSING)} not installed: the robot extra (python -m pip install -e \".[robot]\" in the "
+    "clone, wheels for glibc >= 2.35) runs the project in WPILib's simulator"))
 
 # The simulated module: another team's (diffswerve_lite.sysid.EXAMPLE_TEAMS), far from the paper's model
 # the first project is generated from: K_v 15 % lower, steering 40 % lighter, driving 2.4x heavier, K_s.
@@ -57,12 +59,17 @@ def test_the_project_holds_every_file_and_records_what_it_wrote(tmp_path, capsys
     assert status == 0, err
     files = set(snapshot(tmp_path / "robot"))
     assert {"robot.py", "module.py", "diff_swerve_controller.py", "sysid_commands.py", "physics.py", "constants.py",
-            "pyproject.toml", "tests/pyfrc_test.py", "tests/test_module.py", robot_project.MANIFEST} == files
+            "hardware.py", "README.md", "pyproject.toml", "tests/pyfrc_test.py", "tests/test_module.py",
+            robot_project.MANIFEST} == files
     manifest = json.loads((tmp_path / "robot" / robot_project.MANIFEST).read_text())
-    assert set(manifest["files"]) == files - {robot_project.MANIFEST}
+    assert set(manifest["files"]) == files - {robot_project.MANIFEST, "hardware.py"}
+    assert manifest["team"] == ["hardware.py"]
     text = (tmp_path / "robot" / "constants.py").read_text()
-    assert "TOP_MOTOR_PWM = 0" in text and "KA_COMMON = 0.001" in text and "UNCERTAINTY_CORNERS = [" in text
-    for name in files - {robot_project.MANIFEST, "pyproject.toml"}:  # every Python file compiles
+    assert "KA_COMMON = 0.001" in text and "UNCERTAINTY_CORNERS = [" in text
+    assert "TOP_MOTOR_PWM = 0" in (tmp_path / "robot" / "hardware.py").read_text()
+    readme = (tmp_path / "robot" / "README.md").read_text()  # what constants.py and hardware.py refer to
+    assert "## Bring-up on the real robot" in readme and "ABSOLUTE_ENCODER_OFFSET" in readme
+    for name in files - {robot_project.MANIFEST, "pyproject.toml", "README.md"}:  # every Python file compiles
         compile((tmp_path / "robot" / name).read_text(), name, "exec")
     pyproject = (tmp_path / "robot" / "pyproject.toml").read_text()
     assert 'robotpy_version = "2026.' in pyproject and 'components = ["commands2"]' in pyproject
@@ -139,13 +146,39 @@ def test_it_refuses_to_overwrite_a_file_changed_since_unless_forced(tmp_path, ca
     constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
     outdir = tmp_path / "robot"
     assert generate(capsys, outdir, "--constants", constants)[0] == 0
-    edited = (outdir / "constants.py").read_text().replace("TOP_MOTOR_PWM = 0", "TOP_MOTOR_PWM = 7")
+    edited = (outdir / "constants.py").read_text().replace("SIM_START_ANGLE = 0.0", "SIM_START_ANGLE = 0.5")
     (outdir / "constants.py").write_text(edited)
     status, _, err = generate(capsys, outdir, "--constants", constants)
     assert status == 1 and "constants.py" in err and "changed" in err, err
     assert (outdir / "constants.py").read_text() == edited
     assert generate(capsys, outdir, "--constants", constants, "--force")[0] == 0
-    assert "TOP_MOTOR_PWM = 0" in (outdir / "constants.py").read_text()
+    assert "SIM_START_ANGLE = 0.0" in (outdir / "constants.py").read_text()
+
+
+def test_regenerating_keeps_the_teams_bring_up_work_and_ignores_tool_output(tmp_path, capsys):
+    """Review of issue 26, item 1: the bring-up answers went into constants.py, which the command owns:
+    regenerating was refused (constants.py changed, and the simulator's logs/*.wpilog), and --force put
+    the defaults back. Now they live in hardware.py, written once and never overwritten, and what
+    robotpy writes (logs/, .wpilib/) is neither refused nor touched."""
+    fit = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    outdir = tmp_path / "robot"
+    assert generate(capsys, outdir, "--constants", fit)[0] == 0
+    hardware = outdir / "hardware.py"
+    edited = hardware.read_text().replace("TOP_MOTOR_INVERTED = False", "TOP_MOTOR_INVERTED = True")
+    assert edited != hardware.read_text()
+    hardware.write_text(edited)
+    (outdir / "logs").mkdir()
+    (outdir / "logs" / "FRC_20260101.wpilog").write_bytes(b"WPILOG")
+    (outdir / ".wpilib").mkdir()
+    (outdir / ".wpilib" / "wpilib_preferences.json").write_text('{"teamNumber": 1234}')
+    tool_output = {name: data for name, data in snapshot(outdir).items() if name.startswith(("logs/", ".wpilib/"))}
+    refit = write_json(tmp_path / "refit.json", dict(NOMINAL_JSON, kv=0.021))
+    for extra in ((), ("--force",)):
+        status, out, err = generate(capsys, outdir, "--constants", refit, *extra)
+        assert status == 0, err
+        assert hardware.read_text() == edited and "KV = 0.021" in (outdir / "constants.py").read_text()
+        assert {name: data for name, data in snapshot(outdir).items() if name in tool_output} == tool_output
+    assert "hardware.py" in out
 
 
 @pytest.mark.skipif(not hasattr(os, "symlink") or os.name == "nt", reason="symbolic links need a POSIX system")
@@ -168,6 +201,121 @@ def test_it_never_writes_through_a_symbolic_link(tmp_path, capsys):
         assert list(elsewhere.iterdir()) == []
         target.unlink()
         backup.rename(target)
+
+
+# The project's code, in this process (fast: no simulator) -----------------------------------------------
+
+@pytest.fixture
+def project(tmp_path, capsys, monkeypatch):
+    """The generated project's modules (robot, module, constants), imported from a fresh project."""
+    if MISSING:
+        pytest.skip(f"robotpy's {', '.join(MISSING)} not installed: the project's code imports it")
+    constants = write_json(tmp_path / "fit.json", NOMINAL_JSON)
+    assert generate(capsys, tmp_path / "robot", "--constants", constants)[0] == 0
+    names = ("robot", "module", "constants", "hardware", "diff_swerve_controller", "sysid_commands")
+    for name in names:
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    monkeypatch.syspath_prepend(str(tmp_path / "robot"))
+    import module
+    import robot
+    yield types.SimpleNamespace(robot=robot, module=module, folder=tmp_path / "robot")
+    for name in names:
+        sys.modules.pop(name, None)
+
+
+class FakeModule:
+    """The subsystem's interface as ModuleControl and teleop use it, with a real controller."""
+
+    def __init__(self, controller, y=(0.0, 0.0, 0.0), goal=(0.0, 0.0)):
+        self.controller, self.y, self.goal, self.volts, self.fault = controller, np.array(y, float), goal, None, None
+
+    def set_goal(self, angle, wheel_speed=0.0):
+        self.goal = (float(angle), float(wheel_speed))
+
+    def drive_volts(self, top, bottom):
+        self.volts = (top, bottom)
+
+    def stop(self):
+        self.drive_volts(0.0, 0.0)
+
+
+class FakeDriver:
+    def __init__(self, left=(0.0, 0.0), trigger=0.0):
+        self.left, self.trigger = left, trigger
+
+    def getLeftX(self):
+        return self.left[0]
+
+    def getLeftY(self):
+        return self.left[1]
+
+    def getRightTriggerAxis(self):
+        return self.trigger
+
+
+def test_the_wheel_stops_when_the_driver_lets_go(project):
+    """Review of issue 26, item 2: the goal changed only while the stick was past half way, so letting
+    go of the trigger kept the wheel spinning, and enabling again restored the last wheel speed."""
+    controller = project.module.DiffSwerveModuleController()
+    fake = types.SimpleNamespace(module=FakeModule(controller, y=(0.0, 0.0, 1.0), goal=(1.0, 100.0)),
+                                 driver=FakeDriver())
+    project.robot.MyRobot.teleopPeriodic(fake)  # stick and trigger released
+    assert fake.module.goal == (1.0, 0.0)
+    fake.driver.trigger = 1.0  # the trigger alone spins the wheel; the angle holds
+    project.robot.MyRobot.teleopPeriodic(fake)
+    assert fake.module.goal[0] == 1.0 and fake.module.goal[1] > 0.0
+    fake.module.goal = (1.0, 100.0)
+    command = types.SimpleNamespace(module=fake.module, goal=None)
+    project.module.ModuleControl.initialize(command)  # on enable: the angle kept, the wheel at rest
+    assert fake.module.goal == (1.0, 0.0)
+
+
+@pytest.mark.parametrize("bad", [[math.nan, 0.0, 0.0], [5000.0, 0.0, 0.0]])  # 5000: rpm, not rad/s
+def test_enabling_on_a_bad_measurement_is_zero_volts_and_a_fault_not_a_crash(project, bad):
+    """Review of issue 26, item 3: ModuleControl.initialize called controller.enable(y), which raises
+    ValueError on a measurement it cannot start from: an exception in a command ends the robot program."""
+    controller = project.module.DiffSwerveModuleController()
+    fake = FakeModule(controller, y=bad, goal=(1.0, 0.0))
+    fake.io = types.SimpleNamespace(fault=None)
+    command = types.SimpleNamespace(module=fake, goal=None)
+    control = project.module.ModuleControl
+    control.initialize(command)
+    for _ in range(3):
+        control.execute(command)
+        assert fake.volts == (0.0, 0.0) and "refused" in fake.fault and not controller.enabled
+    fake.y = np.zeros(3)  # a good measurement: enabled from it, driving to the goal
+    control.execute(command)
+    assert controller.enabled and fake.fault is None and abs(fake.volts[0]) > 0.0
+
+
+class FakeAbsoluteEncoder:
+    def __init__(self, connected, reading):
+        self.connected, self.reading = connected, reading
+
+    def isConnected(self):
+        return self.connected
+
+    def get(self):
+        return self.reading
+
+
+def test_the_angle_offset_waits_for_a_connected_absolute_encoder(project):
+    """Review of issue 26, item 7: the offset was latched from the first reading, connected or not
+    (a disconnected duty-cycle encoder reads 0): theta was silently wrong for the whole match."""
+    io = types.SimpleNamespace(positions=lambda: np.array([28.0, 28.0]), velocities=lambda: np.zeros(2),
+                               absolute=FakeAbsoluteEncoder(False, 0.0), angle_offset=None, fault=None)
+    y = project.module.ModuleIO.measure(io)
+    assert math.isnan(y[2]) and io.angle_offset is None and "not connected" in io.fault
+    controller = project.module.DiffSwerveModuleController()
+    fake = FakeModule(controller, y=y, goal=(0.0, 0.0))
+    fake.io = io
+    command = types.SimpleNamespace(module=fake, goal=None)
+    project.module.ModuleControl.initialize(command)
+    project.module.ModuleControl.execute(command)
+    assert fake.volts == (0.0, 0.0) and "not connected" in fake.fault and not controller.enabled
+    io.absolute = FakeAbsoluteEncoder(True, 0.5)
+    y = project.module.ModuleIO.measure(io)
+    assert y[2] == pytest.approx(0.5) and io.fault is None
 
 
 # WPILib's simulator -------------------------------------------------------------------------------------
@@ -229,3 +377,15 @@ def test_sysid_then_design_in_wpilibs_simulator(tmp_path, capsys):
     print(f"knock: overshoot {knock['overshoot_percent']:.2f} %, settled {knock['settling_time']:.2f} s; "
           f"jam: overshoot {jam['overshoot_deg']:.2f} deg after release, settled {jam['settling_time']:.2f} s")
     assert knock["overshoot_percent"] <= 5.0 and jam["overshoot_deg"] <= 10.0
+
+
+def test_the_projects_robotpy_version_is_the_installed_wpilib(monkeypatch):
+    """Review of issue 26, item 4: without the robotpy meta-package (the robot extra installs wpilib,
+    commands2 and pyfrc, not it) the project asked for a hard-coded robotpy, not the installed one."""
+    def installed(name):
+        if name == "wpilib":
+            return "2026.9.1"
+        raise robot_project.PackageNotFoundError(name)
+    monkeypatch.setattr(robot_project, "version", installed)
+    assert robot_project._robotpy_version() == "2026.9.1"
+
