@@ -6,6 +6,7 @@ parameter as the caller's signature spells it and says what was expected.
 
 from __future__ import annotations
 
+import argparse
 import math
 import numbers
 
@@ -333,3 +334,18 @@ class Fixed:
             if isinstance(value, np.ndarray):
                 value = read_only(value)
         object.__setattr__(self, name, value)
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """argparse with its usage errors on one line (no usage block), as every command's other mistakes are:
+    the classroom, sysid and robot_project command lines share it."""
+
+    def error(self, message: str):
+        """Exit with status 2 and the message on one line.
+
+        Parameters
+        ----------
+        message : str
+            argparse's message.
+        """
+        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")

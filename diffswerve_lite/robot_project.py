@@ -35,7 +35,6 @@ GUI's settings) is neither refused nor touched. It never writes through a symbol
 
 from __future__ import annotations
 
-import argparse
 import hashlib
 import inspect
 import json
@@ -49,6 +48,7 @@ from importlib.metadata import PackageNotFoundError, version
 from string import Template
 
 from . import __version__
+from ._checks import OneLineParser
 from .coupled import CoupledConstants
 from .design import Design
 from .model import ModuleConstants
@@ -361,13 +361,6 @@ def write_project(outdir: str | os.PathLike, constants: CoupledConstants | Modul
     return written
 
 
-class _Parser(argparse.ArgumentParser):
-    """argparse, with its errors on one line (no usage block)."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """The command line: ``python -m diffswerve_lite.robot_project OUTDIR --constants FILE [--design FILE] [--force]``.
 
@@ -381,7 +374,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         The exit status: 0, 1 (an error, one line on stderr) or 130.
     """
-    parser = _Parser(prog="python -m diffswerve_lite.robot_project",
+    parser = OneLineParser(prog="python -m diffswerve_lite.robot_project",
                      description="Write a robotpy project (robot code, simulator, tests) for one differential "
                                  "swerve module.")
     parser.add_argument("outdir", type=pathlib.Path, help="the project's folder (created if missing)")

@@ -28,8 +28,8 @@ import pathlib
 import shutil
 import sys
 from collections.abc import Iterable, Sequence
-from typing import NoReturn
 
+from .._checks import OneLineParser
 from ..saving import outputs_without_widget_views
 from . import exports, manifest
 from .files import (
@@ -246,20 +246,6 @@ def folder_argument(text: str) -> pathlib.Path:
     if not text.strip():
         raise argparse.ArgumentTypeError("an empty name is no folder (write . for this one)")
     return pathlib.Path(text)
-
-
-class OneLineParser(argparse.ArgumentParser):
-    """argparse, with its errors on one line (no usage block) as for every other mistake."""
-
-    def error(self, message: str) -> NoReturn:
-        """Exit with status 2 and the message on one line.
-
-        Parameters
-        ----------
-        message : str
-            argparse's message.
-        """
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import pathlib
@@ -10,6 +9,7 @@ import sys
 import warnings
 from collections.abc import Sequence
 
+from .._checks import OneLineParser
 from ..coupled import CoupledConstants
 from .data import DEFAULT_MAX_VOLTAGE, METHODS, SysIdError, SysIdWarning
 from .fits import fit_file, module_constants
@@ -24,13 +24,6 @@ METHOD_NOTES = {
               "are the ones SysId shows; its K_a is biased low by repeated sensor rows (notebook 10); the more "
               "accurate fit is the default method"),
 }
-
-
-class _Parser(argparse.ArgumentParser):
-    """argparse, with its errors on one line (no usage block)."""
-
-    def error(self, message):
-        self.exit(2, f"{self.prog}: error: {message} (see --help)\n")
 
 
 def _table(fits) -> str:
@@ -83,7 +76,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     int
         The exit status: 0, 1 (an error, one line on stderr), 2 (a K_a not determined) or 130.
     """
-    parser = _Parser(prog=PROG, description="K_s, K_v and K_a per motor and per mode from a SysId JSON or WPILOG "
+    parser = OneLineParser(prog=PROG, description="K_s, K_v and K_a per motor and per mode from a SysId JSON or WPILOG "
                                             "file, in the log's units (SysId's JSON: its 'units').")
     parser.add_argument("file", type=pathlib.Path, help="SysId JSON (2023 and before) or a SysIdRoutine WPILOG")
     parser.add_argument("--method", choices=METHODS, default="ours",
