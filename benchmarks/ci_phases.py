@@ -80,14 +80,15 @@ def main(argv=None) -> dict:
                 p.error(f"--junit expects NAME=REPORT, got {given!r}")
             reports.append((name, tier_seconds(pathlib.Path(report))))
         if phases is not None:
-            print("phases (wall time; the two environments' tests overlap)")
+            print("phases (wall time)")
             first = min((start for _, start, _ in phases), default=0.0)
             for name, start, end in phases:
                 figures[f"{name} [s]"] = end - start
                 print(f"  {name + ' [s]':40s} {end - start:10.1f}")
                 figures[f"{name} starts at [s]"] = start - first
         for name, tiers in reports:
-            print(f"{name}: seconds per tier, summed over its tests (pytest's report); tests: "
+            print(f"{name}: seconds per tier, summed over its tests (pytest's report; with -n 2 workers the sum"
+                  " exceeds the wall time); tests: "
                   + ", ".join(f"{tier} {count}" for tier, (count, _) in tiers.items()))
             for tier, (_, seconds) in tiers.items():
                 figures[f"{name} {tier} [s]"] = seconds

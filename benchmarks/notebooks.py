@@ -13,6 +13,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import xml.etree.ElementTree as ElementTree
 from pathlib import Path
 
 import nbformat
@@ -34,14 +35,27 @@ import diffswerve_lite"""
 BLAS_THREADS = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
 
 
-def time_nbval(paths, cwd) -> float:
+def time_nbval(paths, cwd, per_notebook: dict | None = None) -> float:
+    """Wall seconds of nbval on ``paths``; with ``per_notebook``, each notebook's seconds (its cells' in
+    pytest's JUnit XML report, the kernel's start in its first) are appended to its list there."""
+    report = Path(cwd) / "nbval-report.xml"
     command = [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
-               "--nbval", "--nbval-current-env", "--nbval-sanitize-with", str(NBVAL_SANITIZE), *map(str, paths)]
+               "--nbval", "--nbval-current-env", "--nbval-sanitize-with", str(NBVAL_SANITIZE),
+               f"--junitxml={report}", *map(str, paths)]
     start = time.perf_counter()
     done = subprocess.run(command, cwd=cwd, capture_output=True, text=True, env={**BLAS_THREADS, **os.environ})
     elapsed = time.perf_counter() - start
     if done.returncode != 0:
         raise SystemExit(f"nbval failed:\n{done.stdout[-2000:]}")
+    if per_notebook is not None:
+        seconds = {}
+        names = [Path(p).name for p in paths]
+        for case in ElementTree.parse(report).getroot().iter("testcase"):
+            # The class name is the notebook's path with its folders' "/" written "." (pytest's JUnit XML).
+            name = next((n for n in names if case.get("classname", "").endswith(n)), "other")
+            seconds[name] = seconds.get(name, 0.0) + float(case.get("time", 0.0))
+        for name, value in seconds.items():
+            per_notebook.setdefault(name, []).append(value)
     return elapsed
 
 
@@ -58,9 +72,9 @@ def bench_notebooks(args) -> dict:
             nbformat.write(nb, path)
             floors.append(path)
         # Alternated, so that a busy spell of the machine slows both alike.
-        suite_times, floor_times = [], []
+        suite_times, floor_times, per_notebook = [], [], {}
         for _ in range(args.repeats):
-            suite_times.append(time_nbval(notebooks, tmp))
+            suite_times.append(time_nbval(notebooks, tmp, per_notebook))
             floor_times.append(time_nbval(floors, tmp))
         suite, floor = statistics.median(suite_times), statistics.median(floor_times)
     n = len(notebooks)
@@ -72,6 +86,10 @@ def bench_notebooks(args) -> dict:
           f"{blas} BLAS thread(s), load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores; "
           "the floor's one cell: " + IMPORT_ONLY_SOURCE.replace("\n", "; "))
     print_figures(figures, 32)
+    print("  each notebook's share of the suite (median seconds under nbval, its kernel's start included):")
+    for name, times in sorted(per_notebook.items(), key=lambda item: -statistics.median(item[1])):
+        figures[f"{name} [s]"] = statistics.median(times)
+        print(f"    {name:45s} {statistics.median(times):8.1f}")
     return figures
 
 

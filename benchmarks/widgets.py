@@ -1,5 +1,10 @@
 """The slider callbacks of notebooks 04-06, from new slider values to the redrawn PNG and text
 (Python only, no browser): python benchmarks/widgets.py [options]
+
+Each of 3 settings is run --repeats times in a row; the explorers cache the design of slider values
+already met (a slider moved back, or only the noise seed moved), so the first run at each setting is
+also reported on its own. Wall time and the process's CPU time are both given: on a machine shared
+with other jobs the CPU time is the steadier figure.
 """
 
 from __future__ import annotations
@@ -33,16 +38,23 @@ def bench_widgets(args) -> dict:
     for name, (make, settings) in cases.items():
         explorer = make()
         made_with = explorer.full_draws  # the first layout
-        times = []
+        times, cpu, first_cpu = [], [], []
         for setting in settings:
-            for _ in range(args.repeats):
-                start = time.perf_counter()
+            for repeat in range(args.repeats):
+                start, start_cpu = time.perf_counter(), time.process_time()
                 explorer.update(**setting)
                 times.append(time.perf_counter() - start)
+                cpu.append(time.process_time() - start_cpu)
+                if repeat == 0:  # values never seen: no design cached for them
+                    first_cpu.append(cpu[-1])
         figures[f"{name} median [ms]"] = float(np.median(times)) * 1000
         figures[f"{name} slowest [ms]"] = max(times) * 1000
+        figures[f"{name} median CPU [ms]"] = float(np.median(cpu)) * 1000
+        figures[f"{name} median CPU, new values [ms]"] = float(np.median(first_cpu)) * 1000
         print(f"  {name:22s} median {np.median(times) * 1000:6.1f} ms, slowest {max(times) * 1000:6.1f} ms, "
-              f"{explorer.full_draws - made_with} of {len(times)} redrew the whole figure (the rest: the lines only)")
+              f"{explorer.full_draws - made_with} of {len(times)} redrew the whole figure (the rest: the lines only); "
+              f"CPU time median {np.median(cpu) * 1000:6.1f} ms (the process's own: less disturbed by a busy machine), "
+              f"{np.median(first_cpu) * 1000:6.1f} ms at values met the first time")
     return figures
 
 

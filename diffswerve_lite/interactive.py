@@ -10,7 +10,10 @@ Where the time from slider to picture went, measured in the browser (``benchmark
 each explorer does about it:
 - a full redraw of the figure (tick labels, legends) costs 40-60 ms, a blit 10-20 ms. So every
   axis keeps fixed limits while the data fit (``fit_ylim``): moving a slider redraws the lines
-  only, and a new noise seed does not move an axis;
+  only, and a new noise seed does not move an axis. The figure drawn without its lines is kept
+  for the last few sets of axis limits (``BACKGROUNDS``), so a slider moved back and forth
+  blits; the designs of values met before are reused (04's LQR here, 05's and 06's loops in
+  ``simulate``);
 - OpenBLAS's second thread, once woken by one of scipy's solves (the DARE, expm), busy-waits
   through the rest of the callback and takes the core the browser needs (twice the CPU time for
   the same wall time). On 3 x 3 matrices it never helps: ``update`` runs with one BLAS thread
@@ -63,6 +66,7 @@ DT = 0.02  # s
 MAX_VOLTAGE = 12.0  # V, the battery
 CSS_DPI = 80  # px per inch the figure is shown at (the notebooks' figure.dpi)
 PIXEL_RATIO = 2  # device pixels per shown pixel in the PNG
+BACKGROUNDS = 4  # figures kept drawn without their lines, by axis limits: 4-5 MB each
 PNG_COMPRESSION = 1  # zlib level: fastest, and a plot is mostly flat colour anyway
 SLIDER_LAYOUT = {"width": "560px"}  # one slider a row: a decade spans more than 100 px
 LABEL_WIDTH = "220px"  # the longest label below, at JupyterLab's 13 px font
@@ -107,7 +111,9 @@ class Explorer:
         self.sliders = sliders
         self.png, self.text = b"", ""
         self.full_draws = 0  # updates that redrew the whole figure, not only the lines
-        self._background, self._limits = None, None
+        # Everything but the animated artists depends on the axis limits only: the figure drawn
+        # without them, by limits (a slider moved back and forth redraws the lines only).
+        self._backgrounds: dict[tuple, object] = {}
         # Laid out once, at the slider values with the widest tick labels (``layout_at``, else the
         # defaults), so that no later label grows past the figure's edge; later redraws skip the solver.
         self.update(**{**self.defaults, **(layout_at or {})})
@@ -132,13 +138,17 @@ class Explorer:
         """
         with self.blas.limit(limits=1, user_api="blas"):  # see the module docstring
             self.text = self.redraw(**values)  # sets every axis' limits (fit_ylim)
-            limits = [(ax.get_xlim(), ax.get_ylim()) for ax in self.figure.axes]
-            if limits != self._limits:  # ticks move: a full draw, then cache what stays
+            limits = tuple((ax.get_xlim(), ax.get_ylim()) for ax in self.figure.axes)
+            background = self._backgrounds.pop(limits, None)
+            if background is None:  # ticks move to limits not drawn yet: a full draw, then cache what stays
                 self.canvas.draw()  # draws everything but the animated artists
-                self._background, self._limits = self.canvas.copy_from_bbox(self.figure.bbox), limits
+                background = self.canvas.copy_from_bbox(self.figure.bbox)
                 self.full_draws += 1
+                while len(self._backgrounds) >= BACKGROUNDS - 1:
+                    self._backgrounds.pop(next(iter(self._backgrounds)))  # the least recently used
             else:
-                self.canvas.restore_region(self._background)
+                self.canvas.restore_region(background)
+            self._backgrounds[limits] = background  # the most recently used last
             for artist in self.animated:
                 if artist.get_visible():
                     self.figure.draw_artist(artist)
@@ -337,12 +347,16 @@ def _lqr_figure(fig):
     ax_u.legend(**LEGEND)
     title, = _animated(ax_theta.set_title(" "))
 
+    @functools.lru_cache(maxsize=64)  # a slider moved back (or another one moved) reuses the DARE's solution
+    def designed(velocity_tolerance, theta_tolerance, dt):
+        return LQR(plant, (velocity_tolerance, velocity_tolerance, theta_tolerance), (12.0, 12.0), dt)
+
     def redraw(velocity_tolerance, theta_tolerance, dt):
         dt = _checks.positive_scalar(dt, "dt")
         samples = 3.0 / dt  # the run ends at or before the axis' 3 s; refused before anything runs if too long
         _checks.affordable(samples * LQR_STEP_SECONDS, 8.0 * 5 * samples, f"the LQR explorer with dt = {dt} s "
                            f"({samples:.3g} samples over 3 s)", "use a larger dt (the slider's is at least 0.005 s)")
-        lqr = LQR(plant, (velocity_tolerance, velocity_tolerance, theta_tolerance), (12.0, 12.0), dt)
+        lqr = designed(velocity_tolerance, theta_tolerance, dt)
         steps = math.floor(samples + 1e-9)
         t = np.arange(steps + 1) * dt
         r = np.array([0.0, 0.0, TURN])

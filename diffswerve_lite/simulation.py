@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -68,7 +69,8 @@ class SimulationResult:
     r : numpy.ndarray
         The reference set at step k, which u[k] drives x[k+1] towards, (steps, 3).
     loop : StateSpaceLoop
-        The loop that ran, as it was at the end of the run.
+        The loop that ran, as it was at the end of the run (its own copy: no other run changes it);
+        a one-trial run's loop holds one estimate, (3,), N trials' hold (3, N).
     """
 
     t: np.ndarray
@@ -97,7 +99,7 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
     """Run ``design``'s loop on ``plant`` (the controller's model) for len(references) steps.
 
     The scenario: the true state evolves with ``true_plant`` (default: the model itself),
-    sampled with a zero-order hold (a ``FrictionPlant``, notebook 09: the same with static
+    sampled with a zero-order hold (a ``FrictionPlant``, notebook 10: the same with static
     friction, stepped by ``SampledFrictionPlant.step``), from ``x0`` (default: rest); each measurement adds seeded
     Gaussian noise of ``sensor_std`` (default: the design's ``meas_std``, what its filter
     assumes) and is ``measurement_delay`` seconds old: any age from 0, a fraction of dt
@@ -189,7 +191,7 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
     if delay_steps >= len(references):
         raise ValueError(f"measurement_delay must be shorter than the run ({len(references)} steps of dt = "
                          f"{dt} s): with {delay_steps} steps of delay no measurement would arrive")
-    loop = design.loop(plant, age if whole else 0.0)
+    loop = _fresh_loop(design, plant, age if whole else 0.0)
     meas_std = np.asarray(design.meas_std if sensor_std is None else
                           _checks.vector(sensor_std, "sensor_std", plant.noutputs))
     if (meas_std < 0).any():
@@ -204,9 +206,20 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
 
     noise = np.random.default_rng(seed).normal(size=(steps, p, trials)) * meas_std[:, None]
     # Recorded per step with trials as columns, as the loop holds them.
-    xs, ys, xhats, us = (np.empty((steps, k, trials)) for k in (n, p, n, plant.ninputs))
-    x = np.tile(x0[:, None], (1, trials))
-    loop.reset(x0, trials=trials)
+    recorded = xs, ys, xhats, us = [np.empty((steps, k, trials)) for k in (n, p, n, plant.ninputs)]
+    if trials == 1:
+        # One trial steps as vectors (3,), not one column (3, 1): the same numbers (numpy's products and the
+        # loop's desaturation give identical floats for both), but the loop's per-step checks take their
+        # fast path for small vectors, which makes a one-trial run about a third faster. The records are
+        # views of the (steps, k, 1) arrays.
+        xs, ys, xhats, us = (a[:, :, 0] for a in recorded)
+        noise = noise[:, :, 0]
+        x = x0.copy()
+        loop.reset(x0)
+    else:
+        x = np.tile(x0[:, None], (1, trials))
+        loop.reset(x0, trials=trials)
+    xs_all, ys_all, xhats_all, us_all = recorded
     x_start = x.copy()
     for k in range(steps):
         # What the sensors see: the state delay_steps samples ago (before the start: x0).
@@ -232,8 +245,37 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
         a = a.transpose(2, 0, 1)
         return a[0] if trials == 1 and squeeze else a
 
-    return SimulationResult(t=np.arange(steps) * dt, x=arrange(xs), y=arrange(ys),
-                            xhat=arrange(xhats), u=arrange(us), r=references.copy(), loop=loop)
+    return SimulationResult(t=np.arange(steps) * dt, x=arrange(xs_all), y=arrange(ys_all),
+                            xhat=arrange(xhats_all), u=arrange(us_all), r=references.copy(), loop=loop)
+
+
+# Built loops by (design, plant, delay), so that runs of one design (a notebook's seeds and corners, a slider's
+# noise seed) solve its Riccati equations and discretize its plant once: about 15 ms a loop. At most
+# MAX_CACHED_LOOPS are kept, the oldest dropped first.
+MAX_CACHED_LOOPS = 64
+_LOOPS: dict = {}
+
+
+def _fresh_loop(design, plant, measurement_delay):
+    """``design.loop(plant, measurement_delay)``, reset to rest: a copy of the one built for these values.
+
+    The copy's arrays that never change (read-only: the model, the gains) are the cached loop's own,
+    the rest (estimate, covariance, last input) its own; the cached loop itself never runs.
+    """
+    key = (design, measurement_delay, *((M.shape, M.tobytes()) for M in
+                                        (np.asarray(getattr(plant, name), float) for name in "ABCD")))
+    built = _LOOPS.get(key)
+    if built is None:
+        built = design.loop(plant, measurement_delay)
+        while len(_LOOPS) >= MAX_CACHED_LOOPS:
+            _LOOPS.pop(next(iter(_LOOPS)))
+        _LOOPS[key] = built
+    shared = {}  # deepcopy's memo: these arrays are used as they are
+    for part in (built, *vars(built).values()):
+        for value in getattr(part, "__dict__", {}).values():
+            if isinstance(value, np.ndarray) and not value.flags.writeable:
+                shared[id(value)] = value
+    return copy.deepcopy(built, shared)
 
 
 def _affordable_run(steps, trials, n, m, p):
@@ -342,6 +384,12 @@ INPUT_BAND = 1.0  # V: no input changes by more than this from one sample to the
 FINAL_WINDOW = 1.0  # s: the "end of the run" the final figures look at (see TurnSummary)
 
 
+# s: a run's last stretch inside every band must last this long to count: 10 samples at 20 ms, 40 at 5 ms.
+# profiled_turn's default 0.5 s hold then leaves a turn 0.3 s after its profile to settle (notebook 07's
+# runs hold 14-24 samples; its retuned Bryson design entered the bands 6 samples before its run ended).
+SETTLE_HOLD = 0.2
+
+
 def turn_settled_mask(result: SimulationResult, angle: float, wheel_speed: float = 0.0, *,
                       band: float = 0.02) -> np.ndarray:
     """True at each sample (trials, steps) where the turn is inside every band.
@@ -349,7 +397,10 @@ def turn_settled_mask(result: SimulationResult, angle: float, wheel_speed: float
     Theta within ``band`` * |angle| of the angle, the common mode (v_top + v_bottom)/2 within
     SPEED_BAND of 0, the differential mode (v_top - v_bottom)/2 within SPEED_BAND of
     ``wheel_speed``, the input's change since the sample before within INPUT_BAND, and no input
-    at the loop's voltage limit.
+    at the loop's voltage limit. A trial's last stretch inside the bands counts only if it
+    lasts SETTLE_HOLD = 0.2 s (10 samples at 20 ms) before the run ends; a shorter one is False:
+    a run that entered the bands 6 samples before its end cannot tell a settled turn from a
+    pass through them.
 
     Parameters
     ----------
@@ -366,6 +417,19 @@ def turn_settled_mask(result: SimulationResult, angle: float, wheel_speed: float
     -------
     numpy.ndarray
         Booleans, (trials, steps) (one row for a squeezed one-trial run).
+
+    Notes
+    -----
+    The bands see a failure once it leaves them: a limit cycle, a saturated end, a wheel off its
+    speed. A mode that grows while still inside them is ``still_growing``'s to see, which
+    ``turn_settling_time`` (and so ``turn_summary``) also applies: it sees a mode speed's RMS
+    ripple growing by more than GROWTH_RATIO = 1.3 in each of the run's last three quarters and
+    ending above GROWTH_FLOOR = 0.3 motor rad/s (the first improved design with the differential
+    K_a 24 % low). It cannot see a slower growth (1.08-1.15x per quarter: an eigenvalue barely
+    outside the unit circle over a run this short) or one still below the floor; such a run is
+    called settled (``tests/test_simulation_metrics.py`` shows it). Stability over the
+    uncertainty set is the eigenvalues' to decide (``diffswerve_lite.robust.loop_radii``), not a
+    run's.
     """
     x = result.x if result.x.ndim == 3 else result.x[None]
     u = result.u if result.u.ndim == 3 else result.u[None]
@@ -373,9 +437,14 @@ def turn_settled_mask(result: SimulationResult, angle: float, wheel_speed: float
     differential = (x[..., 0] - x[..., 1]) / 2
     change = np.abs(np.diff(u, axis=1, prepend=u[:, :1])).max(axis=-1)
     limit = result.loop.max_voltage * (1 - 1e-9)
-    return ((np.abs(x[..., 2] - angle) <= band * abs(angle)) & (np.abs(common) <= SPEED_BAND)
-            & (np.abs(differential - wheel_speed) <= SPEED_BAND) & (change <= INPUT_BAND)
-            & (np.abs(u).max(axis=-1) < limit))
+    inside = ((np.abs(x[..., 2] - angle) <= band * abs(angle)) & (np.abs(common) <= SPEED_BAND)
+              & (np.abs(differential - wheel_speed) <= SPEED_BAND) & (change <= INPUT_BAND)
+              & (np.abs(u).max(axis=-1) < limit))
+    final = np.cumprod(inside[:, ::-1], axis=1)[:, ::-1].astype(bool)  # the last stretch inside, per trial
+    held = final.sum(axis=1) * result.loop.dt  # s: each sample holds its input for one loop period
+    short = held < SETTLE_HOLD * (1 - 1e-9)
+    inside[short] &= ~final[short]
+    return inside
 
 
 GROWTH_RATIO = 1.3  # a mode speed's RMS ripple grows by more than this from quarter to quarter ...

@@ -9,6 +9,9 @@
 
 The quick tier: python -m pytest -m "not (browser or notebooks or classroom or slow)"
 
+Both cores: ``python -m pytest -n 2`` (pytest-xdist) runs the tests on two workers, each file on one
+(a notebook's cells in order in one kernel), the browser tier all on one: see ``xdist_group``.
+
 The tests, and every kernel, server and command they start, run on one BLAS thread (unless the
 environment says otherwise): see BLAS_THREADS below.
 """
@@ -65,6 +68,21 @@ def uses_the_oracle(item) -> bool:
     return any(word in source for word in ORACLE_WORDS) or "require()" in source
 
 
+def xdist_group(item) -> str:
+    """The worker group of a test under ``python -m pytest -n 2`` (pytest-xdist; ``--dist loadgroup``, set in
+    pyproject.toml, keeps a group on one worker): its file, so that a notebook's cells run in order in one
+    kernel and a module's fixtures are built once; the whole browser tier is one group, so that its one
+    Chromium, JupyterLab and run of each notebook serve every browser test, as without workers."""
+    path = pathlib.Path(str(item.path)).resolve()
+    if TESTS / "browser" in path.parents:
+        return "browser"
+    return path.name if path.suffix == ".ipynb" else str(path.relative_to(TESTS.parent))
+
+
+# tryfirst: pytest-xdist before 3.7 reads the xdist_group marks in its own pytest_collection_modifyitems, which a
+# worker registers after this conftest (so it ran first, and the groups were missed: on the floor's 3.6.1 a
+# notebook's cells went to both workers and 164 nbval cells failed with NameError).
+@pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(config, items):
     for item in items:
         path = pathlib.Path(str(item.path)).resolve()
@@ -79,5 +97,8 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(pytest.mark.slow)
         if uses_the_oracle(item):
             item.add_marker(pytest.mark.oracle)
+    if config.pluginmanager.hasplugin("xdist"):
+        for item in items:
+            item.add_marker(pytest.mark.xdist_group(xdist_group(item)))
     for item in items:  # in a JUnit XML report (--junitxml), for benchmarks/ci_phases.py's seconds per tier
         item.user_properties.append(("tiers", " ".join(sorted({m.name for m in item.iter_markers()} & TIERS))))

@@ -148,9 +148,10 @@ def test_fit_ylim_keeps_home_while_the_data_fit(data, limits):
 
 
 @pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
-def test_limits_that_move_always_redraw_the_figure():
-    # A blit over a cached background would keep the old tick labels: whenever an axis limit moves,
-    # update must redraw the whole figure, and only then.
+def test_every_update_shows_what_a_full_redraw_shows():
+    # A blit over a cached background would keep the old tick labels if it were the wrong background: after
+    # every update the picture is pixel for pixel what a full redraw gives. The whole figure is drawn when an
+    # axis limit moves to limits not drawn recently, and only then: a slider moved back and forth blits.
     for make, _ in EXPLORER_CASES:
         explorer = make()
         settings = [{**explorer.defaults, name: value}
@@ -162,7 +163,20 @@ def test_limits_that_move_always_redraw_the_figure():
             before = explorer.full_draws
             explorer.update(**values)
             moved = limits != [ax.get_ylim() for ax in explorer.figure.axes]
-            assert explorer.full_draws - before == int(moved), (make.__name__, values)
+            assert explorer.full_draws - before <= int(moved), (make.__name__, values)
+            shown = np.asarray(explorer.canvas.buffer_rgba()).copy()
+            explorer.canvas.draw()  # the whole figure, then its animated artists, as the first draw did
+            for artist in explorer.animated:
+                if artist.get_visible():
+                    explorer.figure.draw_artist(artist)
+            assert np.array_equal(shown, np.asarray(explorer.canvas.buffer_rgba())), (make.__name__, values)
+        low_high = settings[-3:-1]  # the last slider at its two ends
+        for values in low_high:  # both drawn just now
+            explorer.update(**values)
+        before = explorer.full_draws
+        for values in low_high * 3:  # back and forth
+            explorer.update(**values)
+        assert explorer.full_draws == before, make.__name__
     assert explorer.full_draws >= 1
 
 
