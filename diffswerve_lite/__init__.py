@@ -28,6 +28,7 @@ from .coupled import CoupledConstants, FrictionPlant, coupled_plant_model
 from .design import FIRST_IMPROVED_DESIGN, IMPROVED_DESIGN, PAPER_DESIGN, SECOND_IMPROVED_DESIGN, Design
 from .envelope import TurnEnvelope, settling_band, turn_envelope
 from .feedforward import PlantInversionFeedforward
+from .intersample import between_samples
 from .kalman import KalmanFilter, discretize_aq, discretize_r
 from .latency import delayed_loop_matrix, delayed_loop_radius, max_stable_delay
 from .loop import StateSpaceLoop, delay_in_steps, desaturate
@@ -80,5 +81,6 @@ __all__ = [
     "settling_band", "settling_time", "simulate", "SimulationResult", "Stability", "stability", "STATE_NAMES",
     "STATE_UNITS", "StateSpaceLoop", "step_response", "time_optimal_turn", "turn_envelope", "turn_summary",
     "TurnEnvelope", "TurnPlan", "TurnSummary", "FIRST_IMPROVED_DESIGN", "SECOND_IMPROVED_DESIGN", "UNCERTAINTY",
-    "RobustStability", "UncertaintySet", "loop_radii", "robust", "robust_stability"
+    "RobustStability", "UncertaintySet", "loop_radii", "robust", "robust_stability",
+    "between_samples",
 ]

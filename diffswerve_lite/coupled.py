@@ -1,4 +1,4 @@
-"""Beyond the paper's model: coupled inertia and static friction (notebook 09).
+"""Beyond the paper's model: coupled inertia and static friction (notebook 10).
 
 The paper's eqs. 10-11 give each motor its own copy of eq. 7 with one K_a. In a differential the
 two motors drive one load through two modes:
@@ -198,7 +198,7 @@ class FrictionPlant:
 
     Limitation: K_s acts per motor. While the wheel spins the two motors turn opposite ways, so
     their friction is purely differential and steering (the common mode) sees none; a real
-    wheel's scrub on the floor, which resists steering, is not modelled (notebook 09).
+    wheel's scrub on the floor, which resists steering, is not modelled (notebook 10).
 
     Parameters
     ----------

@@ -1,4 +1,4 @@
-"""Measurement delay: is the delayed loop stable, and up to what delay? (notebook 08)
+"""Measurement delay: is the delayed loop stable, and up to what delay? (notebook 09)
 
 A measurement that is d samples old makes the loop a bigger linear system. Its state is the
 true state x_k, the delay line x_{k-1} .. x_{k-d} the sensors still have to report, the

@@ -9,15 +9,15 @@ which in a simulation is a limit cycle at full voltage.
 Why this set (``UncertaintySet`` defaults):
 
 - **each mode's K_a, 0.3 to 3 times the model's.** The paper's single K_a (eqs. 10-11) can be
-  either mode's (notebook 09): a module's steering (common) and driving (differential) modes
+  either mode's (notebook 10): a module's steering (common) and driving (differential) modes
   load the motors with different inertias. For a 60 kg robot on four modules, 4-inch wheels (2-inch radius), a
   7:1 drive and a rotor inertia of 0.5 to 2e-4 kg m^2 the ratio of the two is about 3 to 8
-  (notebook 10 computes it). A model identified on one mode is off by up to that ratio on
+  (notebook 11 computes it). A model identified on one mode is off by up to that ratio on
   the other, so we ask for stability from 0.3 to 3 on each mode independently, a span of 10
   between them.
 - **K_v within 20 %.** SysId fits K_v to a few per cent on a clean quasistatic ramp; battery
   sag, temperature and a model identified on the other mode's friction add more.
-- **K_s from 0 to 0.3 V.** Typical static friction of an FRC motor and gearbox (notebook 09);
+- **K_s from 0 to 0.3 V.** Typical static friction of an FRC motor and gearbox (notebook 10);
   it is not linear, so it is checked in simulation (``tests/test_robust.py``), not by eigenvalues.
 - **A measurement 0 to one loop period old.** A velocity from a CAN status frame is up to one
   frame old when the loop reads it; at a 20 ms loop with 20 ms frames, anything from 0 to 20 ms.

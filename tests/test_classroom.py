@@ -259,7 +259,7 @@ def test_student_outdir_alone_is_enough(tmp_path, monkeypatch):
     assert not names & {"pytest", "nbval", "playwright", "hypothesis", "ruff", "robotpy-wpimath", "jupyterlab-rise",
                         "nbconvert", "diffswerve-lite"}, names
     assert "pip install -r requirements.txt" in (tmp_path / "README.md").read_text()
-    assert (tmp_path / "diffswerve_lite" / "exercises.py").is_file()
+    assert (tmp_path / "diffswerve_lite" / "exercises" / "__init__.py").is_file()
     assert (tmp_path / "diffswerve_lite" / "templates").is_dir()  # robot.py's templates
     assert (tmp_path / "diffswerve_lite" / "classroom" / "cli.py").is_file()
     assert not (tmp_path / "diffswerve_lite" / "classroom" / "vendor").exists()
@@ -287,7 +287,7 @@ def test_student_outdir_never_replaces_the_clone_or_foreign_files(tmp_path):
     (tmp_path / "README.md").unlink()
     classroom.export(NOTEBOOKS[:1], tmp_path, "student")
     classroom.export(NOTEBOOKS[:1], tmp_path, "student")  # again, over its own outfit
-    assert (tmp_path / "diffswerve_lite" / "exercises.py").is_file()
+    assert (tmp_path / "diffswerve_lite" / "exercises" / "__init__.py").is_file()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == [manifest.MANIFEST]  # no temporary
 
 

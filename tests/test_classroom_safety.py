@@ -79,7 +79,8 @@ def assert_refused(code, err, *fragments):
 
 @pytest.mark.parametrize("kind, name", [("html", "index.html"), ("html", "01_a.html"), ("slides", "01_a.slides.html"),
                                         ("student", "01_a.ipynb"), ("student", "README.md"),
-                                        ("student", "requirements.txt"), ("html", "_static/README.md")])
+                                        ("student", "requirements.txt"), ("student", "jupyter_server_config.py"),
+                                        ("html", "_static/README.md")])
 def test_a_file_no_export_wrote_is_refused_named_and_kept(here, capfd, kind, name):
     (here / "out" / name).parent.mkdir(parents=True, exist_ok=True)
     (here / "out" / name).write_text("the instructor's own\n")
@@ -204,11 +205,12 @@ def test_the_plan_says_what_is_written_replaced_and_kept(here, capfd):
     code, out, err = run(capfd, "student", "out")
     assert code == 0, err
     lines = out.splitlines()
-    assert lines[0] == "plan for out: write 4, replace 0, keep 1"
+    assert lines[0] == "plan for out: write 5, replace 0, keep 1"
     assert "  write    out/01_a.ipynb" in lines and "  keep     out/notes.txt" in lines
+    assert "  write    out/jupyter_server_config.py" in lines  # the student server config (saving extension)
     assert lines.index("  write    out/01_a.ipynb") < lines.index("wrote out/01_a.ipynb")
     code, out, err = run(capfd, "student", "out")
-    assert out.splitlines()[0] == "plan for out: write 0, replace 4, keep 1"
+    assert out.splitlines()[0] == "plan for out: write 0, replace 5, keep 1"
     assert "  replace  out/01_a.ipynb (written by an earlier export, unchanged since)" in out
 
 

@@ -1,4 +1,4 @@
-"""The coupled, friction-aware model (notebook 09): reduction to the paper's, physics, WPILib."""
+"""The coupled, friction-aware model (notebook 10): reduction to the paper's, physics, WPILib."""
 
 import math
 

@@ -17,6 +17,7 @@ import pytest
 
 import diffswerve_lite as ds
 from diffswerve_lite import exercises as ex
+from diffswerve_lite.exercises.feedback import _expected as answer_key  # the tests' answer key, no public route
 
 NOTEBOOKS = pathlib.Path(__file__).resolve().parent.parent / "notebooks"
 KV, KA, TURN_RATIO = 0.023, 0.001, 1 / 28
@@ -36,6 +37,21 @@ def _radius(delay):
     return float(np.abs(np.linalg.eigvals(ds.delayed_loop_matrix(ds.plant_model(), ds.IMPROVED_DESIGN, delay))).max())
 
 
+def _band(dt, wheel_fraction, held=False):
+    constants = ds.ModuleConstants()
+    return ds.time_optimal_turn(constants, dt, math.pi / 2, wheel_speed=wheel_fraction * constants.free_speed(),
+                                band=0.02, hold_wheel_speed=held).time
+
+
+def _worst(design):
+    return ds.robust_stability(ds.ModuleConstants(), design, points=4).worst_radius
+
+
+def _longest_periods(dt):
+    design = ds.IMPROVED_DESIGN.replace(dt=dt)
+    return round(ds.max_stable_delay(ds.plant_model(), design, max_delay=16 * dt) / dt)
+
+
 # checker -> (the notebook's parameters, right answers worked out here, wrong methods).
 # Right answers are computed from the paper's formulas, not read from the checker.
 CASES = {
@@ -51,9 +67,11 @@ CASES = {
                         [[[-10, 0, 0], [0, -10, 0], [0.05, 0.05, 0]], [[-23, 0, 0], [0, -23, 0], [1 / 56, 1 / 56, 0]],
                          [[10, 0, 0], [0, 10, 0], [0.025, 0.025, 0]], [[-10, 0, 0.025], [0, -10, 0.025], [0, 0, 0]]]),
     ex.check_rank_one_motor: ({}, [2, 2.0, np.int64(2)], [3, 1, 0, 6]),
-    ex.check_discrete_eigenvalues: (dict(dt=0.01), [[1, math.exp(-0.23), math.exp(-0.23)], (1.0, 0.7945, 0.7945)],
+    ex.check_discrete_eigenvalues: (dict(dt=0.01), [[1, math.exp(-0.23), math.exp(-0.23)], (1.0, 0.7945, 0.7945),
+                                                    np.array([1, math.exp(-0.23), math.exp(-0.23)], complex),
+                                                    [1 + 0j, complex(math.exp(-0.23), 1e-17), 0.7945 + 0j]],
                                     [[1, math.exp(-0.46), math.exp(-0.46)], [0, -23, -23], [1, 0.77, 0.77],
-                                     [math.exp(-0.23), math.exp(-0.23), 1]]),
+                                     [math.exp(-0.23), math.exp(-0.23), 1], [1 + 0.1j, 0.7945, 0.7945]]),
     ex.check_theta_ramp_rate: (dict(voltage=10.0), [TURN_RATIO * 10 / KV, 15.53, 15.528],
                                [TURN_RATIO * 10 / KV / 2, 10 / KV, TURN_RATIO * 12 / KV, TURN_RATIO * 10 / KV * 2]),
     ex.check_time_constant: (dict(kv=0.02, ka=0.003), [0.15, 0.1500], [150.0, 0.02 / 0.003, KA / KV, 0.003 * 0.02]),
@@ -69,7 +87,8 @@ CASES = {
                               float(_kalman(0.01).K[0, 0]), float(_kalman(0.1).K[0, 0])]),
     ex.check_settling_time: (dict(velocity_tolerance=0.3, seed=1, seconds=20.0),
                              [_settling(1), _settling(0), _settling(7)],
-                             [_settling(1, (0.1, 0.1, 0.01)), math.inf, 1.32, 4 * 1.32]),
+                             # 4 x 1.32 s (a guess) is 5.28 s, what 3 of 200 seeds give: a right answer, accepted
+                             [_settling(1, (0.1, 0.1, 0.01)), math.inf, 1.32]),
     ex.check_desaturated: (dict(wanted=(15.0, -5.0), max_voltage=10.0), [[10.0, -10 / 3], (10, -3.3333)],
                            [[10.0, -5.0], [12.0, -4.0], [15.0, -5.0], [-10.0, 10 / 3]]),
     ex.check_band_limit: (dict(angle_degrees=70.0, dt=0.01),
@@ -95,7 +114,43 @@ CASES = {
                               [0.0195, 0.15, 0.023 * 2 * math.pi, 0.0195 * 2 * math.pi * 1.2]),
     ex.check_sysid_mode: (dict(v_top=-5.0, v_bottom=-5.0), ["common", " Common "],
                           ["differential", "both", "neither"]),
+    # lessons-a (issue 28): exercises a step beyond the cell above, in notebooks 07, 08 and 09
+    ex.check_held_band_ratio: (dict(angle_degrees=90.0, wheel_fraction=0.5, dt=0.01),
+                               [_band(0.01, 0.5, held=True) / _band(0.01, 0.0)],
+                               [2.0, math.sqrt(2.0), _band(0.01, 0.5) / _band(0.01, 0.0),
+                                _band(0.01, 0.0) / _band(0.01, 0.5, held=True),
+                                _band(0.02, 0.5, held=True) / _band(0.02, 0.0)]),
+    ex.check_robust_choice: (dict(velocity_meas_std=0.3, velocity_tolerance=0.1),
+                             [_worst(ds.IMPROVED_DESIGN.replace(x_max=(0.1, 0.1, 0.002)))],
+                             [_worst(ds.IMPROVED_DESIGN.replace(meas_std=(0.3, 0.3, 0.01))),
+                              _worst(ds.IMPROVED_DESIGN)]),
+    ex.check_stable_delay_periods: (dict(dt=0.01), [_longest_periods(0.01), float(_longest_periods(0.01))],
+                                    [_longest_periods(0.02), _longest_periods(0.01) * 0.01,
+                                     _longest_periods(0.01) + 1]),
 }
+# Issue 28: the second step of each chained exercise (lessons' branch), from the formulas, not the checkers.
+_TAU, _RATE = KA / KV, TURN_RATIO * 10 / KV  # the motor's time constant; theta's ramp rate at 10 V
+_THETA = _RATE * (0.1 - _TAU * (1 - math.exp(-0.1 / _TAU)))  # the integral of _RATE (1 - e^(-t/tau)) over 0.1 s
+_SENT = np.array([10.0, -10 / 3])  # [15, -5] V scaled to 10 V
+CASES.update({
+    ex.check_steady_turn_rate: (dict(top_voltage=9.0, bottom_voltage=3.0), [TURN_RATIO * 12 / KV / 2, 9.3168],
+                                [TURN_RATIO * 12 / 2, TURN_RATIO * 12 / KV, TURN_RATIO * 6 / KV / 2, 12 / KV / 2]),
+    ex.check_turn_voltages: (dict(turn_rate=2.0), [[KV * 56, KV * 56], (1.288, 1.288)],
+                             [[2 * KV, 2 * KV], [KV * 28, KV * 28], [KV * 56, -KV * 56]]),
+    ex.check_theta_after_step: (dict(voltage=10.0, seconds=0.1), [_THETA, 0.9454],
+                                [_RATE * 0.1, _RATE * (0.1 - _TAU), math.degrees(_THETA)]),
+    ex.check_samples_to_band: (dict(kv=0.02, ka=0.003, dt=0.02, band=0.01), [35, 35.0, np.int64(35)],
+                               [30, 38, 34, 0.15 * math.log(100)]),
+    ex.check_hold_while_turning: (dict(wheel_speed=300.0, turn_rate=0.5), [[KV * 314, -KV * 286], (7.222, -6.578)],
+                                  [[KV * 300, -KV * 300], [KV * 300.5, -KV * 299.5], [KV * 307, -KV * 293]]),
+    ex.check_continuous_std: (dict(per_sample_std=0.25, dt=0.005), [0.25 * math.sqrt(0.005), 0.017678],
+                              [0.25 / math.sqrt(0.005), 0.25 * 0.005, 0.25]),
+    ex.check_better_upgrade: (dict(dt=0.02), ["B", " b "], ["A", "both", "C"]),
+    ex.check_desaturated_turn_voltage: (dict(wanted=(15.0, -5.0), max_voltage=10.0), [_SENT.sum() / 2, 3.3333],
+                                        [2.5, 5.0, (_SENT[0] - _SENT[1]) / 2]),
+    ex.check_speed_without_ks_feedforward: (dict(target=100.0, ks=0.3, kv=0.023), [2.0 / 0.023, 86.957],
+                                            [100.0, 2.6 / 0.023]),
+})
 IDS = [check.__name__ for check in CASES]
 
 
@@ -116,7 +171,7 @@ def test_right_answers_are_correct(check):
 @pytest.mark.parametrize("check", CASES, ids=IDS)
 def test_wrong_methods_are_not_yet_and_never_show_the_answer(check):
     parameters, _, wrong = CASES[check]
-    expected = check.expected(**parameters)
+    expected = answer_key(check, **parameters)
     for answer in wrong:
         verdict = check(answer, **parameters)
         assert verdict.correct is False and verdict.message.startswith("Not yet: "), (answer, verdict.message)
@@ -127,12 +182,12 @@ def test_wrong_methods_are_not_yet_and_never_show_the_answer(check):
             assert not leaked, f"{answer!r}: {verdict.message!r} shows the expected value ({leaked})"
 
 
-@pytest.mark.parametrize("check", [c for c in CASES if isinstance(c.expected(**CASES[c][0]), float)
+@pytest.mark.parametrize("check", [c for c in CASES if isinstance(answer_key(c, **CASES[c][0]), float)
                                    and c is not ex.check_settling_time],  # it accepts the seeds' whole range
                          ids=lambda c: c.__name__)
 def test_rounded_too_far_is_close_not_wrong(check):
     parameters = CASES[check][0]
-    expected = check.expected(**parameters)
+    expected = answer_key(check, **parameters)
     rounded = float(f"{expected:.2g}")
     if math.isclose(rounded, expected, rel_tol=3e-3):
         rounded = float(f"{expected:.3g}") * (1 + 2e-3)  # a right idea, not quite all the digits
@@ -263,7 +318,7 @@ def test_every_checker_is_used_in_a_notebook():
 @pytest.mark.parametrize("notebook, name, parameters, printed", EXERCISES,
                          ids=[f"{nb}-{name}" for nb, name, _, _ in EXERCISES])
 def test_no_answer_is_printed_before_its_exercise(notebook, name, parameters, printed):
-    expected = getattr(ex, name).expected(**parameters)
+    expected = answer_key(getattr(ex, name), **parameters)
     if expected is None:  # a range of right answers: the checker judges a design, not a number
         assert name == "check_faster_theta"
         return
@@ -296,7 +351,7 @@ def test_no_printed_number_passes_its_checker(notebook, name, parameters, printe
     # The student's copy-and-paste attack: every number (or list of the right size) printed before the
     # exercise, tried as the answer. For 04.2's range, the tolerances its table prints.
     check = getattr(ex, name)
-    expected = check.expected(**parameters)
+    expected = answer_key(check, **parameters)
     if isinstance(expected, str):
         return  # one of two named modes, both printed everywhere: the question asks for a reason
     if name == "check_faster_theta":
@@ -433,3 +488,167 @@ def test_a_parameter_that_the_computation_refuses_names_the_parameter_not_an_int
     assert "team must be one of" in verdict.message, verdict
     verdict = ex.check_delay_radius(0.5, delay_steps=10**400)
     assert "delay_steps = a huge integer" in verdict.message, verdict
+
+
+# --- Issue 28: the checkers' edges; issue 29: no verdict or public call hands out the answer ---------------
+
+def shown_in(message: str, value: float) -> list[str]:
+    """The numbers in ``message`` that are ``value`` rounded to the digits they show: 2 significant digits
+    or more (1 for a whole number such as a rank), so 0.1225 and 391.3043 both show 0.12252 and 391.30435."""
+    value, found = abs(float(value)), []
+    for token in NUMBER.findall(message):
+        digits = token.lstrip("-").split("e")[0]
+        significant = len(digits.replace(".", "").lstrip("0")) if "." in digits else len(digits.strip("0"))
+        if significant < (1 if value.is_integer() else 2):
+            continue
+        decimals = len(digits.partition(".")[2])
+        exponent = int(token.split("e")[1]) if "e" in token else 0
+        half_unit = 0.5 * 10.0 ** (exponent - decimals)
+        if abs(abs(float(token)) - value) <= half_unit * (1 + 1e-9):
+            found.append(token)
+    return found
+
+
+def test_shown_in_finds_a_value_at_any_precision_and_nothing_else():
+    assert shown_in("Correct: 0.1225 V/(rot/s).", 0.12252211) == ["0.1225"]
+    assert shown_in("Correct: 391.3043 rad/s", 391.304347826) and shown_in("it is 5.1 s", 5.08)
+    assert shown_in("Correct: 5.08 s", 5.08) and shown_in("rank 2.", 2) and shown_in("-0.79 and", 0.7945)
+    assert not shown_in("eq. 12 and 5.18 s, 25.08", 5.08) and not shown_in("eq. 12", 2)
+    assert not shown_in("a 30 degree turn", 55.0) and not shown_in("5 V", 5.08)
+
+
+@pytest.mark.parametrize("check", CASES, ids=IDS)
+def test_a_correct_verdict_never_shows_the_expected_value(check):
+    """Issue 29: after Run All every Try-it slide shows its stored verdict; 15 of 23 said "Correct: <answer>"."""
+    parameters, right, _ = CASES[check]
+    expected = answer_key(check, **parameters)
+    answers = [expected] if expected is not None else right
+    for answer in answers:
+        verdict = check(answer, **parameters)
+        assert verdict.correct is True, (answer, verdict.message)
+        if isinstance(expected, str):
+            assert expected not in verdict.message.lower(), verdict.message
+        elif expected is not None:
+            for value in {abs(float(v)) for v in np.ravel(expected)} - {0.0, 1.0}:
+                assert not shown_in(verdict.message, value), (value, verdict.message)
+
+
+def test_no_checker_carries_its_answer():
+    """Issue 29: ``check_x.expected(...)`` returned the answer to anyone; no public attribute does now."""
+    for check in CASES:
+        assert not hasattr(check, "expected"), check.__name__
+        public = [name for name in dir(check) if not name.startswith("_")]
+        assert public == [], (check.__name__, public)
+    import importlib
+    import pkgutil
+    for info in pkgutil.iter_modules(ex.__path__):
+        module = importlib.import_module(f"{ex.__name__}.{info.name}")
+        assert not [name for name in dir(module) if "expected" in name.lower() and not name.startswith("_")]
+
+
+def test_three_significant_digits_always_pass_and_two_are_close():
+    """Rounding to 3 significant figures passed or failed depending on the digits (0.5 % for a leading 1,
+    0.05 % for a leading 9, against the 0.1 % tolerance)."""
+    from diffswerve_lite.exercises.feedback import number_feedback
+    rng = np.random.default_rng(28)
+    values = np.concatenate([10.0 ** rng.uniform(-5, 5, 400) * rng.choice([-1, 1], 400),
+                             [1.0049, 1.0051, 1.2049, 9.995, 0.12252, 391.304, 1.5e-4, 100.4, 0.001005]])
+    for expected in values:
+        for digits in (3, 4, 5, 6):
+            rounded = float(f"{expected:.{digits}g}")
+            verdict = number_feedback(rounded, float(expected), "why", "hint")
+            assert verdict.correct is True, (expected, digits, rounded, verdict.message)
+        two = float(f"{expected:.2g}")
+        if not math.isclose(two, expected, rel_tol=1e-3) and float(f"{expected:.3g}") != two:
+            verdict = number_feedback(two, float(expected), "why", "hint")
+            assert verdict.message.startswith("Close: "), (expected, two, verdict.message)
+    for kv in (0.011, 0.0125, 0.0199, 0.023, 0.0301, 0.095):  # and through a checker, at many parameters
+        expected = 9.0 / kv
+        assert ex.check_free_speed(float(f"{expected:.3g}"), voltage=9.0, kv=kv).correct is True, kv
+
+
+def test_arrays_rounded_to_three_significant_digits_pass():
+    verdict = ex.check_discrete_eigenvalues([1.0, 0.795, 0.795], dt=0.01)  # 0.79453: 0.06 %
+    assert verdict.correct is True, verdict
+    assert ex.check_pseudoinverse([[0.00123, 0, 0], [0, 0.00123, 0]], ka=0.0012345).correct is True  # 0.4 %
+    assert ex.check_pseudoinverse([[0.00124, 0, 0], [0, 0.00124, 0]], ka=0.0012345).message.startswith("Close")
+
+
+def test_quasistatic_kv_from_the_last_point_is_not_yet_with_a_hint():
+    """Notebook 11's first exercise: the last point's V / v (6 % high: it counts K_s) was "Close: right idea"."""
+    tests = dict(ramp_rate=0.5, quasistatic_seconds=6.0, step_voltage=6.0, dynamic_seconds=1.0, velocity_period=0.01)
+    log = ds.sysid.example_recording("another team", "common", **tests)  # as the notebook builds it
+    test, t, V, v = next(run for run in ds.sysid.channels(log)["common"] if run[0] == "quasistatic-forward")
+    ramp_v, ramp_V, _ = ds.sysid.prepare(t, V, v, test)
+    assert ex.check_quasistatic_kv(float(np.polyfit(ramp_v, ramp_V, 1)[0]), team="another team").correct is True
+    for wrong in (ramp_V[-1] / ramp_v[-1], np.mean(ramp_V) / np.mean(ramp_v), np.median(ramp_V / ramp_v)):
+        verdict = ex.check_quasistatic_kv(float(wrong), team="another team")
+        assert verdict.correct is False and verdict.message.startswith("Not yet: "), (wrong, verdict.message)
+        assert "Hint: " in verdict.message and "K_s" in verdict.message, verdict.message
+    fit = float(np.polyfit(ramp_v, ramp_V, 1)[0])
+    assert ex.check_quasistatic_kv(float(f"{fit:.3g}"), team="another team").correct is True
+    assert ex.check_quasistatic_kv(float(f"{fit:.2g}"), team="another team").message.startswith("Close: ")
+
+
+def test_quasistatic_kv_with_an_unknown_team_is_feedback_naming_team_and_the_choices():
+    for team in ("my team", "", "Another Team"):
+        verdict = ex.check_quasistatic_kv(1.0, team=team)
+        assert isinstance(verdict, ex.Feedback) and verdict.correct is False, verdict
+        assert "team must be one of ['another team']" in verdict.message, verdict
+    assert "team must be a string" in ex.check_quasistatic_kv(1.0, team=3).message
+
+
+def test_eigenvalues_as_complex_numbers_are_right_if_real():
+    """np.linalg.eigvals of a matrix with complex poles returns complex128: 02.2 refused such a list."""
+    expected = np.sort(np.linalg.eigvals(ds.discretize(ds.plant_model(), 0.01).A).real)[::-1]
+    for answer in (expected.astype(complex), list(expected.astype(complex)), np.array(expected, np.complex64)):
+        assert ex.check_discrete_eigenvalues(answer, dt=0.01).correct is True, answer
+    assert ex.check_discrete_eigenvalues(expected + 0.01j, dt=0.01).correct is False
+
+
+def test_optimized_state_refuses_the_answer_that_forgets_the_current_angle():
+    """07.3: optimizing from 0 degrees instead of the module's angle. Where the two differ it is Not yet."""
+    parameters = dict(goal_degrees=-60.0, speed=1.8, current_degrees=150.0)  # right: (120, -1.8); from 0: (-60, 1.8)
+    assert ex.check_optimized_state((120.0, -1.8), **parameters).correct is True
+    for forgot in ((-60.0, 1.8), (300.0, 1.8)):
+        verdict = ex.check_optimized_state(forgot, **parameters)
+        assert verdict.correct is False and "pointing at 0 degrees" in verdict.message, verdict
+    parameters = dict(goal_degrees=-125.0, speed=1.8, current_degrees=25.0)  # notebook 07's: both give (55, -1.8)
+    assert ex.check_optimized_state((55.0, -1.8), **parameters).correct is True
+
+
+def test_the_notebooks_optimized_state_exercise_needs_the_current_angle():
+    """07.3 asked goal -125, current 25 degrees, where forgetting the current angle gave the right answer
+    (this test failed on it); it now asks goal -60, current 150."""
+    from diffswerve_lite.turning import optimize_module_state
+    found = [p for _, name, p, _ in EXERCISES if name == "check_optimized_state"]
+    assert found
+    for parameters in found:
+        right = optimize_module_state(math.radians(parameters["goal_degrees"]), parameters["speed"],
+                                      math.radians(parameters["current_degrees"]))
+        forgot = optimize_module_state(math.radians(parameters["goal_degrees"]), parameters["speed"], 0.0)
+        assert ex.check_optimized_state((math.degrees(forgot[0]), forgot[1]), **parameters).correct is False
+        assert ex.check_optimized_state((math.degrees(right[0]), right[1]), **parameters).correct is True
+
+
+def test_settling_time_accepts_every_seeds_answer_and_nothing_beyond_the_spread():
+    """06.1: with 20 runs and a sample either side, the checker rejected 3 of 200 seeds' right answers and
+    accepted one sample beyond every seed's. 200 other noisy runs (another seed's stream): every distinct
+    settling time is right; one sample beyond the spread of the checker's own 200 runs is Not yet."""
+    parameters = dict(velocity_tolerance=0.3, seed=1, seconds=20.0)
+    steps, design = 1000, ds.PAPER_DESIGN.replace(x_max=(0.3, 0.3, 0.01))
+    reference = np.tile([0.0, 0.0, math.pi / 2], (steps, 1))
+
+    def times(seed):
+        runs = ds.simulate(ds.plant_model(), reference, design, seed=seed, trials=200)
+        return np.array([ds.settling_time(runs.t, x[:, 2], math.pi / 2) for x in runs.x])
+
+    others = times(11)
+    assert len(set(others.round(6))) >= 8  # the seeds spread over many samples, not "a sample or two"
+    rejected = [value for value in sorted(set(others.tolist()))
+                if not ex.check_settling_time(value, **parameters).correct]
+    assert rejected == []
+    own = times(1)
+    for beyond in (own.min() - design.dt, own.max() + design.dt):
+        verdict = ex.check_settling_time(float(beyond), **parameters)
+        assert verdict.correct is False and verdict.message.startswith("Not yet: "), (beyond, verdict)

@@ -471,7 +471,7 @@ IDENTIFIED = ds.CoupledConstants(kv=0.0235, ka_common=0.0006, ka_differential=0.
 
 
 def test_the_exports_take_an_identified_coupled_model():
-    """A CoupledConstants (as notebook 10 identifies it) goes into both exports; the code carries
+    """A CoupledConstants (as notebook 11 identifies it) goes into both exports; the code carries
     the coupled plant's gains and the steering mode's K_a."""
     plant = ds.coupled_plant_model(IDENTIFIED)
     namespace = load(IDENTIFIED, ds.IMPROVED_DESIGN)

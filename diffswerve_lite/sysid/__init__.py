@@ -1,4 +1,4 @@
-"""K_s, K_v and K_a from a SysId log, per motor and per mode, in the team's units (notebook 10).
+"""K_s, K_v and K_a from a SysId log, per motor and per mode, in the team's units (notebook 11).
 
     python -m diffswerve_lite.sysid FILE [--method sysid] [--json] [--constants OUT.json --turn-ratio R]
 
@@ -19,7 +19,7 @@ has. The default, ``method="ours"`` (``fits``, ``preparation``), uses the same r
 samples only, each run differentiated against its own clock: on logs where the truth is known it
 is the more accurate. K_v and K_s agree between the two within a few per cent; K_a does not
 (SysId keeps the repeated rows a slow status frame leaves in a fast log, which lowers its
-acceleration estimate's slope), and on real logs the two K_a differ by 2-3x: notebook 10 shows
+acceleration estimate's slope), and on real logs the two K_a differ by 2-3x: notebook 11 shows
 both, and why the design is checked over K_a 0.3-3x.
 
 **Modules.** ``data`` (Run, Recording, Fit, units, errors), ``reading`` (safe file opening),

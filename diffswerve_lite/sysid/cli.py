@@ -19,9 +19,9 @@ PROG = "python -m diffswerve_lite.sysid"
 METHOD_NOTES = {
     "ours": ("method 'ours' (the default): fresh sensor samples only, each run differentiated on its own clock; "
              "K_v and K_s agree with SysId's, K_a is higher than SysId's (which keeps repeated rows) and closer "
-             "to the truth (notebook 10); SysId's own numbers: --method sysid"),
+             "to the truth (notebook 11); SysId's own numbers: --method sysid"),
     "sysid": ("method 'sysid': WPILib SysId's analysis (2022/23 for the JSON, 2024+ for a WPILOG), so the gains "
-              "are the ones SysId shows; its K_a is biased low by repeated sensor rows (notebook 10); the more "
+              "are the ones SysId shows; its K_a is biased low by repeated sensor rows (notebook 11); the more "
               "accurate fit is the default method"),
 }
 

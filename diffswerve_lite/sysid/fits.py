@@ -6,7 +6,7 @@ reads K_a = 1/beta, K_v = -alpha/beta, K_s = -gamma/beta: the acceleration is th
 variable because it is the noisiest one (noise in a regressor biases its coefficient towards 0).
 We use the same regression on our preparation (``preparation``: fresh samples only, each run
 differentiated against its own clock, the step's first row dropped), which on known truth is
-the more accurate of the two (notebook 10). ``method="sysid"`` reproduces SysId's own numbers
+the more accurate of the two (notebook 11). ``method="sysid"`` reproduces SysId's own numbers
 (``wpilib_method``). R^2 is the usual mean-centred coefficient of determination of that
 regression; ``rms`` is the residual in volts, V - (K_s sgn v + K_v v + K_a a).
 

@@ -5,7 +5,7 @@ Each run (one pass of one test) of one channel on its own, in this order:
 1. *Stale rows.* A CAN status frame updates the velocity more slowly than the log (20 ms
    frames in a 5 ms log repeat each value four times); differentiating repeated values gives
    0 then a spike. Only rows where the measured velocity changed are kept. (SysId keeps them,
-   and its K_a comes out lower: notebook 10.)
+   and its K_a comes out lower: notebook 11.)
 2. *Uneven clock.* The acceleration is the derivative of velocity against the rows' own
    timestamps (``np.gradient(v, t)``: the second-order central difference on an uneven grid;
    SysId uses a 3-point central difference with the mean period). The first and last row of a

@@ -14,7 +14,7 @@ WPILOG), not from its code. Per motor and per test:
 - *Acceleration*: the 3-point central difference (v[i+1] - v[i-1]) / (2 dt) with dt the mean of
   the run's row periods below 0.5 s; the first row uses (v[1] - v[0]) / (2 dt), the last gets 0.
   Repeated rows are kept, so a 20 ms status frame in a 5 ms log gives accelerations of 0 and
-  half-size steps: SysId's K_a is lower than ours for that reason (notebook 10).
+  half-size steps: SysId's K_a is lower than ours for that reason (notebook 11).
 - *Dynamic tests*: the rows before the largest acceleration are dropped (2022/23: largest |a|;
   2024+: largest in the direction of motion); the test then lasts the "Test Duration": given, or
   SysId's default from the first dynamic test (2022/23: to the last |a| above its noise floor plus

@@ -1,0 +1,83 @@
+"""The "Try it" checkers of notebook 11: where the constants come from (notebook 12 reuses ``check_sysid_mode``)."""
+
+from __future__ import annotations
+
+import math
+
+from .feedback import Feedback, ParameterError, as_written, exercise, number_feedback, read_number
+
+KV_TOLERANCE = 0.02  # of K_v: a fit of noisy data, not a formula (notebook 11's fit is within 0.03 %)
+
+
+def _quasistatic_kv(team: str = "another team"):
+    from ..sysid import EXAMPLE_TEAMS
+    if team not in EXAMPLE_TEAMS:
+        raise ParameterError(f"team must be one of {sorted(EXAMPLE_TEAMS)}, got {team!r}")
+    return EXAMPLE_TEAMS[team]["kv"] * 2 * math.pi  # V/(rot/s): the log is in rotations, as SysIdRoutine logs
+
+
+@exercise(_quasistatic_kv)
+def check_quasistatic_kv(answer, expected, team):
+    """K_v in V/(rot/s) fitted from a quasistatic ramp of ``ds.sysid.example_recording(team)``.
+
+    Within 2 %: a fit of noisy data, not a formula.
+
+    Parameters
+    ----------
+    answer : float or None
+        The student's answer: K_v, V/(rot/s) (None: not answered yet).
+    team : str
+        A key of ``sysid.EXAMPLE_TEAMS``.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
+    value, refused = read_number(answer)
+    # V / v at one point (6 % high in notebook 11) or mean V over mean v (12 %): K_s counted as K_v
+    if not refused and expected * (1 + KV_TOLERANCE) < value < expected * 1.5:
+        return Feedback(False, f"Not yet: you gave {as_written(value, 4)} V/(rot/s), more than the slope. V / v "
+                               "counts the friction's volts too: on the ramp V = K_s + K_v v, so V / v = K_v + "
+                               "K_s / v. Hint: fit a straight line to V against v (np.polyfit(v, V, 1)) and take "
+                               "its slope.")
+    return number_feedback(answer, expected, "On a slow ramp the acceleration is almost 0, so V = K_s + K_v v: K_v is "
+                           "the slope of V against v.",
+                           "on a slow ramp a is almost 0: fit a straight line to V against v (np.polyfit(v, V, 1)); "
+                           "which coefficient is the slope?", unit=" V/(rot/s)", rel=KV_TOLERANCE,
+                           slips=((1 / (2 * math.pi), "V/(rad/s), but the log is in rotations"),))
+
+
+def _sysid_mode(v_top: float = -5.0, v_bottom: float = -5.0):
+    if v_top == 0 or v_bottom == 0:  # not the product: 1e-200 * 1e-200 is 0 too
+        raise ParameterError("with one motor at 0 V both modes move: such a test identifies neither")
+    return "common" if (v_top > 0) == (v_bottom > 0) else "differential"
+
+
+@exercise(_sysid_mode)
+def check_sysid_mode(answer, expected, v_top, v_bottom):
+    """Which mode ("common" or "differential") a SysId test with these two motor voltages identifies.
+
+    Parameters
+    ----------
+    answer : str or None
+        The student's answer: "common" or "differential" (None: not answered yet).
+    v_top : float
+        The top motor's voltage, V.
+    v_bottom : float
+        The bottom motor's voltage, V.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
+    if not isinstance(answer, str) or answer.strip().lower() not in ("common", "differential"):
+        return Feedback(False, f"Not yet: the answer is one of two words, \"common\" or \"differential\"; you gave "
+                               f"{answer!r}.")
+    if answer.strip().lower() == expected:
+        return Feedback(True, f"Correct. V_top = {v_top:g} V and V_bottom = {v_bottom:g} V: split into (V_t + V_b)/2 "
+                              "and (V_t - V_b)/2, only one mode gets a voltage, so only it moves and the fit gives "
+                              "its K_a.")
+    return Feedback(False, "Not yet: split the two voltages into (V_t + V_b)/2 and (V_t - V_b)/2; the mode "
+                           "whose voltage is not zero is the one that moves.")
