@@ -68,10 +68,13 @@ window.MathJax = {
 </script>"""
 
 # On a slide, a long code line wraps instead of running off the right edge (nbconvert's <pre> does not
-# scroll on a slide). An instructor's key marks its solutions.
+# scroll on a slide). nbconvert's slide CSS gives a <pre> its parent's width plus 0.4em of padding on
+# each side, so its right end (the last characters of a wrapped line) stood past the frame's edge:
+# border-box keeps the padding inside the width. break-spaces, not pre-wrap: a run of spaces at a line's
+# end wraps too, instead of hanging past the frame.
 SLIDE_CSS = """<style>
-.reveal pre { white-space: pre-wrap; overflow-wrap: anywhere; }
-.reveal .jp-Cell { max-width: 100%; }
+.reveal pre { white-space: break-spaces; overflow-wrap: anywhere; box-sizing: border-box; max-width: 100%; }
+.reveal .jp-Cell { max-width: 100%; box-sizing: border-box; }
 </style>"""
 
 # Every slide fits the frame. Once the equations are typeset (their size is known), a slide taller

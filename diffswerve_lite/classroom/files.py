@@ -391,13 +391,28 @@ Set-up, once, in this folder (Python 3.10 or newer; a virtual environment is rec
 
 then open the notebooks:
 
-    jupyter lab
+    jupyter lab --config jupyter_server_config.py
 
+The `--config` file saves your notebooks without the sliders' live views (a reopened notebook would show
+"Error displaying widget: model not found" in their place): run the slider cell again to get them back.
 The package the notebooks import, `diffswerve_lite`, is the folder beside them: nothing else to install.
 requirements.txt lists what it needs from PyPI (numpy, scipy, python-control, matplotlib, JupyterLab and
 the sliders' ipywidgets), with no test tools.
 """
 REQUIREMENTS_HEADER = "# The student copies' requirements: python -m pip install -r requirements.txt\n"
+# The Jupyter server configuration beside the student copies (``jupyter lab --config FILE``): the package's
+# saving extension (diffswerve_lite.saving), imported from the copy in this folder, saves a notebook
+# without the widget views it could not show again, as the clone's jupyter-config/ does for a teacher.
+STUDENT_SERVER_CONFIG = """# Written by `python -m diffswerve_lite.classroom student`. Start JupyterLab here with
+#     jupyter lab --config jupyter_server_config.py
+# and every notebook is saved without the sliders' live views (a reopened notebook would show
+# "Error displaying widget: model not found"): diffswerve_lite.saving, from the package beside it.
+import pathlib
+import sys
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+c.ServerApp.jpserver_extensions = {"diffswerve_lite.saving": True}  # noqa: F821 (c: Jupyter's config)
+"""
 
 
 def student_requirements(cwd: pathlib.Path | None = None) -> list[str]:
@@ -449,8 +464,8 @@ def student_requirements(cwd: pathlib.Path | None = None) -> list[str]:
     return lines
 
 
-def student_outfit(outdir: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path, pathlib.Path]:
-    """Where the outfit goes in OUTDIR: the package folder, requirements.txt, README.md.
+def student_outfit(outdir: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path, pathlib.Path, pathlib.Path]:
+    """Where the outfit goes in OUTDIR: the package folder, requirements.txt, README.md, the server config.
 
     Parameters
     ----------
@@ -460,9 +475,10 @@ def student_outfit(outdir: pathlib.Path) -> tuple[pathlib.Path, pathlib.Path, pa
     Returns
     -------
     tuple of pathlib.Path
-        The package folder, requirements.txt and README.md in outdir.
+        The package folder, requirements.txt, README.md and jupyter_server_config.py in outdir.
     """
-    return outdir / PACKAGE.name, outdir / "requirements.txt", outdir / "README.md"
+    return (outdir / PACKAGE.name, outdir / "requirements.txt", outdir / "README.md",
+            outdir / "jupyter_server_config.py")
 
 
 def check_student_outfit(outdir: pathlib.Path) -> None:
@@ -487,11 +503,13 @@ def check_student_outfit(outdir: pathlib.Path) -> None:
 
 
 def write_student_outfit(outdir: pathlib.Path, requirements_lines: list[str]) -> list[pathlib.Path]:
-    """Beside the student copies: the package, a requirements.txt and a README.md.
+    """Beside the student copies: the package, a requirements.txt, a README.md and a server config.
 
     The package is copied without the exports' vendored reveal.js; the README says how to
     install and open the notebooks. A student who gets only OUTDIR installs from PyPI what
-    requirements.txt lists, and the notebooks import the package from their own folder. Each is
+    requirements.txt lists, and the notebooks import the package from their own folder; started
+    with ``jupyter lab --config jupyter_server_config.py``, JupyterLab saves the notebooks without
+    widget views (``diffswerve_lite.saving``, from that folder). Each is
     written atomically (an older package copy is swapped out).
 
     Parameters
@@ -504,10 +522,11 @@ def write_student_outfit(outdir: pathlib.Path, requirements_lines: list[str]) ->
     Returns
     -------
     list of pathlib.Path
-        The package folder, requirements.txt and README.md written.
+        The package folder, requirements.txt, README.md and jupyter_server_config.py written.
     """
-    package, requirements, readme = student_outfit(outdir)
+    package, requirements, readme, server_config = student_outfit(outdir)
     replace_folder(PACKAGE, package, ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "vendor"))
     write_text_atomically(REQUIREMENTS_HEADER + "\n".join(requirements_lines) + "\n", requirements)
     write_text_atomically(STUDENT_README, readme)
-    return [package, requirements, readme]
+    write_text_atomically(STUDENT_SERVER_CONFIG, server_config)
+    return [package, requirements, readme, server_config]

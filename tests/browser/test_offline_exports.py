@@ -1,11 +1,15 @@
 """The exported decks and pages, opened from file:// in Chromium with every other request blocked:
 nothing is fetched from another host, every equation renders, every deck moves on the arrow key,
-shows no empty slide and fits every slide into the frame at 1280x800, and index.html links every page
-and deck."""
+shows no empty slide and fits every slide into the frame at 1280x800; walked with the right arrow
+alone at 1280x720 and 1920x1080, a deck shows every slide, sub-slide and fragment in order, each
+with nothing outside the frame, no code line cut and no two blocks overlapping; index.html links
+every page and deck, and typesets $...$ but not a parenthesis in prose."""
 
 import json
 import pathlib
+import re
 
+import nbformat
 import pytest
 
 import browser_harness
@@ -64,8 +68,8 @@ def outdir(tmp_path_factory):
 class Offline:
     """A page that may load file:// URLs only: any other request is aborted and recorded."""
 
-    def __init__(self, browser, outdir: pathlib.Path):
-        self.context = browser.new_context(viewport={"width": 1280, "height": 800})
+    def __init__(self, browser, outdir: pathlib.Path, viewport: tuple[int, int] = (1280, 800)):
+        self.context = browser.new_context(viewport={"width": viewport[0], "height": viewport[1]})
         self.page = self.context.new_page()
         self.outdir = outdir.resolve().as_uri() + "/"
         self.blocked, self.files, self.failed, self.errors = [], [], [], []
@@ -188,3 +192,125 @@ def test_every_slide_fits_the_frame_at_1280x800(offline, path):
     assert report["tall"] == [], f"slides taller than the {report['frame']} px frame: {report['tall']}"
     assert report["cut"] == [], f"code lines cut off at the right edge: {report['cut'][:5]}"
     assert report["slides"] >= 2
+
+
+# A projector's two usual sizes.
+SCREENS = [(1280, 720), (1920, 1080)]
+# What the slide shown holds, measured in the page at rest. "outside": a visible element whose box
+# leaves the frame (reveal.js's scaled .slides box), unless it sits in a scroll container that is inside
+# the frame and can reach it. An equation is measured as a whole (MathJax's struts inside it reach past
+# its box but draw nothing). "overlap": two visible sibling blocks (in flow) whose boxes intersect. "cut":
+# a code box whose text is wider than the box (a <pre> on a slide does not scroll). "verdict": a checker's
+# verdict in an output shown.
+SHOWN_JS = r"""() => {
+    const tol = 1;  // px: sub-pixel rounding
+    const frame = document.querySelector('.reveal .slides').getBoundingClientRect();
+    const slide = Reveal.getCurrentSlide();
+    const visible = e => { const s = getComputedStyle(e);
+        return s.display !== 'none' && s.visibility !== 'hidden' && parseFloat(s.opacity) > 0; };
+    const inFrame = r => r.left >= frame.left - tol && r.right <= frame.right + tol &&
+                         r.top >= frame.top - tol && r.bottom <= frame.bottom + tol;
+    const reachable = e => {
+        for (let p = e.parentElement; p && p !== slide; p = p.parentElement) {
+            const s = getComputedStyle(p);
+            if (/auto|scroll/.test(s.overflowX + s.overflowY) && inFrame(p.getBoundingClientRect())) return true;
+        }
+        return false;
+    };
+    const name = e => e.tagName.toLowerCase() + (e.className && e.className.baseVal === undefined ?
+        '.' + e.className.trim().split(/\s+/).slice(0, 2).join('.') : '');
+    const text = e => (e.textContent || '').trim().slice(0, 50);
+    const MATH = '.MathJax, .MathJax_Display, .MathJax_Preview, mjx-container';
+    const outside = [], overlap = [], cut = [];
+    for (const e of slide.querySelectorAll('*')) {
+        if (e.matches('script, style') || (e.parentElement.closest(MATH)) || !visible(e)) continue;
+        const r = e.getBoundingClientRect();
+        if ((r.width || r.height) && !inFrame(r) && !reachable(e)) {
+            outside.push(`${name(e)} [${Math.round(r.left)}, ${Math.round(r.top)}, ${Math.round(r.right)}, ` +
+                         `${Math.round(r.bottom)}] "${text(e)}"`);
+        }
+    }
+    for (const parent of [slide, ...slide.querySelectorAll('*')]) {
+        if (parent.closest(MATH + ', pre, svg')) continue;
+        const blocks = [...parent.children].filter(e => visible(e) && getComputedStyle(e).position === 'static' &&
+            /^(block|flex|grid|table|list-item|flow-root)$/.test(getComputedStyle(e).display));
+        for (let i = 0; i < blocks.length; i++) {
+            for (let j = i + 1; j < blocks.length; j++) {
+                const a = blocks[i].getBoundingClientRect(), b = blocks[j].getBoundingClientRect();
+                if (Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top) > tol &&
+                    Math.min(a.right, b.right) - Math.max(a.left, b.left) > tol) {
+                    overlap.push(`${name(blocks[i])} "${text(blocks[i])}" over ` +
+                                 `${name(blocks[j])} "${text(blocks[j])}"`);
+                }
+            }
+        }
+    }
+    for (const pre of slide.querySelectorAll('pre')) {
+        if (visible(pre) && pre.scrollWidth > pre.clientWidth + tol) cut.push(text(pre));
+    }
+    const verdict = [...slide.querySelectorAll('.jp-OutputArea')].some(e => visible(e) &&
+        /^\s*(Correct[:.]|Close:|Not yet:)/m.test(e.innerText));  // in an output: prose may say "Correct."
+    const i = Reveal.getIndices();
+    return {at: [i.h, i.v || 0, i.f === undefined ? -1 : i.f], outside, overlap, cut,
+            verdict};
+}"""
+# Every step the right arrow should show, in document order: each leaf slide, then each of its fragments.
+STEPS_JS = """() => [...document.querySelectorAll('.reveal .slides section')].filter(s => !s.querySelector('section'))
+    .flatMap(s => { const i = Reveal.getIndices(s);
+        const n = new Set([...s.querySelectorAll('.fragment')].map(f => f.dataset.fragmentIndex)).size;
+        return [...Array(n + 1).keys()].map(f => [i.h, i.v || 0, f - 1]); })"""
+
+
+@pytest.mark.parametrize("screen", SCREENS, ids=[f"{w}x{h}" for w, h in SCREENS])
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_the_right_arrow_alone_shows_every_step_inside_the_frame(browser, outdir, path, screen):
+    offline = Offline(browser, outdir, screen)
+    try:
+        page = offline.page
+        offline.open(f"{path.stem}.slides.html")
+        page.wait_for_function("() => window.Reveal && Reveal.isReady()", timeout=TIMEOUT)
+        # Measured at rest: with no transition, the slide is in place as soon as reveal.js has moved on.
+        page.evaluate("() => Reveal.configure({transition: 'none', backgroundTransition: 'none'})")
+        steps = page.evaluate(STEPS_JS)
+        seen, problems = [], []
+        for _ in range(len(steps) + 5):  # a few presses past the end: the last step must stay the last
+            shown = page.evaluate(SHOWN_JS)
+            if not seen or shown["at"] != seen[-1]:
+                seen.append(shown["at"])
+                for kind in ("outside", "overlap", "cut"):
+                    problems += [f"{kind} at {shown['at']}: {item}" for item in shown[kind]]
+                if shown["verdict"]:
+                    problems.append(f"a checker's verdict at {shown['at']}")
+            if page.evaluate("() => Reveal.isLastSlide() && !Reveal.availableFragments().next"):
+                break
+            page.keyboard.press("ArrowRight")
+            page.wait_for_function(f"""() => {{ const i = Reveal.getIndices(), was = {json.dumps(shown["at"])};
+                return i.h !== was[0] || (i.v || 0) !== was[1] || (i.f === undefined ? -1 : i.f) !== was[2]; }}""",
+                                   timeout=TIMEOUT)
+        assert seen == steps, (f"the right arrow showed {len(seen)} of {len(steps)} steps; "
+                               f"missed {[s for s in steps if s not in seen][:5]}")
+        assert problems == [], f"{len(problems)} problems at {screen}: {problems[:8]}"
+        offline.assert_self_contained()
+    finally:
+        offline.context.close()
+
+
+def test_index_typesets_dollar_maths_and_leaves_parentheses_in_prose_alone(offline):
+    """MathJax's \\( \\) delimiters must reach the page as backslash-parenthesis: as plain round brackets
+    every bracketed phrase of the opening lines, "(LQR)" say, would be typeset as maths."""
+    openings = [classroom.exports.opening(nbformat.read(p, as_version=4))[1] for p in NOTEBOOKS]
+    # The maths the opening lines hold ($...$), and their bracketed phrases outside it.
+    maths = [m for line in openings for m in re.findall(r"\$([^$]+)\$", line)]
+    prose_lines = [re.sub(r"[*`]", "", re.sub(r"\[([^\]]*)\]\([^)]*\)", r"\1", re.sub(r"\$[^$]+\$", "", line)))
+                   for line in openings]  # a link's text only, no emphasis marks: the text the page shows
+    phrases = [" ".join(m.split()) for line in prose_lines for m in re.findall(r"\([^()]*\)", line)]
+    assert maths and phrases, "the opening lines no longer hold both $...$ maths and a (phrase): test neither"
+    offline.open("index.html")
+    typeset = offline.page.evaluate("() => MathJax.Hub.getAllJax().map(jax => jax.originalText)")
+    assert sorted(t.strip() for t in typeset) == sorted(m.strip() for m in maths)
+    prose = offline.page.evaluate("""() => { const c = document.body.cloneNode(true);
+        c.querySelectorAll('script, .MathJax, .MathJax_Preview, .MathJax_Display').forEach(e => e.remove());
+        return c.textContent; }""")
+    prose = " ".join(prose.split())
+    assert [p for p in phrases if p not in prose] == [], "a bracketed phrase in prose was typeset"
+    offline.assert_math_rendered()

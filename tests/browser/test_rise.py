@@ -3,6 +3,7 @@ its slideshow metadata, the setup and solution cells are skipped, the right arro
 cell run on a slide shows its output on that slide. No request leaves the machine."""
 
 import json
+import math
 import pathlib
 import re
 
@@ -138,7 +139,7 @@ WHERE_JS = ("() => { const s = document.querySelector('.reveal .slides section.p
 
 def step_as_a_presenter(page, frame) -> None:
     """One step on, as a presenter steps: ↓ to a sub-slide below this one (→ goes to the next slide and
-    skips them; notebook 10's first code cell is on one), else →; and wait until the slideshow moved.
+    skips them; notebook 11's first code cell is on one), else →; and wait until the slideshow moved.
 
     When ↓ does not move (a sub-slide below that shows nothing, or a cell the run left active takes the
     key), → does.
@@ -296,3 +297,365 @@ def changed_parts(before: bytes, after: bytes) -> str:
                 or outputs(c) != outputs(d)):
             parts.append(f"cell {c.get('id')}")
     return ", ".join(parts)
+
+
+# --- Issue 29: no answers on the Try-it slides, -> reaches everything, nothing off the frame, a clean clone --
+
+# JupyterLab's default settings that the clone ships for its environment (jupyter-config/ installs this
+# file into share/jupyter/lab/settings/overrides.d): the arrow keys belong to the slideshow, no autosave.
+SHIPPED_SETTINGS = (browser_harness.CLONE / "jupyter-config" / "share" / "jupyter" / "lab" / "settings"
+                    / "overrides.d" / "diffswerve_lite.json")
+STEP_TIMEOUT = 10_000  # ms for the slideshow to react to one key press
+# Where the slideshow is, as [h, v, visible fragments] of the shown slide (its id is slide-h-v).
+POSITION_JS = """() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');
+    const [h, v] = s.id.split('-').slice(1).map(Number);
+    return [h, v, s.querySelectorAll('.fragment.visible').length]; }"""
+# Whether the shown slide is the deck's last one, with all its fragments shown.
+AT_THE_END_JS = """() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');
+    const all = [...document.querySelectorAll('.reveal .slides section:not(.stack)')];
+    return all[all.length - 1] === s && !s.querySelector('.fragment:not(.visible)'); }"""
+
+
+@pytest.fixture(scope="module")
+def shipped_settings(jupyter_lab):
+    """The clone's shipped JupyterLab settings, given to the session's JupyterLab (as user settings,
+    through its settings API: the server under test does not read the clone's overrides.d). Pages loaded
+    from then on (every slideshow, and ``fresh_lab_page``) read them."""
+    shipped = json.loads(SHIPPED_SETTINGS.read_text(encoding="utf-8"))
+    for plugin, values in shipped.items():
+        set_plugin_settings(jupyter_lab, plugin, values)
+    return shipped
+
+
+def set_plugin_settings(lab, plugin: str, values: dict) -> None:
+    """Set one JupyterLab plugin's user settings through the settings API, as the Settings Editor does."""
+    import urllib.request
+    request = urllib.request.Request(
+        f"{lab.url}/lab/api/settings/{plugin}", method="PUT", data=json.dumps({"raw": json.dumps(values)}).encode(),
+        headers={"Authorization": f"token {lab.token}", "Content-Type": "application/json"})
+    with urllib.request.urlopen(request, timeout=10):
+        pass
+
+
+def slide_starts(nb) -> int:
+    """What → has to show one by one: the notebook's slides, sub-slides and fragments (a skipped or
+    notes cell starts none)."""
+    return sum(c.metadata.get("slideshow", {}).get("slide_type") in ("slide", "subslide", "fragment")
+               for c in nb.cells)
+
+
+def open_slides(page, relative: str, active_cell: int = 0):
+    """Present the notebook shown in ``page`` (RISE:preview, Alt+R: saves it, opens the slides in a panel
+    beside it) from cell ``active_cell``; the slideshow's frame once every cell is on a slide."""
+    cells = page.evaluate(f"() => {browser_harness.CURRENT}.model.cells.length")
+    page.evaluate(f"(i) => {{ {browser_harness.CURRENT}.content.activeCellIndex = i; }}", active_cell)
+    browser_harness.run_command(page, "RISE:preview")
+    iframe = f"iframe[src*='/rise/{relative}']"
+    page.wait_for_selector(iframe, timeout=TIMEOUT)
+    frame = page.locator(iframe).element_handle().content_frame()
+    frame.wait_for_function(f"() => document.querySelectorAll('.reveal .slides .jp-Cell').length === {cells}"
+                            " && !!document.querySelector('.reveal .slides section.present')", timeout=TIMEOUT)
+    frame.locator(".reveal").click(position={"x": 5, "y": 5})  # focus the slideshow, in command mode
+    return frame
+
+
+def walk(page, frame, key: str, on_each=None) -> list:
+    """Press ``key`` until the deck's end, waiting each time until the slideshow moved; the positions
+    shown (``on_each(position)`` is called at each). Fails, saying where, when a press does not move."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
+    shown = [frame.evaluate(POSITION_JS)]
+    if on_each:
+        on_each(shown[-1])
+    while not frame.evaluate(AT_THE_END_JS):
+        page.keyboard.press(key)
+        try:
+            frame.wait_for_function(f"(last) => JSON.stringify(({POSITION_JS})()) !== JSON.stringify(last)",
+                                    arg=shown[-1], timeout=STEP_TIMEOUT)
+        except PlaywrightTimeoutError:
+            break  # stuck before the end: the caller's count says so
+        shown.append(frame.evaluate(POSITION_JS))
+        if on_each:
+            on_each(shown[-1])
+        assert len(shown) < 500, "the slideshow never reached its end"
+    return shown
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_right_arrow_alone_reaches_every_slide_and_fragment_in_order(presenter, shipped_settings, path):
+    """Issue 29: from the first slide, → alone shows every slide, sub-slide and fragment of the
+    notebook's slideshow metadata, each once, in order, and ends on the last."""
+    page, relative = presenter.page, f"notebooks/{path.name}"
+    nb = nbformat.read(path, as_version=4)
+    browser_harness.open_notebook(page, presenter.lab, relative)
+    try:
+        frame = open_slides(page, relative)
+        shown = walk(page, frame, "ArrowRight")
+        ended = frame.evaluate(AT_THE_END_JS)
+    finally:
+        presenter.close_all()
+    assert shown == sorted(shown) and len({tuple(p) for p in shown}) == len(shown), f"out of order: {shown}"
+    assert (len(shown), ended) == (slide_starts(nb), True), (
+        f"→ showed {len(shown)} of {slide_starts(nb)} slides, sub-slides and fragments: {shown}")
+
+
+CHECKER_CALL = re.compile(r"ds\.exercises\.check_\w+\(\s*(\w+)")
+# Each visible checker cell's output text on the shown slide: [cell index, text].
+VISIBLE_VERDICTS_JS = """(checkers) => { const cells = document.querySelectorAll('.reveal .slides .jp-Cell');
+    return checkers.map(i => [i, cells[i]]).filter(([i, c]) => c.closest('section').classList.contains('present'))
+        .map(([i, c]) => [i, [...c.querySelectorAll('.jp-OutputArea-output')]
+            .filter(o => o.checkVisibility({checkOpacity: true, checkVisibilityCSS: true})
+                         && o.getBoundingClientRect().height > 0)
+            .map(o => o.innerText).join('\\n')])
+        .filter(([i, text]) => text.trim()); }"""
+NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+
+
+def kernel_values(page, names: list[str]) -> dict:
+    """{name: the numbers it holds (flattened), or [its text] for an answer that is a word (05's "B",
+    11's "differential")} in the kernel of the notebook shown in ``page``, read without a new execution
+    count (store_history false)."""
+    code = ("import json as _j, numpy as _np\n"
+            "def _values(x):\n"
+            "    try:\n"
+            "        return _np.asarray(x, dtype=float).ravel().tolist()\n"
+            "    except (TypeError, ValueError):\n"
+            "        return [str(x)]\n"
+            f"print(_j.dumps({{_n: _values(globals()[_n]) for _n in {names!r}}}))")
+    text = page.evaluate(f"""async (code) => {{
+        const kernel = {browser_harness.CURRENT}.sessionContext.session.kernel;
+        let out = '';
+        const future = kernel.requestExecute({{code, silent: false, store_history: false}});
+        future.onIOPub = (msg) => {{ if (msg.header.msg_type === 'stream') out += msg.content.text;
+                                     if (msg.header.msg_type === 'error') out += 'ERROR ' + msg.content.evalue; }};
+        await future.done;
+        return out; }}""", code)
+    assert not text.startswith("ERROR"), text
+    return json.loads(text)
+
+
+def test_try_it_slides_show_no_answer_after_run_all(ran_notebook, presenter, shipped_settings):
+    """Issue 29: after Run All (the README asks for it before presenting; the solution cells run too),
+    no Try-it slide shows a checker's verdict, and so no number equal to an exercise's answer, at any
+    step of the slideshow (Space: every slide and fragment).
+
+    The answers are the values the notebook's solution cells computed, read from the kernel: what a
+    verdict would give away (the checkers' own expected values agree with them)."""
+    page, relative = presenter.page, ran_notebook.path
+    ran = ran_notebook.run_all()
+    checkers = [i for i, c in enumerate(ran["cells"]) if c["cell_type"] == "code"
+                and CHECKER_CALL.search("".join(c["source"]))]
+    if not checkers:
+        pytest.skip(f"{relative} has no Try-it exercise")
+    names = sorted({CHECKER_CALL.search("".join(ran["cells"][i]["source"])).group(1) for i in checkers})
+    answers = kernel_values(page, names)
+    stored = [i for i in checkers if ran["cells"][i]["outputs"]]
+    assert stored, "the run left no verdict to hide: this test could not fail"
+    seen = []
+    try:
+        frame = open_slides(page, relative)
+        walk(page, frame, "Space", lambda at: seen.extend(
+            [at, *v] for v in frame.evaluate(VISIBLE_VERDICTS_JS, checkers)))
+    finally:
+        presenter.close_all()
+    def shows(text: str, value) -> bool:
+        if isinstance(value, str):  # a word answer: shown as a whole word
+            return re.search(rf"\b{re.escape(value)}\b", text) is not None
+        return bool(value) and any(math.isclose(float(n), value, rel_tol=1e-3) for n in NUMBER.findall(text))
+
+    given_away = [(at, text, name) for at, i, text in seen for name in names
+                  for value in answers[name] if shows(text, value)]
+    assert given_away == [], f"slides that show an answer: {given_away}"
+    assert seen == [], f"verdicts shown on the slides (position, cell, text): {seen}"
+
+
+def go_to_cell(page, frame, index: int, on_each=None) -> None:
+    """Step on with Space (every slide and fragment) until the slide holding cell ``index`` is shown;
+    ``on_each()`` is called at each position on the way (not the last)."""
+    on_slide = (f"() => document.querySelectorAll('.reveal .slides .jp-Cell')[{index}].closest('section')"
+                ".classList.contains('present')")
+    while not frame.evaluate(on_slide):
+        assert not frame.evaluate(AT_THE_END_JS), f"no slide shows cell {index}"
+        if on_each:
+            on_each()
+        at = frame.evaluate(POSITION_JS)
+        page.keyboard.press("Space")
+        frame.wait_for_function(f"(last) => JSON.stringify(({POSITION_JS})()) !== JSON.stringify(last)",
+                                arg=at, timeout=STEP_TIMEOUT)
+
+
+AUTOSAVE_INTERVAL = 1  # s: JupyterLab's autosave interval in the test (its default is 120 s)
+
+
+def test_presenting_and_running_the_sliders_leaves_the_clone_unchanged_after_autosave(
+        browser, presenter, shipped_settings):
+    """Issue 29: with the clone's shipped settings (and autosave's interval cut to 1 s), open notebook 06,
+    Run All, present it (Alt+R saves it: as stored), run its slider cell on its slide (a new execution
+    count in the slideshow's notebook), and give autosave three intervals: the file on disk is the one
+    served, byte for byte where the notebooks were stored from this environment."""
+    if reason := widget_manager_loads_in_rise():
+        pytest.skip(reason)
+    lab = presenter.lab
+    presenter.close_all()  # the shared page lets the notebook go: this test's page alone has it open
+    relative = "notebooks/06_closed_loop.ipynb"
+    served = lab.root / relative
+    before = served.read_bytes()
+    set_plugin_settings(lab, "@jupyterlab/docmanager-extension:plugin",
+                        {**shipped_settings["@jupyterlab/docmanager-extension:plugin"],
+                         "autosaveInterval": AUTOSAVE_INTERVAL})
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    page = context.new_page()  # a page loaded now reads those settings
+    try:
+        browser_harness.open_notebook(page, lab, relative)
+        settings = page.evaluate("async () => (await window.jupyterapp.serviceManager.settings.fetch("
+                                 "'@jupyterlab/docmanager-extension:plugin')).raw")
+        assert f'"autosaveInterval": {AUTOSAVE_INTERVAL}' in settings
+        ran = browser_harness.restart_and_run_all(page)
+        frame = open_slides(page, relative)
+        presented = served.read_bytes()  # Alt+R saved the run notebook
+        target = next(i for i, c in enumerate(ran["cells"]) if c["cell_type"] == "code"
+                      and ".widget()" in "".join(c["source"]))
+        cell = frame.locator(".reveal .slides .jp-Cell").nth(target)
+        count = max(c["execution_count"] or 0 for c in ran["cells"] if c["cell_type"] == "code")
+        go_to_cell(page, frame, target)
+        cell.locator(".jp-InputArea-prompt").click()
+        page.keyboard.press("Control+Enter")
+        cell.locator(".jp-InputArea-prompt", has_text=f"[{count + 1}]").wait_for(timeout=TIMEOUT)
+        frame.wait_for_function(f"(selector) => {{ const s = ({EXPLORER_STATE_JS})(selector);"
+                                " return !!s && s.on_slide && s.loaded; }", arg=EXPLORER, timeout=TIMEOUT)
+        # An autosave would write within an interval of the change; give it three (the state waited for
+        # is the file changing; its absence is the pass).
+        import time
+        deadline = time.monotonic() + 3 * AUTOSAVE_INTERVAL + 2
+        while served.read_bytes() == presented and time.monotonic() < deadline:
+            time.sleep(0.1)  # polling interval
+        after = served.read_bytes()
+    finally:
+        browser_harness.close_notebooks(page)
+        context.close()
+        lab.shut_down_kernels()
+    assert after == presented, f"autosave wrote {served.name} back: {changed_parts(presented, after) or 'bytes'}"
+    assert not (changes := changed_parts(before, after)), f"presenting changed {served.name}: {changes}"
+    if stored_in_this_environment(before):
+        assert after == before, f"presenting reformatted {served.name} on disk"
+
+
+# What must stay reachable on a slide: its blocks (cells, their input and output areas, code lines,
+# printed blocks, figures, equations, and a slider's label, track and readout).
+BLOCKS = (".jp-Cell, .jp-InputArea, .jp-OutputArea-output, .cm-line, .jp-OutputArea-output pre, img, "
+          "mjx-container, p, li, table, h1, h2, h3, .widget-slider, .widget-label, .widget-readout, .widget-html")
+# On the shown slide: the blocks that lie outside the frame or outside the slide's scroll area, or are
+# cut off by an ancestor that clips; and the pairs of sibling blocks (cells; a cell's input and output;
+# a widget box's children) that overlap. Each entry names the block by its first characters.
+OFF_FRAME_JS = """(blocks) => {
+    const s = document.querySelector('.reveal .slides section.present:not(.stack)');
+    const frame = {left: 0, top: 0, right: window.innerWidth, bottom: window.innerHeight};
+    const shown = e => e.checkVisibility({checkOpacity: true, checkVisibilityCSS: true})
+        && e.getBoundingClientRect().width > 0 && e.getBoundingClientRect().height > 0;
+    const name = e => (e.className && e.className.baseVal === undefined ? e.className.split(' ')[0] : e.tagName)
+        + ' "' + (e.innerText || e.alt || '').trim().slice(0, 40) + '"';
+    const outside = (r, b) => r.left < b.left - 1 || r.right > b.right + 1
+        || r.top < b.top - 1 || r.bottom > b.bottom + 1;
+    const off = [], overlaps = [];
+    const sr = s.getBoundingClientRect();
+    if (outside(sr, frame)) off.push('the slide itself ' + JSON.stringify([sr.top, sr.bottom, sr.right]));
+    // The slide scrolls inside the frame: its content spans scrollHeight from the top of its scroll area.
+    const scrolls = ['auto', 'scroll'].includes(getComputedStyle(s).overflowY);
+    const area = {left: sr.left, right: sr.right, top: sr.top - s.scrollTop,
+                  bottom: scrolls ? sr.top - s.scrollTop + s.scrollHeight : sr.bottom};
+    for (const e of s.querySelectorAll(blocks)) {
+        if (!shown(e)) continue;
+        const r = e.getBoundingClientRect();
+        const reach = area;
+        let clipped = false;
+        for (let a = e.parentElement; a && a !== s; a = a.parentElement) {
+            const st = getComputedStyle(a), ar = a.getBoundingClientRect();
+            const scrollX = ['auto', 'scroll'].includes(st.overflowX);
+            const scrollY = ['auto', 'scroll'].includes(st.overflowY);
+            const clipX = st.overflowX !== 'visible', clipY = st.overflowY !== 'visible';
+            if ((clipX && !scrollX && (r.left < ar.left - 1 || r.right > ar.right + 1))
+                || (clipY && !scrollY && (r.top < ar.top - 1 || r.bottom > ar.bottom + 1))) {
+                clipped = true; break; }
+            if (scrollX || scrollY) break;  // reachable inside that scroller (itself a block checked here)
+        }
+        if (clipped) off.push('cut off: ' + name(e));
+        else if (outside(r, reach))
+            off.push('out of reach: ' + name(e) + ' '
+                     + JSON.stringify([Math.round(r.top), Math.round(r.bottom), Math.round(r.right)]));
+    }
+    const groups = [[...s.querySelectorAll('.jp-Cell')]];
+    for (const c of s.querySelectorAll('.jp-Cell'))
+        groups.push([...c.querySelectorAll(':scope > .jp-Cell-inputWrapper, :scope > .jp-Cell-outputWrapper')]);
+    for (const b of s.querySelectorAll('.widget-box')) groups.push([...b.children]);
+    for (const group of groups) {
+        const items = group.filter(shown);
+        for (let i = 0; i < items.length; i++) for (let j = i + 1; j < items.length; j++) {
+            const a = items[i].getBoundingClientRect(), b = items[j].getBoundingClientRect();
+            const w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
+            const h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
+            if (w > 1 && h > 1) overlaps.push(name(items[i]) + ' over ' + name(items[j]));
+        }
+    }
+    return {off, overlaps};
+}"""
+SIZES = {"1280x720": (1280, 720), "1920x1080": (1920, 1080)}
+SLIDER_NOTEBOOK = "notebooks/06_closed_loop.ipynb"
+
+
+def off_the_frame(frame) -> dict:
+    found = frame.evaluate(OFF_FRAME_JS, BLOCKS)
+    return {k: v for k, v in found.items() if v}
+
+
+@pytest.mark.parametrize("mode", ["side_panel", "full_screen"])
+@pytest.mark.parametrize("size", SIZES)
+def test_nothing_below_or_beyond_the_frame_before_and_after_the_sliders_run(browser, presenter, shipped_settings,
+                                                                              size, mode):
+    """Issue 29: on every slide of notebook 06 (run, as the README says), and on its slider slide once
+    the slider cell ran there, every block is inside the frame or within reach of the slide's scroll
+    bar, none is cut off, and no two sibling blocks overlap; in RISE's side panel and in full screen
+    (RISE's page alone at the screen's size), at 1280×720 and 1920×1080."""
+    if reason := widget_manager_loads_in_rise():
+        pytest.skip(reason)
+    lab, relative = presenter.lab, SLIDER_NOTEBOOK
+    width, height = SIZES[size]
+    context = browser.new_context(viewport={"width": width, "height": height})
+    page = context.new_page()
+    found = []
+    try:
+        browser_harness.open_notebook(page, lab, relative)
+        ran = browser_harness.restart_and_run_all(page)
+        if mode == "side_panel":
+            frame, keys = open_slides(page, relative), page
+        else:
+            open_slides(page, relative)  # saves the run notebook; the kernel stays with it
+            full = context.new_page()
+            full.goto(f"{lab.url}/rise/{relative}?token={lab.token}")
+            full.wait_for_selector(".reveal .slides section.present .jp-Cell", timeout=TIMEOUT)
+            full.wait_for_function(f"() => document.querySelectorAll('.reveal .slides .jp-Cell').length"
+                                   f" === {len(ran['cells'])}", timeout=TIMEOUT)
+            full.locator(".reveal").click(position={"x": 5, "y": 5})
+            frame, keys = full, full
+        target = next(i for i, c in enumerate(ran["cells"]) if c["cell_type"] == "code"
+                      and ".widget()" in "".join(c["source"]))
+
+        def measure(when):
+            found.extend([frame.evaluate(POSITION_JS), when, k, v] for k, v in off_the_frame(frame).items())
+
+        go_to_cell(keys, frame, target, on_each=lambda: measure("before"))  # each slide up to the slider's
+        measure("before")  # the slider's slide, its cell not run yet
+        cell = frame.locator(".reveal .slides .jp-Cell").nth(target)
+        cell.locator(".jp-InputArea-prompt").click()
+        keys.keyboard.press("Control+Enter")
+        frame.wait_for_function(f"(selector) => {{ const s = ({EXPLORER_STATE_JS})(selector);"
+                                " return !!s && s.on_slide && s.loaded; }", arg=EXPLORER, timeout=TIMEOUT)
+        frame.wait_for_function("() => [...document.querySelectorAll('.reveal .slides section.present img')]"
+                                ".every(i => i.complete)", timeout=TIMEOUT)
+        measure("after the slider cell ran")
+        frame.locator(".reveal").click(position={"x": 5, "y": 5})  # back to the slideshow, in command mode
+        walk(keys, frame, "Space", lambda at: measure("after the slider cell ran"))  # the rest of the deck
+        assert frame.evaluate(AT_THE_END_JS), "Space did not reach the deck's end"
+    finally:
+        browser_harness.close_notebooks(page)
+        context.close()
+        lab.shut_down_kernels()
+    assert found == [], "blocks off the frame or overlapping (position, when, what): " + json.dumps(found, indent=1)
