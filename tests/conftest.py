@@ -10,7 +10,7 @@
 The quick tier: python -m pytest -m "not (browser or notebooks or classroom or slow)"
 
 Both cores: ``python -m pytest -n 2`` (pytest-xdist) runs the tests on two workers, each file on one
-(a notebook's cells in order in one kernel), the browser tier all on one: see ``xdist_group``.
+(a notebook's cells in order in one kernel), the browser tier in two groups: see ``xdist_group``.
 
 The tests, and every kernel, server and command they start, run on one BLAS thread (unless the
 environment says otherwise): see BLAS_THREADS below.
@@ -68,14 +68,21 @@ def uses_the_oracle(item) -> bool:
     return any(word in source for word in ORACLE_WORDS) or "require()" in source
 
 
+# The browser tier in two worker groups. The tests in JupyterLab share one server and one run of each notebook
+# in it (tests/browser/conftest.py, ran_notebook), so they stay together; the exported decks and pages are
+# opened from files in Chromium alone and need neither, so they run beside them on the other worker. (One
+# group for the whole tier made it the run's critical path: 1874 s on one worker against 1217 s for the rest.)
+BROWSER_GROUPS = {"test_offline_exports.py": "browser-exports"}  # any other browser file: "browser-lab"
+
+
 def xdist_group(item) -> str:
     """The worker group of a test under ``python -m pytest -n 2`` (pytest-xdist; ``--dist loadgroup``, set in
     pyproject.toml, keeps a group on one worker): its file, so that a notebook's cells run in order in one
-    kernel and a module's fixtures are built once; the whole browser tier is one group, so that its one
-    Chromium, JupyterLab and run of each notebook serve every browser test, as without workers."""
+    kernel and a module's fixtures are built once; the browser tier in the two groups of BROWSER_GROUPS, each
+    worker with its own Chromium (and JupyterLab, for the tests in it)."""
     path = pathlib.Path(str(item.path)).resolve()
     if TESTS / "browser" in path.parents:
-        return "browser"
+        return BROWSER_GROUPS.get(path.name, "browser-lab")
     return path.name if path.suffix == ".ipynb" else str(path.relative_to(TESTS.parent))
 
 
