@@ -101,8 +101,14 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
     The scenario: the true state evolves with ``true_plant`` (default: the model itself),
     sampled with a zero-order hold (a ``FrictionPlant``, notebook 10: the same with static
     friction, stepped by ``SampledFrictionPlant.step``), from ``x0`` (default: rest); each measurement adds seeded
-    Gaussian noise of ``sensor_std`` (default: the design's ``meas_std``, what its filter
-    assumes) and is ``measurement_delay`` seconds old: any age from 0, a fraction of dt
+    Gaussian noise, drawn afresh at every sample, of standard deviation ``sensor_std`` per sample
+    (default: the numbers of the design's ``meas_std``). That default is *not* the noise the
+    design's filter assumes: the filter reads ``meas_std`` as a continuous density (per sqrt(s)),
+    as WPILib does, so its per-sample covariance is R_d = meas_std^2 / dt (``kalman.discretize_r``),
+    a standard deviation of meas_std / sqrt(dt), about 7.1 times ``meas_std`` at dt = 20 ms. The
+    default sensors are that much quieter than the filter assumes; pass
+    ``sensor_std = meas_std / sqrt(dt)`` for sensors as noisy as the filter's model.
+    Each measurement is ``measurement_delay`` seconds old: any age from 0, a fraction of dt
     included (the sensors then report the state between two samples, reached by the true
     plant's zero-order hold), but a whole number of periods for a design whose latency
     compensation or delay-aware estimate is built for that delay. With ``trials=N`` the N noisy
@@ -127,8 +133,9 @@ def simulate(plant: control.StateSpace, references: ArrayLike, design: Design = 
     measurement_delay : float
         How old each measurement is, s.
     sensor_std : array_like, optional
-        The sensors' noise standard deviation per output, per sample; the design's meas_std
-        when None.
+        The sensors' noise standard deviation per output, per sample (rad/s, rad/s, rad); when
+        None, the numbers of the design's meas_std, used per sample (the filter's per-sample
+        figure is meas_std / sqrt(dt): see above).
     squeeze : bool or None
         As python-control's: True drops the trials axis of a one-trial run, so that its arrays
         are (steps, k); False keeps it, (1, steps, k). A run of N > 1 trials keeps it always.

@@ -17,7 +17,9 @@ REQUIRED = ["Pseudoinverse", "Least squares", "DARE", "Jordan block", "Quadratic
             "Latency compensation", "RMSE", "Desaturation", "Input error", "Discretization",
             # issue 28's list
             "Monte Carlo", "Saturation", "Natural motion", "Open and closed loop", "Nominal",
-            "Resistance and torque constant", "R squared", "Central difference", "sinh", "Newton step"]
+            "Resistance and torque constant", "R squared", "Central difference", "sinh", "Newton step",
+            # issue 28's leftovers
+            "CAN status frame", "Gain margin"]
 LINK = re.compile(r"\]\((?:\./)?" + re.escape(GLOSSARY) + r"#([^)\s]+)\)")
 
 
