@@ -150,6 +150,13 @@ CASES.update({
                                         [2.5, 5.0, (_SENT[0] - _SENT[1]) / 2]),
     ex.check_speed_without_ks_feedforward: (dict(target=100.0, ks=0.3, kv=0.023), [2.0 / 0.023, 86.957],
                                             [100.0, 2.6 / 0.023]),
+    # 12.1: from the module's rate to the motors' speed (the gearing), then to the volts (friction counted)
+    ex.check_steer_voltage: (dict(steer_rate_degrees=90.0, ks=0.15, kv=0.0195, gear_ratio=28.0),
+                             [0.15 + 0.0195 * 28 * math.pi / 2, 1.0077, 1.01,
+                              0.150984 + 0.019497 * 28 * math.pi / 2],  # notebook 12's identified constants
+                             [0.0195 * 28 * math.pi / 2, 0.0195 * 28 * math.pi / 2 - 0.15, 0.15 + 0.0195 * 28 * 90,
+                              0.15 + 0.0195 * math.pi / 2 / 28, 0.15 + 0.0195 * math.pi / 2,
+                              0.15 + 0.0195 * 14 * math.pi / 2, 28 * math.pi / 2, 20.0, 2.0, 0.15]),
 })
 IDS = [check.__name__ for check in CASES]
 
@@ -652,3 +659,21 @@ def test_settling_time_accepts_every_seeds_answer_and_nothing_beyond_the_spread(
     for beyond in (own.min() - design.dt, own.max() + design.dt):
         verdict = ex.check_settling_time(float(beyond), **parameters)
         assert verdict.correct is False and verdict.message.startswith("Not yet: "), (beyond, verdict)
+
+
+def test_steer_voltage_names_each_wrong_step_and_refuses_junk():
+    """12.1 (issue 28): each typical slip gets its own hint; junk gets a clear message, never a traceback."""
+    parameters = dict(steer_rate_degrees=90.0, ks=0.15, kv=0.0195, gear_ratio=28.0)
+    speed = 28 * math.pi / 2  # motor rad/s for 90 deg/s of steering
+    hints = {0.0195 * speed: "leaves friction out", 0.15 + 0.0195 * 28 * 90: "degrees per second",
+             0.15 + 0.0195 * math.pi / 2 / 28: "divides by the gearing", 0.15 + 0.0195 * 14 * math.pi / 2: "mean",
+             speed: "motor speed", 20.0: "battery", -(0.15 + 0.0195 * speed): "sign"}
+    for answer, words in hints.items():
+        message = ex.check_steer_voltage(answer, **parameters).message
+        assert message.startswith("Not yet: ") and words in message, (answer, message)
+    for junk in ("1.0 V", [1.0, 1.0], math.nan, math.inf, True, 1j, {"V": 1.0}, object()):
+        verdict = ex.check_steer_voltage(junk, **parameters)
+        assert verdict.correct is False and verdict.message.startswith("Not yet: the answer is"), (junk, verdict)
+    # a rate whose right answer is beyond 12 V itself is judged, not refused by the battery's limit
+    fast = dict(parameters, steer_rate_degrees=2000.0)
+    assert ex.check_steer_voltage(0.15 + 0.0195 * 28 * math.radians(2000.0), **fast).correct is True

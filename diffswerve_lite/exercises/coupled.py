@@ -1,4 +1,4 @@
-"""The "Try it" checkers of notebook 10: coupled inertia and friction (notebook 12 reuses ``check_friction_speed``)."""
+"""The "Try it" checkers of notebook 10: coupled inertia and friction."""
 
 from __future__ import annotations
 
