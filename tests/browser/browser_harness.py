@@ -36,6 +36,10 @@ CHROMIUM_FLAGS = ("--disable-background-networking", "--disable-component-update
 CLONE = pathlib.Path(__file__).resolve().parents[2]  # the kernels import this clone's package
 NOTEBOOKS = CLONE / "notebooks"
 JUPYTER_CONFIG = CLONE / "jupyter-config" / "etc" / "jupyter"  # the clone's server configuration
+# The clone's JupyterLab default settings (jupyter-config/ installs them into the environment's
+# share/jupyter/lab/settings/overrides.d).
+SHIPPED_SETTINGS = (CLONE / "jupyter-config" / "share" / "jupyter" / "lab" / "settings" / "overrides.d"
+                    / "diffswerve_lite.json")
 START_TIMEOUT = 120.0  # s, until JupyterLab answers its API (about 60 s seen on the 2-core machine under load 15)
 # JupyterLab settings for the server under test: render every cell (no windowing, so every
 # equation and figure is in the page), and no news or update checks (no network).
@@ -84,7 +88,9 @@ def chromium():
         flags = list(CHROMIUM_FLAGS)
         if hasattr(os, "geteuid") and os.geteuid() == 0:
             flags.append("--no-sandbox")  # Chromium refuses to run its sandbox as root
-        browser = playwright.chromium.launch(executable_path=path, headless=True, args=flags)
+        # handle_sigint=False: on Ctrl-C, Playwright's driver (in the terminal's process group) would close
+        # the browser while pytest still tears down with it; pytest's KeyboardInterrupt closes it instead.
+        browser = playwright.chromium.launch(executable_path=path, headless=True, args=flags, handle_sigint=False)
         try:
             yield browser
         finally:
@@ -187,7 +193,11 @@ def jupyter_lab(notebooks: pathlib.Path = NOTEBOOKS, timeout: float = START_TIME
         if hasattr(os, "geteuid") and os.geteuid() == 0:
             command.append("--allow-root")
         log = open(tmp / "jupyter.log", "wb")
-        process = subprocess.Popen(command, cwd=root, env=env, stdout=log, stderr=subprocess.STDOUT)
+        # A session of its own: a Ctrl-C in the terminal interrupts pytest alone, which then stops the server
+        # (``_stop``); in the terminal's process group the server stopped itself mid-test (or, on a terminal as
+        # its stdin, asked "Shutdown this Jupyter server?"), and the teardown failed on it.
+        process = subprocess.Popen(command, cwd=root, env=env, stdin=subprocess.DEVNULL, stdout=log,
+                                   stderr=subprocess.STDOUT, start_new_session=True)
         lab = JupyterLab(root, port, token, process)
         try:
             try:
