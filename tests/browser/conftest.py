@@ -20,10 +20,11 @@ import browser_harness
 from diffswerve_lite.classroom import export, notebook_paths
 
 NOTEBOOK_NAMES = [p.name for p in notebook_paths(browser_harness.NOTEBOOKS)]
-# RISE's settings for the served JupyterLab: the theme "white", as the README tells instructors (the
-# default "simple" theme asks Google Fonts), and no slide transition, so that a slide's cells are not
-# moving when a test clicks one.
-RISE_SETTINGS = {"theme": "white", "transition": "none"}
+# RISE's settings as the clone ships them (browser_harness.SHIPPED_SETTINGS), for the whole session: the
+# theme "white" (the default "simple" theme asks Google Fonts) and no slide transition (so that a slide's
+# cells are not moving when a test clicks one).
+RISE_PLUGIN = "jupyterlab-rise:plugin"
+RISE_SETTINGS = json.loads(browser_harness.SHIPPED_SETTINGS.read_text(encoding="utf-8"))[RISE_PLUGIN]
 
 
 @pytest.fixture(scope="session")
@@ -60,7 +61,7 @@ def jupyter_lab(browser):
 def set_rise_settings(lab, settings: dict) -> None:
     """Set jupyterlab-rise's settings through JupyterLab's settings API, as the Settings Editor does."""
     request = urllib.request.Request(
-        f"{lab.url}/lab/api/settings/jupyterlab-rise:plugin", method="PUT",
+        f"{lab.url}/lab/api/settings/{RISE_PLUGIN}", method="PUT",
         data=json.dumps({"raw": json.dumps(settings)}).encode(),
         headers={"Authorization": f"token {lab.token}", "Content-Type": "application/json"})
     with urllib.request.urlopen(request, timeout=10):

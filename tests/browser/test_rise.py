@@ -302,9 +302,9 @@ def changed_parts(before: bytes, after: bytes) -> str:
 # --- Issue 29: no answers on the Try-it slides, -> reaches everything, nothing off the frame, a clean clone --
 
 # JupyterLab's default settings that the clone ships for its environment (jupyter-config/ installs this
-# file into share/jupyter/lab/settings/overrides.d): the arrow keys belong to the slideshow, no autosave.
-SHIPPED_SETTINGS = (browser_harness.CLONE / "jupyter-config" / "share" / "jupyter" / "lab" / "settings"
-                    / "overrides.d" / "diffswerve_lite.json")
+# file into share/jupyter/lab/settings/overrides.d): the arrow keys belong to the slideshow, no autosave,
+# RISE's theme "white" and no transition.
+SHIPPED_SETTINGS = browser_harness.SHIPPED_SETTINGS
 STEP_TIMEOUT = 10_000  # ms for the slideshow to react to one key press
 # Where the slideshow is, as [h, v, visible fragments] of the shown slide (its id is slide-h-v).
 POSITION_JS = """() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');
@@ -378,6 +378,49 @@ def walk(page, frame, key: str, on_each=None) -> list:
             on_each(shown[-1])
         assert len(shown) < 500, "the slideshow never reached its end"
     return shown
+
+
+RISE_PLUGIN = "jupyterlab-rise:plugin"
+# The font each theme's stylesheet sets on the slides: once it applies, the stylesheet and its @imports
+# were requested (a stylesheet applies only after its imports loaded or failed).
+THEME_FONTS = {"white": "Source Sans Pro", "simple": "Lato"}
+
+
+def rise_own_defaults() -> dict:
+    """RISE's own theme and transition, from its installed settings schema (what an instructor gets
+    without the clone's settings)."""
+    from jupyter_core.paths import jupyter_path
+    for folder in jupyter_path("labextensions"):
+        schema = pathlib.Path(folder) / "jupyterlab-rise" / "schemas" / "jupyterlab-rise" / "plugin.json"
+        if schema.is_file():
+            properties = json.loads(schema.read_text(encoding="utf-8"))["properties"]
+            return {key: properties[key]["default"] for key in ("theme", "transition")}
+    pytest.skip("jupyterlab-rise's settings schema was not found")
+
+
+@pytest.mark.parametrize("settings", ["shipped", "rise_defaults"])
+def test_a_slideshow_with_the_shipped_settings_asks_no_other_host(presenter, shipped_settings, settings):
+    """Issue 29: the clone ships RISE's theme "white" and no transition (jupyter-config/): a slideshow
+    opened with them, once its theme's stylesheet applies, has asked nothing of another host. With
+    RISE's own defaults (theme "simple") it asks Google Fonts: what the shipped settings prevent, and
+    proof that the check can fail."""
+    lab, page, relative = presenter.lab, presenter.page, "notebooks/00_start_here.ipynb"
+    rise = shipped_settings[RISE_PLUGIN] if settings == "shipped" else rise_own_defaults()
+    assert settings != "shipped" or rise == {"theme": "white", "transition": "none"}
+    set_plugin_settings(lab, RISE_PLUGIN, rise)  # read by the slideshow's page when it loads
+    try:
+        browser_harness.open_notebook(page, lab, relative)
+        frame = open_slides(page, relative)
+        frame.wait_for_function("(font) => getComputedStyle(document.querySelector('.reveal .slides section.present'))"
+                                ".fontFamily.includes(font)", arg=THEME_FONTS[rise["theme"]], timeout=TIMEOUT)
+        elsewhere = list(presenter.elsewhere)
+    finally:
+        set_plugin_settings(lab, RISE_PLUGIN, shipped_settings[RISE_PLUGIN])
+        presenter.close_all()
+    if settings == "shipped":
+        assert elsewhere == [], f"requests that left the machine: {elsewhere}"
+    else:
+        assert any(url.startswith("https://fonts.googleapis.com/") for url in elsewhere), elsewhere
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
