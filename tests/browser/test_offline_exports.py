@@ -199,7 +199,8 @@ SCREENS = [(1280, 720), (1920, 1080)]
 # What the slide shown holds, measured in the page at rest. "outside": a visible element whose box
 # leaves the frame (reveal.js's scaled .slides box), unless it sits in a scroll container that is inside
 # the frame and can reach it. An equation is measured as a whole (MathJax's struts inside it reach past
-# its box but draw nothing). "overlap": two visible sibling blocks (in flow) whose boxes intersect. "cut":
+# its box but draw nothing). "overlap": two visible sibling blocks (in flow) whose boxes intersect, or two
+# visible content blocks (paragraphs, code, figures, equations), neither inside the other, that do. "cut":
 # a code box whose text is wider than the box (a <pre> on a slide does not scroll). "verdict": a checker's
 # verdict in an output shown.
 SHOWN_JS = r"""() => {
@@ -221,6 +222,7 @@ SHOWN_JS = r"""() => {
         '.' + e.className.trim().split(/\s+/).slice(0, 2).join('.') : '');
     const text = e => (e.textContent || '').trim().slice(0, 50);
     const MATH = '.MathJax, .MathJax_Display, .MathJax_Preview, mjx-container';
+    const CONTENT = 'p, li, h1, h2, h3, h4, h5, h6, pre, img, svg, table, .MathJax_Display';  // what draws
     const outside = [], overlap = [], cut = [];
     for (const e of slide.querySelectorAll('*')) {
         if (e.matches('script, style') || (e.parentElement.closest(MATH)) || !visible(e)) continue;
@@ -242,6 +244,22 @@ SHOWN_JS = r"""() => {
                     overlap.push(`${name(blocks[i])} "${text(blocks[i])}" over ` +
                                  `${name(blocks[j])} "${text(blocks[j])}"`);
                 }
+            }
+        }
+    }
+    // Drawn content over drawn content: two visible content blocks, neither inside the other, whose boxes
+    // intersect. An output that spills past its cell's box draws over the next cell while the two cells'
+    // boxes (the siblings above) do not meet.
+    const content = [...slide.querySelectorAll(CONTENT)].filter(e => visible(e) && !e.parentElement.closest(MATH)
+        && e.getBoundingClientRect().width > 0 && e.getBoundingClientRect().height > 0);
+    for (let i = 0; i < content.length; i++) {
+        for (let j = i + 1; j < content.length; j++) {
+            const a = content[i].getBoundingClientRect(), b = content[j].getBoundingClientRect();
+            if (!content[i].contains(content[j]) && !content[j].contains(content[i]) &&
+                Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top) > tol &&
+                Math.min(a.right, b.right) - Math.max(a.left, b.left) > tol) {
+                overlap.push(`drawn: ${name(content[i])} "${text(content[i])}" over ` +
+                             `${name(content[j])} "${text(content[j])}"`);
             }
         }
     }

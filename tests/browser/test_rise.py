@@ -586,10 +586,14 @@ def test_presenting_and_running_the_sliders_leaves_the_clone_unchanged_after_aut
 # printed blocks, figures, equations, and a slider's label, track and readout).
 BLOCKS = (".jp-Cell, .jp-InputArea, .jp-OutputArea-output, .cm-line, .jp-OutputArea-output pre, img, "
           "mjx-container, p, li, table, h1, h2, h3, .widget-slider, .widget-label, .widget-readout, .widget-html")
+# What draws on a slide: text, code lines, printed blocks, figures, display equations, a slider, a widget's text.
+CONTENT = ("p, li, h1, h2, h3, h4, h5, h6, table, .cm-line, .jp-OutputArea-output pre, img, "
+           "mjx-container[display='true'], .widget-slider, .widget-html")
 # On the shown slide: the blocks that lie outside the frame or outside the slide's scroll area, or are
 # cut off by an ancestor that clips; and the pairs of sibling blocks (cells; a cell's input and output;
-# a widget box's children) that overlap. Each entry names the block by its first characters.
-OFF_FRAME_JS = """(blocks) => {
+# a widget box's children) that overlap, and of content blocks (CONTENT), neither inside the other, that
+# do. Each entry names the block by its first characters.
+OFF_FRAME_JS = """([blocks, CONTENT]) => {
     const s = document.querySelector('.reveal .slides section.present:not(.stack)');
     const frame = {left: 0, top: 0, right: window.innerWidth, bottom: window.innerHeight};
     const shown = e => e.checkVisibility({checkOpacity: true, checkVisibilityCSS: true})
@@ -638,6 +642,17 @@ OFF_FRAME_JS = """(blocks) => {
             if (w > 1 && h > 1) overlaps.push(name(items[i]) + ' over ' + name(items[j]));
         }
     }
+    // Drawn content over drawn content: two visible content blocks, neither inside the other, whose boxes
+    // intersect. An output that spills past its cell's box draws over the next cell while the two cells'
+    // boxes (the siblings above) do not meet.
+    const content = [...s.querySelectorAll(CONTENT)].filter(shown);
+    for (let i = 0; i < content.length; i++) for (let j = i + 1; j < content.length; j++) {
+        if (content[i].contains(content[j]) || content[j].contains(content[i])) continue;
+        const a = content[i].getBoundingClientRect(), b = content[j].getBoundingClientRect();
+        const w = Math.min(a.right, b.right) - Math.max(a.left, b.left);
+        const h = Math.min(a.bottom, b.bottom) - Math.max(a.top, b.top);
+        if (w > 1 && h > 1) overlaps.push('drawn: ' + name(content[i]) + ' over ' + name(content[j]));
+    }
     return {off, overlaps};
 }"""
 SIZES = {"1280x720": (1280, 720), "1920x1080": (1920, 1080)}
@@ -645,7 +660,7 @@ SLIDER_NOTEBOOK = "notebooks/06_closed_loop.ipynb"
 
 
 def off_the_frame(frame) -> dict:
-    found = frame.evaluate(OFF_FRAME_JS, BLOCKS)
+    found = frame.evaluate(OFF_FRAME_JS, [BLOCKS, CONTENT])
     return {k: v for k, v in found.items() if v}
 
 
