@@ -308,12 +308,29 @@ class SampledFrictionPlant:
         self._case_columns = [np.array(case, float)[:, None] * self.ks for case in self._CASES]
         self._couplings = [self.B_d[:2][np.ix_(solve[0], solve[1])] if solve is not None and solve[1] else None
                            for solve in self._solves]
+        # The nine cases at once (_friction): which motors each case holds, the sign of each
+        # moving motor's friction, and the scalars of the one-held-motor cases.
+        self._held_mask = np.array([[c == 0.0 for c in case] for case in self._CASES])[:, :, None]  # (9, 2, 1)
+        self._signs = np.array(self._CASES)[:, :, None]  # (9, 2, 1)
+        self._case_volts = self._signs * self.ks  # V, each case's +-ks per moving motor (0 where held)
+        self._one_held = [(index, solve[0][0], solve[1][0], float(solve[2][0, 0]), float(coupling[0, 0]))
+                          for index, (solve, coupling) in enumerate(zip(self._solves, self._couplings))
+                          if solve is not None and len(solve[0]) == 1]  # (case, held, moving, 1/B_hh, B_hm)
+        self._both_held = next(index for index, solve in enumerate(self._solves)
+                               if solve is not None and len(solve[0]) == 2)
         self.ks_feedforward, self.max_voltage = plant.ks_feedforward, plant.max_voltage
 
     @staticmethod
     def _checked(x, u):
         """x (3,) or (3, trials) and u (2,) or (2, trials), finite and at most MAX_MAGNITUDE; u
         shaped like x's columns (a (2,) u is shared by every trial)."""
+        if (type(x) is np.ndarray and type(u) is np.ndarray and x.dtype == np.float64 and u.dtype == np.float64
+                and x.ndim == 2 and x.shape[0] == 3 and x.shape[1] >= 1 and u.shape == (2, x.shape[1])):
+            # simulate's case, every step: float columns already. One test of both (False for NaN);
+            # anything it does not pass goes through the full checks below, for their messages.
+            with np.errstate(invalid="ignore"):
+                if max(np.abs(x).max(), np.abs(u).max()) <= _checks.MAX_MAGNITUDE:
+                    return x, u
         x = _checks.batch(x, "x", 3)
         u = _checks.batch(u, "u", 2, _checks.columns_of(x))
         return x, np.broadcast_to(_checks.column_like(u, x), (2,) + x.shape[1:]).copy()
@@ -360,31 +377,31 @@ class SampledFrictionPlant:
         return self._friction(*self._checked(x, u))
 
     def _friction(self, x, u) -> np.ndarray:
+        """The nine cases of the class docstring solved for every trial at once, the first that holds
+        (in ``_CASES`` order) taken per trial. Each case's friction is computed with the same
+        operations, in the same order, as one case at a time would (tests/test_coupled.py keeps that
+        form as the reference), so the chosen voltages are the same to the last bit."""
         w = self.A_d[:2] @ x + self.B_d[:2] @ u  # the motor speeds at the end without friction
         if self.ks == 0.0:
             return np.zeros_like(u)
         Bv, ks = self.B_d[:2], self.ks
+        shape = w.shape
+        w = w.reshape(2, -1)  # (2, trials)
         tol = 1e-12 * (1.0 + np.abs(w).max())
-        chosen = np.full(w.shape, np.nan)
-        missing = np.ones(w.shape[1:], bool)  # the trials whose friction no case has given yet
-        for case, solve, column, coupling in zip(self._CASES, self._solves, self._case_columns, self._couplings):
-            f = np.empty_like(w)
-            f[...] = column if w.ndim == 2 else column[:, 0]  # the case's +-ks or 0 in every trial
-            if solve is not None:  # solve v_next = 0 for the held motors' friction
-                held, moving, inverse = solve
-                rhs = w[held] - (coupling @ f[moving] if moving else 0.0)
-                f[held] = (inverse @ rhs.reshape(len(held), -1)).reshape(rhs.shape)
-            v_next = w - Bv @ f
-            # held: within the box; moving: still moving the way friction opposes
-            ok = [np.abs(f[i]) <= ks + tol if case[i] == 0.0 else case[i] * v_next[i] >= -tol for i in range(2)]
-            new = ok[0] & ok[1] & missing
-            chosen = np.where(new, f, chosen)
-            missing = missing & ~new
-            if not missing.any():  # every trial has its friction: the later cases cannot apply
-                break
-        if np.isnan(chosen).any():  # cannot happen for a positive definite B_d block
+        f = np.empty((9,) + w.shape)  # V, each case's friction per motor and trial
+        f[...] = self._case_volts
+        for index, held, moving, inverse, coupling in self._one_held:  # v_next = 0 for the held motor
+            f[index, held] = inverse * (w[held] - coupling * f[index, moving])
+        _, _, both = self._solves[self._both_held]
+        f[self._both_held] = both @ w  # both held at rest
+        v_next = w - Bv @ f  # (9, 2, trials)
+        # held: within the box; moving: still moving the way friction opposes
+        ok = np.where(self._held_mask, np.abs(f) <= ks + tol, self._signs * v_next >= -tol).all(axis=1)
+        if not ok.any(axis=0).all():  # cannot happen for a positive definite B_d block
             raise RuntimeError("friction step: no consistent friction voltage (please report)")
-        return np.clip(chosen, -ks, ks)
+        first = ok.argmax(axis=0)  # the first case that holds, per trial
+        chosen = f[first, :, np.arange(w.shape[1])].T
+        return np.clip(chosen, -ks, ks).reshape(shape)
 
     def step(self, x: ArrayLike, u: ArrayLike) -> np.ndarray:
         """The state one dt later, from x under u.

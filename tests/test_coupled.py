@@ -153,3 +153,75 @@ def test_ks_feedforward_cancels_friction_while_moving():
     np.testing.assert_allclose(x1, x2, rtol=1e-9)
     with pytest.raises(ValueError, match="ks_feedforward"):
         FrictionPlant(c, ks_feedforward=-1.0)
+
+
+def reference_friction(sampled, x, u):
+    """SampledFrictionPlant's friction solved one case at a time, the first consistent case taken (its
+    form before the nine cases were batched): the reference the batched solve must equal bit for bit."""
+    x, u = np.asarray(x, float).reshape(3, -1), np.asarray(u, float).reshape(2, -1)
+    w = sampled.A_d[:2] @ x + sampled.B_d[:2] @ u
+    Bv, ks = sampled.B_d[:2], sampled.ks
+    if ks == 0.0:
+        return np.zeros_like(u)
+    tol = 1e-12 * (1.0 + np.abs(w).max())
+    chosen = np.full(w.shape, np.nan)
+    missing = np.ones(w.shape[1], bool)
+    for case in [(a, b) for a in (1.0, -1.0, 0.0) for b in (1.0, -1.0, 0.0)]:
+        held = [i for i in range(2) if case[i] == 0.0]
+        moving = [i for i in range(2) if case[i] != 0.0]
+        f = np.empty_like(w)
+        f[...] = np.array(case)[:, None] * ks
+        if held:
+            inverse = np.linalg.inv(sampled.B_d[np.ix_(held, held)])
+            rhs = w[held] - (Bv[np.ix_(held, moving)] @ f[moving] if moving else 0.0)
+            f[held] = inverse @ rhs
+        v_next = w - Bv @ f
+        ok = [np.abs(f[i]) <= ks + tol if case[i] == 0.0 else case[i] * v_next[i] >= -tol for i in range(2)]
+        new = ok[0] & ok[1] & missing
+        chosen = np.where(new, f, chosen)
+        missing &= ~new
+    assert not np.isnan(chosen).any()
+    return np.clip(chosen, -ks, ks)
+
+
+@pytest.mark.parametrize("ratio, ks, dt", [(1.0, 0.3, 0.02), (3.0, 0.1, 0.02), (0.3, 0.3, 0.005), (0.5, 0.3, 0.01)])
+def test_batched_friction_equals_the_case_by_case_solve_bit_for_bit(ratio, ks, dt):
+    # Random states with motors at rest, coasting and driven, every case of the nine reached; tolerance 0.
+    sampled = FrictionPlant(CoupledConstants.from_mode_ratio(ratio, ks=ks)).sampled(dt)
+    rng = np.random.default_rng(7)
+    cases_met = set()
+    for trials in (1, 4, 64):
+        for scale in (0.0, 1e-3, 1.0, 100.0):
+            x = rng.normal(size=(3, trials)) * scale
+            x[:2][rng.random((2, trials)) < 0.4] = 0.0
+            u = rng.normal(size=(2, trials)) * rng.choice([0.05, 0.3, 1.0, 12.0], size=(2, trials))
+            f = sampled.friction(x, u)
+            assert np.array_equal(f, reference_friction(sampled, x, u))
+            cases_met |= {tuple(c) for c in np.where(np.abs(f) < ks * (1 - 1e-12), 0.0, np.sign(f)).T}
+    assert len(cases_met) == 9, f"cases not reached: {cases_met}"
+    one = sampled.friction(x[:, 0], u[:, 0])  # a (3,) state gives a (2,) voltage
+    assert one.shape == (2,) and np.array_equal(one, reference_friction(sampled, x[:, :1], u[:, :1])[:, 0])
+
+
+def test_batched_friction_equals_the_reference_along_notebook_10s_runs():
+    # Each step of the runs (ratio 0.5 and 3, K_s 0.3 V, 5 noisy trials): the friction the step used equals the
+    # reference, and the step from x_k under u_k is x_k+1 exactly, so the whole run is the reference's.
+    model = ds.plant_model(ds.ModuleConstants())
+    reference = ds.profiled_turn(ds.ModuleConstants(), 0.02, math.pi / 2, hold=1.0)
+    for ratio in (0.5, 3.0):
+        plant = FrictionPlant(CoupledConstants.from_mode_ratio(ratio, ks=0.3))
+        run = ds.simulate(model, reference, ds.PAPER_DESIGN, true_plant=plant, trials=5)
+        sampled = plant.sampled(0.02)
+        for k in range(len(run.t) - 1):
+            x, u = run.x[:, k].T, run.u[:, k].T
+            assert np.array_equal(sampled.friction(x, u), reference_friction(sampled, x, u))
+            assert np.array_equal(sampled.step(x, u), run.x[:, k + 1].T)
+
+
+def test_friction_step_still_refuses_bad_states_on_its_fast_path():
+    sampled = FrictionPlant(CoupledConstants(ks=0.3)).sampled(0.02)
+    x, u = np.zeros((3, 2)), np.zeros((2, 2))
+    for bad_x, bad_u, name in ((np.full((3, 2), np.nan), u, "x"), (x, np.full((2, 2), np.inf), "u"),
+                               (np.full((3, 2), 1e200), u, "x")):
+        with pytest.raises(ValueError, match=name):
+            sampled.step(bad_x, bad_u)
