@@ -29,6 +29,59 @@ LOOP_SECONDS = 0.05
 EIGENVALUE_SECONDS = 1e-8  # per size^3
 
 
+# Loops built by (design, the delay it is built for, the plant's matrices), shared by every
+# delayed_loop_matrix and loop_radii that asks for the same one: max_stable_delay builds one loop per
+# delay searched, and a robustness table asks for the same design several times. Only a design with
+# latency compensation or a delay-aware estimate builds a different loop for each delay. At most
+# MAX_SHARED_LOOPS are kept, the oldest dropped first.
+MAX_SHARED_LOOPS = 32
+_SHARED_LOOPS: dict = {}
+
+
+def shared_loop(design: Design, plant: control.StateSpace, measurement_delay: float = 0.0) -> StateSpaceLoop:
+    """``design.loop(plant, measurement_delay)``, built once and shared: read its matrices, never step it.
+
+    ``loop_matrices`` reads a loop's gains and models and nothing else, so every eigenvalue check of
+    one design can use one loop.
+
+    Parameters
+    ----------
+    design : Design
+        The controller.
+    plant : control.StateSpace
+        The controller's model, continuous.
+    measurement_delay : float
+        How old each measurement is, s (a whole number of loop periods); it changes the loop only
+        where the design's latency compensation or delay-aware estimate uses it.
+
+    Returns
+    -------
+    StateSpaceLoop
+        The shared loop (at rest; ``simulate`` runs its own copies).
+
+    Raises
+    ------
+    TypeError
+        If design is not a Design, or plant is not a control.StateSpace.
+    ValueError
+        If measurement_delay is not a whole number of loop periods up to ``MAX_DELAY_STEPS``.
+    """
+    if not isinstance(design, Design):
+        raise TypeError(f"design must be a Design, got {type(design).__name__}")
+    plant = _checks.continuous_plant(plant)
+    steps = delay_in_steps(measurement_delay, design.dt)
+    used = steps if design.latency_compensation or design.delay_aware_estimate else 0  # what design.loop uses
+    matrices = (np.asarray(getattr(plant, name), float) for name in "ABCD")
+    key = (design, used, *((M.shape, M.tobytes()) for M in matrices))
+    loop = _SHARED_LOOPS.pop(key, None)
+    if loop is None:
+        loop = design.loop(plant, used * design.dt)
+        while len(_SHARED_LOOPS) >= MAX_SHARED_LOOPS:
+            _SHARED_LOOPS.pop(next(iter(_SHARED_LOOPS)))
+    _SHARED_LOOPS[key] = loop  # the most recently used last
+    return loop
+
+
 def _radius_cost(plant, design, d: int) -> float:
     """Estimated seconds of delayed_loop_radius at a delay of d samples (from the matrix size)."""
     n, m = plant.nstates, plant.ninputs
@@ -178,7 +231,7 @@ def delayed_loop_matrix(plant: control.StateSpace, design: Design, measurement_d
                          f"({plant.nstates}, {plant.ninputs}, {plant.noutputs}), got ({true_plant.nstates}, "
                          f"{true_plant.ninputs}, {true_plant.noutputs})")
     d = delay_in_steps(measurement_delay, design.dt)  # at most MAX_DELAY_STEPS
-    loop = design.loop(plant, measurement_delay)
+    loop = shared_loop(design, plant, measurement_delay)
     A, B = np.asarray(true_plant.A, float)[None], np.asarray(true_plant.B, float)[None]
     return loop_matrices(loop, A, B, [d * design.dt])[0]
 

@@ -35,7 +35,7 @@ from numpy.typing import ArrayLike
 from . import _checks
 from .coupled import CoupledConstants, FrictionPlant
 from .design import Design, model_plant
-from .latency import EIGENVALUE_SECONDS, loop_matrices
+from .latency import EIGENVALUE_SECONDS, loop_matrices, shared_loop
 from .loop import MAX_DELAY_STEPS, delay_in_steps
 from .model import ModuleConstants
 
@@ -271,7 +271,7 @@ def loop_radii(model: ModuleConstants | CoupledConstants, design: Design, *, ka_
     A[:, 2, :2] = base.turn_ratio / 2  # eq. 15
     B = np.zeros((plants, 3, 2))
     B[:, :2] = M_inv
-    loop = design.loop(model_plant(model), assumed_delay)
+    loop = shared_loop(design, model_plant(model), assumed_delay)
     radii = np.empty(plants)
     for start in range(0, plants, 512):  # bounded memory for a fine grid
         part = slice(start, start + 512)

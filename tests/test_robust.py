@@ -257,3 +257,39 @@ def test_retune_bounds_its_cost_before_it_starts():
         robust.retune(PAPER, velocity_tolerances=(0.0,))
     with pytest.raises(TypeError, match="design must be a Design"):
         robust.retune(PAPER, "improved")
+
+
+def test_shared_loops_give_the_radii_of_freshly_built_ones():
+    # latency.shared_loop builds a design's loop once per (design, delay it uses, plant): the radii from it equal,
+    # bit for bit, those of a loop built afresh for each call, and only a delay-aware design gets one per delay.
+    from diffswerve_lite.latency import loop_matrices, shared_loop
+    constants = ds.ModuleConstants()
+    plant = ds.plant_model(constants)
+    for design in (ds.IMPROVED_DESIGN, ds.FIRST_IMPROVED_DESIGN.replace(delay_aware_estimate=True),
+                   ds.IMPROVED_DESIGN.replace(latency_compensation=True)):
+        for steps in (0, 1, 3):
+            delay = steps * design.dt
+            fresh = design.loop(plant, delay)
+            A, B = np.asarray(plant.A, float)[None], np.asarray(plant.B, float)[None]
+            expected = np.abs(np.linalg.eigvals(loop_matrices(fresh, A, B, [delay])[0])).max()
+            assert ds.delayed_loop_radius(plant, design, delay) == expected
+            assert np.array_equal(shared_loop(design, plant, delay).controller.K, fresh.controller.K)
+        changes_with_delay = design.latency_compensation or design.delay_aware_estimate
+        assert (shared_loop(design, plant, 0.0) is shared_loop(design, plant, 2 * design.dt)) != changes_with_delay
+    grid = ds.UNCERTAINTY.grid(2)
+    fresh = ds.IMPROVED_DESIGN.loop(plant)
+    a = constants.ka * grid["ka_common"]
+    b = constants.ka * grid["ka_differential"]
+    kv = constants.kv * grid["kv"]
+    M_inv = np.empty((a.size, 2, 2))
+    M_inv[:, 0, 0] = M_inv[:, 1, 1] = (1 / a + 1 / b) / 2
+    M_inv[:, 0, 1] = M_inv[:, 1, 0] = (1 / a - 1 / b) / 2
+    A = np.zeros((a.size, 3, 3))
+    A[:, :2, :2] = -kv[:, None, None] * M_inv
+    A[:, 2, :2] = constants.turn_ratio / 2
+    B = np.zeros((a.size, 3, 2))
+    B[:, :2] = M_inv
+    expected = np.abs(np.linalg.eigvals(loop_matrices(fresh, A, B, grid["measurement_age_steps"] * 0.02))).max(axis=-1)
+    assert np.array_equal(ds.loop_radii(constants, ds.IMPROVED_DESIGN, **grid), expected)
+    with pytest.raises(TypeError, match="design"):
+        shared_loop("no design", plant)
