@@ -48,7 +48,6 @@ from threadpoolctl import ThreadpoolController
 
 from . import _checks
 from .design import Design
-from .loop import desaturate
 from .lqr import LQR
 from .model import plant_model
 from .plots import ESTIMATE_STYLE, INPUT_LABELS, STATE_LABELS, TRUE_STYLE
@@ -362,13 +361,17 @@ def _lqr_figure(fig):
         r = np.array([0.0, 0.0, TURN])
         # The loop's rule (WPILib's desaturateInputVector): an input above the battery's 12 V is
         # scaled down with the other one, so the plot shows what the motors can do.
+        # The rule is loop.desaturate's, written out: its checks of every step's input cost a third of
+        # the run, and every input here is finite (K, A_d and B_d are the LQR's, checked once per design).
         x, u, asked = np.zeros((steps + 1, 3)), np.zeros((steps + 1, 2)), 0.0
+        K, A_d, B_d = lqr.K, lqr.A_d, lqr.B_d
         for k in range(steps + 1):
-            wanted = lqr.K @ (r - x[k])
-            asked = max(asked, float(np.abs(wanted).max()))
-            u[k] = desaturate(wanted, MAX_VOLTAGE)
+            wanted = K @ (r - x[k])
+            peak = max(map(abs, wanted.tolist()))
+            asked = max(asked, peak)
+            u[k] = wanted * (MAX_VOLTAGE / peak) if peak > MAX_VOLTAGE else wanted
             if k < steps:
-                x[k + 1] = lqr.A_d @ x[k] + lqr.B_d @ u[k]
+                x[k + 1] = A_d @ x[k] + B_d @ u[k]
         theta_line.set_data(t, x[:, 2])
         u_line.set_data(t, u[:, 0])
         fit_ylim(ax_theta, THETA_HOME, x[:, 2])

@@ -2,6 +2,7 @@
 
 import gc
 import io
+import math
 import re
 import weakref
 
@@ -87,8 +88,30 @@ def test_lqr_explorer_says_when_the_loop_scales_the_input():
     explorer.update(velocity_tolerance=1.0, theta_tolerance=0.001, dt=0.02)
     asked = float(re.search(r"asks (\d+\.\d) V, the loop scales it to 12 V", explorer.text).group(1))
     assert asked > 12.0
-    voltage = explorer.figure.axes[1].get_lines()[-1].get_ydata()
+    voltage = explorer.figure.axes[1].get_lines()[0].get_ydata()  # the run's (the last lines: the +-12 V marks)
     assert np.abs(voltage).max() == pytest.approx(12.0)  # the figure shows what the text says
+
+
+@pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
+def test_lqr_explorer_run_equals_the_checked_loop_rule_bit_for_bit():
+    # The explorer writes loop.desaturate's rule out (no checks per step): its figure's theta and voltage equal,
+    # to the last bit, a run that calls the checked desaturate, with and without saturation.
+    from diffswerve_lite.loop import desaturate
+    from diffswerve_lite.lqr import LQR
+    from diffswerve_lite.model import plant_model
+    explorer = interactive.lqr_explorer()
+    for tolerance, dt in ((1.0, 0.02), (0.1, 0.005), (20.0, 0.05)):
+        explorer.update(velocity_tolerance=tolerance, theta_tolerance=0.001, dt=dt)
+        lqr = LQR(plant_model(), (tolerance, tolerance, 0.001), (12.0, 12.0), dt)
+        steps = math.floor(3.0 / dt + 1e-9)
+        x, u = np.zeros((steps + 1, 3)), np.zeros((steps + 1, 2))
+        for k in range(steps + 1):
+            u[k] = desaturate(lqr.K @ (np.array([0.0, 0.0, interactive.TURN]) - x[k]), 12.0)
+            if k < steps:
+                x[k + 1] = lqr.A_d @ x[k] + lqr.B_d @ u[k]
+        theta, voltage = (ax.get_lines()[0].get_ydata() for ax in explorer.figure.axes)  # the first: the run's
+        assert np.array_equal(theta, x[:, 2]) and np.array_equal(voltage, u[:, 0])
+    assert "the loop scales it to 12 V" in explorer.text  # the last setting saturates
 
 
 @pytest.mark.slow  # makes an explorer: a matplotlib figure drawn and encoded
