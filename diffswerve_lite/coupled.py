@@ -324,13 +324,17 @@ class SampledFrictionPlant:
     def _checked(x, u):
         """x (3,) or (3, trials) and u (2,) or (2, trials), finite and at most MAX_MAGNITUDE; u
         shaped like x's columns (a (2,) u is shared by every trial)."""
-        if (type(x) is np.ndarray and type(u) is np.ndarray and x.dtype == np.float64 and u.dtype == np.float64
-                and x.ndim == 2 and x.shape[0] == 3 and x.shape[1] >= 1 and u.shape == (2, x.shape[1])):
-            # simulate's case, every step: float columns already. One test of both (False for NaN);
-            # anything it does not pass goes through the full checks below, for their messages.
-            with np.errstate(invalid="ignore"):
-                if max(np.abs(x).max(), np.abs(u).max()) <= _checks.MAX_MAGNITUDE:
+        if type(x) is np.ndarray and type(u) is np.ndarray and x.dtype == np.float64 and u.dtype == np.float64:
+            # simulate's cases, every step: float vectors (one trial) or columns already. One test of both
+            # (False for NaN); anything it does not pass goes through the full checks below, for their messages.
+            bound = _checks.MAX_MAGNITUDE
+            if x.shape == (3,) and u.shape == (2,):
+                if all(-bound <= v <= bound for v in x.tolist() + u.tolist()):
                     return x, u
+            elif x.ndim == 2 and x.shape[0] == 3 and x.shape[1] >= 1 and u.shape == (2, x.shape[1]):
+                with np.errstate(invalid="ignore"):
+                    if max(np.abs(x).max(), np.abs(u).max()) <= bound:
+                        return x, u
         x = _checks.batch(x, "x", 3)
         u = _checks.batch(u, "u", 2, _checks.columns_of(x))
         return x, np.broadcast_to(_checks.column_like(u, x), (2,) + x.shape[1:]).copy()

@@ -210,18 +210,21 @@ def test_batched_friction_equals_the_reference_along_notebook_10s_runs():
     reference = ds.profiled_turn(ds.ModuleConstants(), 0.02, math.pi / 2, hold=1.0)
     for ratio in (0.5, 3.0):
         plant = FrictionPlant(CoupledConstants.from_mode_ratio(ratio, ks=0.3))
-        run = ds.simulate(model, reference, ds.PAPER_DESIGN, true_plant=plant, trials=5)
         sampled = plant.sampled(0.02)
-        for k in range(len(run.t) - 1):
-            x, u = run.x[:, k].T, run.u[:, k].T
-            assert np.array_equal(sampled.friction(x, u), reference_friction(sampled, x, u))
-            assert np.array_equal(sampled.step(x, u), run.x[:, k + 1].T)
+        for trials in (5, 1):  # columns, and one trial stepped as vectors
+            run = ds.simulate(model, reference, ds.PAPER_DESIGN, true_plant=plant, trials=trials)
+            xs, us = (run.x, run.u) if trials > 1 else (run.x[None], run.u[None])
+            for k in range(len(run.t) - 1):
+                x, u = (xs[:, k].T, us[:, k].T) if trials > 1 else (xs[0, k], us[0, k])
+                assert np.array_equal(sampled.friction(x, u).reshape(2, -1), reference_friction(sampled, x, u))
+                assert np.array_equal(sampled.step(x, u), xs[:, k + 1].T if trials > 1 else xs[0, k + 1])
 
 
 def test_friction_step_still_refuses_bad_states_on_its_fast_path():
     sampled = FrictionPlant(CoupledConstants(ks=0.3)).sampled(0.02)
     x, u = np.zeros((3, 2)), np.zeros((2, 2))
     for bad_x, bad_u, name in ((np.full((3, 2), np.nan), u, "x"), (x, np.full((2, 2), np.inf), "u"),
-                               (np.full((3, 2), 1e200), u, "x")):
+                               (np.full((3, 2), 1e200), u, "x"), (np.full(3, np.nan), np.zeros(2), "x"),
+                               (np.zeros(3), np.array([0.0, -np.inf]), "u"), (np.zeros(3), np.zeros(3), "u")):
         with pytest.raises(ValueError, match=name):
             sampled.step(bad_x, bad_u)
