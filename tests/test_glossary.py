@@ -19,7 +19,9 @@ REQUIRED = ["Pseudoinverse", "Least squares", "DARE", "Jordan block", "Quadratic
             "Monte Carlo", "Saturation", "Natural motion", "Open and closed loop", "Nominal",
             "Resistance and torque constant", "R squared", "Central difference", "sinh", "Newton step",
             # issue 28's leftovers
-            "CAN status frame", "Gain margin"]
+            "CAN status frame", "Gain margin",
+            # the student walkthrough review
+            "Damping ratio", "Geometric mean", "Duty cycle", "Delay line", "4x decoding", "Filter form"]
 LINK = re.compile(r"\]\((?:\./)?" + re.escape(GLOSSARY) + r"#([^)\s]+)\)")
 
 
@@ -66,7 +68,9 @@ FORMS = {"Bryson rule": r"Bryson'?s?[\s-]+rule", "Van Loan method": r"Van[\s-]+L
          "RMSE": r"RMSE|RMS[\s-]+errors?|root[\s-]+mean[\s-]+square(?:[\s-]+errors?)?",
          "Saturation": r"saturat(?:ion|es|ed|ing|e)",
          "Open and closed loop": r"open[\s-]+(?:and[\s-]+closed[\s-]+)?loops?|closed[\s-]+loops?",
-         "Natural motion": r"natural[\s-]+motions?|eigenmodes?|eigen[\s-]+modes?"}
+         "Natural motion": r"natural[\s-]+motions?|eigenmodes?|eigen[\s-]+modes?",
+         "Damping ratio": r"damping[\s-]+ratios?|(?:lightly|heavily|critically)[\s-]+damped",
+         "4x decoding": r"4x[\s-]+decod(?:ing|ed)"}
 # Symbols, read in the maths and code too (case matters: r^2 in m r^2 is not R^2).
 SYMBOLS = {"dw": r"(?<![\w-])dw(?![\w-])", "R squared": r"R\^2|R²|R\^\{2\}|(?i:R[\s-]+squared)",
            "sinh": r"(?<![A-Za-z])sinh(?![A-Za-z])",
