@@ -86,9 +86,10 @@ CASES = {
                              [float(_kalman(0.05).predictor_gain[0, 0]), float(_kalman(0.05).K[2, 2]),
                               float(_kalman(0.01).K[0, 0]), float(_kalman(0.1).K[0, 0])]),
     ex.check_settling_time: (dict(velocity_tolerance=0.3, seed=1, seconds=20.0),
-                             [_settling(1), _settling(0), _settling(7)],
-                             # 4 x 1.32 s (a guess) is 5.28 s, what 3 of 200 seeds give: a right answer, accepted
-                             [_settling(1, (0.1, 0.1, 0.01)), math.inf, 1.32]),
+                             [_settling(1), _settling(1) + 0.009],
+                             # seed 1's run, to half a sample: another seed, 4 tau and tau ln 50 are wrong
+                             [_settling(1, (0.1, 0.1, 0.01)), math.inf, 1.32, _settling(3), 4 * 1.32,
+                              1.32 * math.log(50)]),
     ex.check_desaturated: (dict(wanted=(15.0, -5.0), max_voltage=10.0), [[10.0, -10 / 3], (10, -3.3333)],
                            [[10.0, -5.0], [12.0, -4.0], [15.0, -5.0], [-10.0, 10 / 3]]),
     ex.check_band_limit: (dict(angle_degrees=70.0, dt=0.01),
@@ -190,7 +191,7 @@ def test_wrong_methods_are_not_yet_and_never_show_the_answer(check):
 
 
 @pytest.mark.parametrize("check", [c for c in CASES if isinstance(answer_key(c, **CASES[c][0]), float)
-                                   and c is not ex.check_settling_time],  # it accepts the seeds' whole range
+                                   and c is not ex.check_settling_time],  # a whole number of samples
                          ids=lambda c: c.__name__)
 def test_rounded_too_far_is_close_not_wrong(check):
     parameters = CASES[check][0]
@@ -638,27 +639,32 @@ def test_the_notebooks_optimized_state_exercise_needs_the_current_angle():
         assert ex.check_optimized_state((math.degrees(right[0]), right[1]), **parameters).correct is True
 
 
-def test_settling_time_accepts_every_seeds_answer_and_nothing_beyond_the_spread():
-    """06.1: with 20 runs and a sample either side, the checker rejected 3 of 200 seeds' right answers and
-    accepted one sample beyond every seed's. 200 other noisy runs (another seed's stream): every distinct
-    settling time is right; one sample beyond the spread of the checker's own 200 runs is Not yet."""
+def test_settling_time_is_the_seeds_own_run_and_the_estimates_get_their_hint():
+    """06.1 (student review): the window was 200 seeds' spread, so 4 tau = 5.28 s, computed without a simulation,
+    was Correct. Now right is the asked seed's own run to half a sample; each estimate and another seed's run
+    gets its own hint; junk gets a clear message."""
     parameters = dict(velocity_tolerance=0.3, seed=1, seconds=20.0)
-    steps, design = 1000, ds.PAPER_DESIGN.replace(x_max=(0.3, 0.3, 0.01))
-    reference = np.tile([0.0, 0.0, math.pi / 2], (steps, 1))
-
-    def times(seed):
-        runs = ds.simulate(ds.plant_model(), reference, design, seed=seed, trials=200)
-        return np.array([ds.settling_time(runs.t, x[:, 2], math.pi / 2) for x in runs.x])
-
-    others = times(11)
-    assert len(set(others.round(6))) >= 8  # the seeds spread over many samples, not "a sample or two"
-    rejected = [value for value in sorted(set(others.tolist()))
-                if not ex.check_settling_time(value, **parameters).correct]
-    assert rejected == []
-    own = times(1)
-    for beyond in (own.min() - design.dt, own.max() + design.dt):
-        verdict = ex.check_settling_time(float(beyond), **parameters)
-        assert verdict.correct is False and verdict.message.startswith("Not yet: "), (beyond, verdict)
+    design = ds.PAPER_DESIGN.replace(x_max=(0.3, 0.3, 0.01))
+    tau = max(t for t in design.lqr(ds.plant_model()).time_constants if math.isfinite(t))
+    own, dt = _settling(1), design.dt
+    assert ex.check_settling_time(own, **parameters).correct is True
+    assert ex.check_settling_time(round(own, 2), **parameters).correct is True
+    for beyond in (own - dt, own + dt):  # one sample off: another run, not this one
+        assert ex.check_settling_time(beyond, **parameters).correct is False
+    hints = {4 * tau: "4 time constants is an estimate", round(4 * tau, 2): "1.8 % band",
+             tau * math.log(50): "times ln 50 is an estimate", round(tau * math.log(50), 2): "simulated value",
+             _settling(3): "another seed", math.inf: "the run ended before theta settled"}
+    for answer, words in hints.items():
+        message = ex.check_settling_time(answer, **parameters).message
+        assert message.startswith("Not yet: ") and words in message, (answer, message)
+    assert ex.check_settling_time(float("inf"), **parameters).message.startswith("Not yet: inf means")
+    for junk in ("5.1 s", [5.1], math.nan, True, 1j, object()):
+        verdict = ex.check_settling_time(junk, **parameters)
+        assert verdict.correct is False and verdict.message.startswith("Not yet: the answer is"), (junk, verdict)
+    # another seed asked: its own run is right, seed 1's is not (unless the two settle on the same sample)
+    other = dict(parameters, seed=3)
+    assert ex.check_settling_time(_settling(3), **other).correct is True
+    assert ex.check_settling_time(own, **other).correct is False
 
 
 def test_steer_voltage_names_each_wrong_step_and_refuses_junk():

@@ -21,12 +21,14 @@ from .feedback import (
     read_number,
 )
 
-# Noisy runs whose spread of settling times the checker accepts. Measured at notebook 06's parameters
-# (velocity_tolerance 0.3 rad/s, 20 s): 200 single runs, seeds 0-199, spread over 11 samples (0.20 s);
-# the 200 runs of one call span the same 11 samples. 20 runs spanned 6 of them, and with a sample either
-# side the window rejected 3 of those 200 seeds' answers.
+# One seeded run is deterministic, so the right answer is that seed's own run, to half a sample (a settling
+# time is a whole number of samples). Noisy runs of other seeds (the spread below) are only there to say
+# "another seed": at notebook 06's parameters (velocity_tolerance 0.3 rad/s, 20 s) 200 seeds settle over
+# 11 samples, 5.08-5.28 s, and seed 1 at 5.08 s; the estimates 4 tau = 5.28 s and tau ln 50 = 5.16 s lie
+# inside that spread but more than half a sample from seed 1's run, so they get their own hint.
 SETTLE_TRIALS = 200
-MAX_SETTLE_SECONDS = 60.0  # s: 3000 steps x 201 runs, 5-7 s on a busy 2-core machine; far beyond any time asked
+MAX_SETTLE_SECONDS = 60.0  # s: 3000 steps x 200 runs, 5-7 s on a busy 2-core machine; far beyond any time asked
+BAND = 0.02  # the 2 % band of ds.settling_time
 
 
 def _settling_time(velocity_tolerance: float = 0.3, seed: int = 1, seconds: float = 20.0):
@@ -42,14 +44,20 @@ def _settling_runs(velocity_tolerance, seed, seconds, trials):
     return simulate(plant_model(), np.tile([0.0, 0.0, math.pi / 2], (steps, 1)), design, seed=seed, trials=trials)
 
 
+def _slowest_time_constant(velocity_tolerance):
+    """s: the loop's slowest closed-loop time constant (the one the estimates use)."""
+    tau = PAPER_DESIGN.replace(x_max=(velocity_tolerance, velocity_tolerance, 0.01)).lqr(plant_model()).time_constants
+    return float(max(t for t in tau if math.isfinite(t)))
+
+
 @exercise(_settling_time)
 def check_settling_time(answer, expected, velocity_tolerance, seed, seconds):
     """2 % settling time in s of the paper's loop, velocity tolerances loosened, for a 90 degree step.
 
-    A random quantity: the noise's seed moves it. Right is any value from the fastest to the slowest
-    of ``SETTLE_TRIALS`` = 200 noisy runs of this loop (and the asked seed's own run), to half a
-    sample: nothing outside that measured spread, not even one sample. At notebook 06's parameters
-    200 seeds spread over 11 samples (0.20 s).
+    The run with noise seed ``seed`` is deterministic: right is that run's settling time, to half a
+    sample (it is a whole number of samples). The estimates 4 tau and tau ln 50 (tau the slowest
+    closed-loop time constant) get a hint that they are estimates; an answer within the spread of
+    ``SETTLE_TRIALS`` = 200 other seeds' runs gets one to simulate with the seed asked.
 
     Parameters
     ----------
@@ -58,7 +66,7 @@ def check_settling_time(answer, expected, velocity_tolerance, seed, seconds):
     velocity_tolerance : float
         The Bryson tolerance on both motor speeds, rad/s.
     seed : int
-        The noise's seed of the run.
+        The noise's seed of the run (the one the exercise asks the student to use).
     seconds : float
         The run's length, s.
 
@@ -67,24 +75,33 @@ def check_settling_time(answer, expected, velocity_tolerance, seed, seconds):
     Feedback
         The verdict; its ``str()`` is the message for the student.
     """
+    hint = (f"run ds.simulate with the changed x_max and seed={seed} for the whole time asked, then "
+            f"ds.settling_time on theta (column 3 of result.x) with the target pi/2.")
+    if isinstance(answer, (int, float, np.floating)) and not isinstance(answer, bool) and math.isinf(answer):
+        return Feedback(False, f"Not yet: inf means the run ended before theta settled. Hint: {hint}")
     value, refused = read_number(answer)
     if refused:
         return refused
-    runs = _settling_runs(velocity_tolerance, seed, seconds, SETTLE_TRIALS)
-    times = np.array([settling_time(runs.t, x[:, 2], math.pi / 2) for x in runs.x] + [expected])
-    dt = PAPER_DESIGN.dt
-    low, high = times.min() - dt / 2, times.max() + dt / 2  # the measured spread, to half a sample's rounding
-    if low <= value <= high:
-        samples = int(round((times.max() - times.min()) / dt)) + 1 if np.isfinite(times).all() else None
-        spread = f"over {samples} samples" if samples else "beyond the run's end for some seeds"
-        return Feedback(True, f"Correct. Other seeds move it: {SETTLE_TRIALS} noisy runs of this loop settle "
-                              f"{spread}, and any of them is right. Looser velocity tolerances let the motors "
-                              f"spin up.")
-    hint = ("run ds.simulate with the changed x_max for the whole time asked, then ds.settling_time on theta "
-            "(column 3 of result.x) with the target pi/2.")
-    if math.isinf(value):
-        return Feedback(False, f"Not yet: inf means the run ended before theta settled. Hint: {hint}")
-    return Feedback(False, f"Not yet: you gave {as_written(value, 2)} s. Hint: {hint}")
+    half = PAPER_DESIGN.dt / 2  # s: half a sample, a settling time's own rounding
+    if abs(value - expected) <= half * (1 + 1e-9):
+        return Feedback(True, f"Correct. That is seed {seed}'s run; other seeds move it by a few samples. "
+                              f"Looser velocity tolerances let the motors spin up.")
+    shown = as_written(value, 2)
+    tau = _slowest_time_constant(velocity_tolerance)
+    estimates = ((4 * tau, f"4 time constants is an estimate (and e^-4 is the {100 * math.exp(-4):.1f} % band, "
+                           f"not 2 %)"),
+                 (tau * math.log(1 / BAND), "the slowest time constant times ln 50 is an estimate"))
+    for estimate, why in estimates:
+        if abs(value - estimate) <= half:
+            return Feedback(False, f"Not yet: you gave {shown} s; {why}. The exercise asks for the simulated "
+                                   f"value. Hint: {hint}")
+    if value > 0:
+        runs = _settling_runs(velocity_tolerance, seed + 1, seconds, SETTLE_TRIALS)  # other seeds' streams
+        times = np.array([settling_time(runs.t, x[:, 2], math.pi / 2) for x in runs.x])
+        if times.min() - half <= value <= times.max() + half:
+            return Feedback(False, f"Not yet: you gave {shown} s, a settling time another seed gives; the "
+                                   f"exercise asks for the run with seed={seed}. Hint: {hint}")
+    return Feedback(False, f"Not yet: you gave {shown} s. Hint: {hint}")
 
 
 def _desaturated(wanted: tuple = (15.0, -5.0), max_voltage: float = 10.0):
