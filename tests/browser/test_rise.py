@@ -6,6 +6,8 @@ import json
 import math
 import pathlib
 import re
+import sys
+import sysconfig
 
 import nbformat
 import pytest
@@ -388,10 +390,11 @@ THEME_FONTS = {"white": "Source Sans Pro", "simple": "Lato"}
 
 def rise_own_defaults() -> dict:
     """RISE's own theme and transition, from its installed settings schema (what an instructor gets
-    without the clone's settings)."""
-    from jupyter_core.paths import jupyter_path
-    for folder in jupyter_path("labextensions"):
-        schema = pathlib.Path(folder) / "jupyterlab-rise" / "schemas" / "jupyterlab-rise" / "plugin.json"
+    without the clone's settings). pip installs the extension under the environment's data folder
+    (share/jupyter/labextensions), where JupyterLab finds it."""
+    for folder in dict.fromkeys((sysconfig.get_path("data"), sys.prefix)):
+        schema = (pathlib.Path(folder) / "share" / "jupyter" / "labextensions" / "jupyterlab-rise" / "schemas"
+                  / "jupyterlab-rise" / "plugin.json")
         if schema.is_file():
             properties = json.loads(schema.read_text(encoding="utf-8"))["properties"]
             return {key: properties[key]["default"] for key in ("theme", "transition")}
