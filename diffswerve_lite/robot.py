@@ -64,7 +64,7 @@ CLAIMS = (
     "  speeds within 10 rad/s, the input steady and below the limit) within 1.3 s, with no limit",
     "  cycle, and the wheel ends within 1.2 rad/s of its speed. Where steering is 3x heavier than",
     "  the model a lightly damped loop mode (1.6 Hz, damping ratio 0.2) overshoots: up to 30 %",
-    "  there. Not the 12 V limit: a reference planned on that module's own K_a overshoots as much.",
+    "  there. Not the 12 V limit: a reference planned on that module's own K_a overshoots more.",
     "- kv or ka 20 % off, or one motor's kv 20 % off: the turn settles within 1.0 s, the wheel",
     "  ends within 1 rad/s of its speed and theta within 0.01 rad of the target.",
     "- turn_ratio 20 % off: the input-error estimate cannot fix it (it is not an input error):",

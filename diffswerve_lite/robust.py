@@ -15,12 +15,15 @@ Why this set (``UncertaintySet`` defaults):
   (notebook 11 computes it). A model identified on one mode is off by up to that ratio on
   the other, so we ask for stability from 0.3 to 3 on each mode independently, a span of 10
   between them.
-- **K_v within 20 %.** SysId fits K_v to a few per cent on a clean quasistatic ramp; battery
-  sag, temperature and a model identified on the other mode's friction add more.
-- **K_s from 0 to 0.3 V.** Typical static friction of an FRC motor and gearbox (notebook 10);
-  it is not linear, so it is checked in simulation (``tests/test_robust.py``), not by eigenvalues.
-- **A measurement 0 to one loop period old.** A velocity from a CAN status frame is up to one
-  frame old when the loop reads it; at a 20 ms loop with 20 ms frames, anything from 0 to 20 ms.
+- **K_v within 20 %.** A margin we chose, not a measured spread (notebook 08): SysId fits K_v to a
+  few per cent on a clean quasistatic ramp. Battery sag is not a K_v error when the loop commands
+  volts (WPILib's ``setVoltage`` rescales the duty cycle); temperature we have not measured.
+- **K_s from 0 to 0.3 V.** A range we chose, not a measured one (a team's SysId fit gives its own,
+  notebook 11); it is not linear, so it is checked in simulation (``tests/test_robust.py``), not by
+  eigenvalues.
+- **A measurement 0 to one loop period old**, counted in periods: at a 20 ms loop with 20 ms CAN
+  status frames, anything from 0 to 20 ms. At a 5 ms loop one period is 5 ms, and a 20 ms old frame
+  is 4 periods old, outside the set: check such a delay in seconds (notebook 09).
 """
 
 from __future__ import annotations
