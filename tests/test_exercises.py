@@ -49,7 +49,7 @@ def _worst(design):
 
 def _longest_periods(dt):
     design = ds.IMPROVED_DESIGN.replace(dt=dt)
-    return round(ds.max_stable_delay(ds.plant_model(), design, max_delay=16 * dt) / dt)
+    return round(ds.max_stable_delay(ds.plant_model(), design, max_delay=24 * dt) / dt)
 
 
 # checker -> (the notebook's parameters, right answers worked out here, wrong methods).
@@ -125,9 +125,10 @@ CASES = {
                              [_worst(ds.IMPROVED_DESIGN.replace(x_max=(0.1, 0.1, 0.002)))],
                              [_worst(ds.IMPROVED_DESIGN.replace(meas_std=(0.3, 0.3, 0.01))),
                               _worst(ds.IMPROVED_DESIGN)]),
-    ex.check_stable_delay_periods: (dict(dt=0.01), [_longest_periods(0.01), float(_longest_periods(0.01))],
-                                    [_longest_periods(0.02), _longest_periods(0.01) * 0.01,
-                                     _longest_periods(0.01) + 1]),
+    # 4 ms: the 20 ms design's 80 ms is 20 periods, the redesigned one's 88 ms 22 (the guess is wrong here)
+    ex.check_stable_delay_periods: (dict(dt=0.004), [_longest_periods(0.004), float(_longest_periods(0.004))],
+                                    [_longest_periods(0.02), _longest_periods(0.004) * 0.004,
+                                     _longest_periods(0.004) + 1, 4 * 0.02 / 0.004]),
 }
 # Issue 28: the second step of each chained exercise (lessons' branch), from the formulas, not the checkers.
 _TAU, _RATE = KA / KV, TURN_RATIO * 10 / KV  # the motor's time constant; theta's ramp rate at 10 V

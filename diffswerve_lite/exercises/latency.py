@@ -39,17 +39,17 @@ def check_delay_radius(answer, expected, delay_steps):
                            wrong=[(one, "That is the radius one period late: this measurement is later.")])
 
 
-MAX_DELAY_PERIODS = 16  # the longest delay check_stable_delay_periods searches, loop periods
+MAX_DELAY_PERIODS = 24  # the longest delay check_stable_delay_periods searches, loop periods
 
 
 @functools.lru_cache(maxsize=8)
 def _longest_stable(design) -> float | None:
-    # Cached: a search over 16 delays takes about a second (Design is frozen, so hashable).
+    # Cached: a search over 24 delays takes about two seconds (Design is frozen, so hashable).
     from ..latency import max_stable_delay
     return max_stable_delay(plant_model(), design, max_delay=MAX_DELAY_PERIODS * design.dt)
 
 
-def _stable_delay_periods(dt: float = 0.01):
+def _stable_delay_periods(dt: float = 0.004):
     from ..design import IMPROVED_DESIGN  # the lead may retune it: the checker reads it when it checks
     design = IMPROVED_DESIGN.replace(dt=dt)
     longest = _longest_stable(design)
@@ -86,6 +86,11 @@ def check_stable_delay_periods(answer, expected, dt):
     if periods_20 != expected:
         wrong.append((periods_20, "That is the count at 20 ms: is what the loop tolerates a number of periods, or "
                                   "a time? Redesign at this dt and compute it."))
+    same_time = round(at_20_ms / dt) if at_20_ms is not None else math.nan
+    if same_time != expected:  # the guess "the same time", or the 20 ms design's delay counted in periods of dt
+        wrong.append((same_time, "That is the 20 ms design's tolerated delay counted in periods of dt: a good guess, "
+                                 "but the design redesigned at this dt tolerates its own delay. Redesign with "
+                                 "replace(dt=...) and compute it."))
     return number_feedback(answer, expected, "The shipped design tolerates about the same time, not the same count "
                                              "of periods: a faster loop must be checked for the delay in seconds "
                                              "(the robustness notebook's uncertainty set counts only up to one "
