@@ -113,8 +113,10 @@ CASES = {
                               [3 / KV, 3.3 / KV, 2.7 * KV]),
     ex.check_quasistatic_kv: (dict(team="another team"), [0.0195 * 2 * math.pi, 0.1225, 0.0195 * 2 * math.pi * 1.01],
                               [0.0195, 0.15, 0.023 * 2 * math.pi, 0.0195 * 2 * math.pi * 1.2]),
-    ex.check_sysid_mode: (dict(v_top=-5.0, v_bottom=-5.0), ["common", " Common "],
-                          ["differential", "both", "neither"]),
+    ex.check_sysid_mode: (dict(v_top=-5.0, v_bottom=-5.0), ["common", " Common ", "common mode", "The common mode.",
+                                                             "Common-mode"],
+                          ["differential", "both", "neither", "differential mode", "the differential mode", "mode",
+                           "common differential"]),
     # lessons-a (issue 28): exercises a step beyond the cell above, in notebooks 07, 08 and 09
     ex.check_held_band_ratio: (dict(angle_degrees=90.0, wheel_fraction=0.5, dt=0.01),
                                [_band(0.01, 0.5, held=True) / _band(0.01, 0.0)],
@@ -683,3 +685,18 @@ def test_steer_voltage_names_each_wrong_step_and_refuses_junk():
     # a rate whose right answer is beyond 12 V itself is judged, not refused by the battery's limit
     fast = dict(parameters, steer_rate_degrees=2000.0)
     assert ex.check_steer_voltage(0.15 + 0.0195 * 28 * math.radians(2000.0), **fast).correct is True
+
+
+def test_a_mode_is_named_in_any_case_with_or_without_an_article_and_the_word_mode():
+    """11.2 and 12.2 (student review): "differential mode", "the differential mode" and "Differential" were
+    Not yet where the right answer is the differential mode."""
+    for parameters, right, wrong in ((dict(v_top=6.0, v_bottom=-6.0), "differential", "common"),
+                                     (dict(v_top=-5.0, v_bottom=-5.0), "common", "differential")):
+        for form in ("{}", "{} mode", "the {} mode", "The {} Mode", "{}-mode", "a {} mode.", " {} "):
+            verdict = ex.check_sysid_mode(form.format(right.capitalize()), **parameters)
+            assert verdict.correct is True, (form, verdict)
+            verdict = ex.check_sysid_mode(form.format(wrong), **parameters)
+            assert verdict.correct is False and verdict.message.startswith("Not yet: split"), (form, verdict)
+        for junk in ("the mode", "mode", f"{right} or {wrong}", f"not {right}", f"{right}al", "", 3):
+            verdict = ex.check_sysid_mode(junk, **parameters)
+            assert verdict.correct is False and "one of two words" in verdict.message, (junk, verdict)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 from .feedback import Feedback, ParameterError, as_written, exercise, number_feedback, read_number
 
@@ -48,6 +49,35 @@ def check_quasistatic_kv(answer, expected, team):
                            slips=((1 / (2 * math.pi), "V/(rad/s), but the log is in rotations"),))
 
 
+MODES = ("common", "differential")
+
+
+def mode_named(answer: object) -> str | None:
+    """The mode an answer names, "common" or "differential", or None if it names neither (or both).
+
+    Case, an article and the word "mode" do not matter: "Differential", "the differential mode" and
+    "common-mode" each name one mode.
+
+    Parameters
+    ----------
+    answer : object
+        The student's answer.
+
+    Returns
+    -------
+    str or None
+        The mode named, or None.
+    """
+    if not isinstance(answer, str):
+        return None
+    words = re.sub(r"[-_]", " ", answer.lower()).strip(" \t\n.!,;:'\"").split()
+    if words and words[0] in ("the", "a"):
+        words = words[1:]
+    if words and words[-1] in ("mode", "mode's"):
+        words = words[:-1]
+    return words[0] if len(words) == 1 and words[0] in MODES else None
+
+
 def _sysid_mode(v_top: float = -5.0, v_bottom: float = -5.0):
     if v_top == 0 or v_bottom == 0:  # not the product: 1e-200 * 1e-200 is 0 too
         raise ParameterError("with one motor at 0 V both modes move: such a test identifies neither")
@@ -72,10 +102,11 @@ def check_sysid_mode(answer, expected, v_top, v_bottom):
     Feedback
         The verdict; its ``str()`` is the message for the student.
     """
-    if not isinstance(answer, str) or answer.strip().lower() not in ("common", "differential"):
+    mode = mode_named(answer)
+    if mode is None:
         return Feedback(False, f"Not yet: the answer is one of two words, \"common\" or \"differential\"; you gave "
                                f"{answer!r}.")
-    if answer.strip().lower() == expected:
+    if mode == expected:
         return Feedback(True, f"Correct. V_top = {v_top:g} V and V_bottom = {v_bottom:g} V: split into (V_t + V_b)/2 "
                               "and (V_t - V_b)/2, only one mode gets a voltage, so only it moves and the fit gives "
                               "its K_a.")
