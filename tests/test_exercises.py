@@ -160,8 +160,23 @@ CASES.update({
                              [0.0195 * 28 * math.pi / 2, 0.0195 * 28 * math.pi / 2 - 0.15, 0.15 + 0.0195 * 28 * 90,
                               0.15 + 0.0195 * math.pi / 2 / 28, 0.15 + 0.0195 * math.pi / 2,
                               0.15 + 0.0195 * 14 * math.pi / 2, 28 * math.pi / 2, 20.0, 2.0, 0.15]),
+    # 12.2: two questions, two words: the mode the +6 V / -6 V test identifies, and the mode that moves the robot
+    ex.check_sysid_and_drive_modes: (dict(v_top=6.0, v_bottom=-6.0),
+                                     [("differential", "differential"), ["Differential mode", "the differential"],
+                                      "differential, differential"],
+                                     [("common", "differential"), ("differential", "common"), ("common", "common"),
+                                      "differential", ("differential",), ("differential", "both")]),
 })
 IDS = [check.__name__ for check in CASES]
+
+
+def words(expected) -> list[str] | None:
+    """The words of an answer that is a word (11.2's mode) or a tuple of words (12.2's two modes), else None."""
+    if isinstance(expected, str):
+        return [expected]
+    if isinstance(expected, tuple) and expected and all(isinstance(word, str) for word in expected):
+        return list(expected)
+    return None
 
 
 def test_every_checker_has_cases():
@@ -185,8 +200,9 @@ def test_wrong_methods_are_not_yet_and_never_show_the_answer(check):
     for answer in wrong:
         verdict = check(answer, **parameters)
         assert verdict.correct is False and verdict.message.startswith("Not yet: "), (answer, verdict.message)
-        if isinstance(expected, str):  # a word: the message may name both choices, never which is right
-            assert f"is {expected}" not in verdict.message.lower(), (answer, verdict.message)
+        if words(expected):  # words: the message may name both choices, never which is right
+            for word in words(expected):
+                assert f"is {word}" not in verdict.message.lower(), (answer, verdict.message)
         elif expected is not None:
             leaked = printed_matches(verdict.message, expected)
             assert not leaked, f"{answer!r}: {verdict.message!r} shows the expected value ({leaked})"
@@ -332,7 +348,7 @@ def test_no_answer_is_printed_before_its_exercise(notebook, name, parameters, pr
     if expected is None:  # a range of right answers: the checker judges a design, not a number
         assert name == "check_faster_theta"
         return
-    if isinstance(expected, str):
+    if words(expected):
         return  # one of two named modes: both names are printed everywhere; the question asks for a reason
     if np.ndim(expected) == 0 and float(expected).is_integer() and abs(expected) <= 10:
         return  # a small whole number (a rank) is printed everywhere; the question asks for a prediction
@@ -362,7 +378,7 @@ def test_no_printed_number_passes_its_checker(notebook, name, parameters, printe
     # exercise, tried as the answer. For 04.2's range, the tolerances its table prints.
     check = getattr(ex, name)
     expected = answer_key(check, **parameters)
-    if isinstance(expected, str):
+    if words(expected):
         return  # one of two named modes, both printed everywhere: the question asks for a reason
     if name == "check_faster_theta":
         tries = [(v, v, 0.01) for v in (0.1, 0.3, 1.0, 3.0, 10.0)]
@@ -536,8 +552,9 @@ def test_a_correct_verdict_never_shows_the_expected_value(check):
     for answer in answers:
         verdict = check(answer, **parameters)
         assert verdict.correct is True, (answer, verdict.message)
-        if isinstance(expected, str):
-            assert expected not in verdict.message.lower(), verdict.message
+        if words(expected):
+            for word in words(expected):
+                assert word not in verdict.message.lower(), verdict.message
         elif expected is not None:
             for value in {abs(float(v)) for v in np.ravel(expected)} - {0.0, 1.0}:
                 assert not shown_in(verdict.message, value), (value, verdict.message)
@@ -700,3 +717,29 @@ def test_a_mode_is_named_in_any_case_with_or_without_an_article_and_the_word_mod
         for junk in ("the mode", "mode", f"{right} or {wrong}", f"not {right}", f"{right}al", "", 3):
             verdict = ex.check_sysid_mode(junk, **parameters)
             assert verdict.correct is False and "one of two words" in verdict.message, (junk, verdict)
+
+
+def test_both_questions_of_12_2_are_checked_and_the_wrong_part_is_named():
+    """12.2 (student review) asks which mode the +6 V / -6 V test identifies and which mode moves the robot; the
+    checker checked only the first. Now each part is checked, and a wrong one is named without its value."""
+    parameters = dict(v_top=6.0, v_bottom=-6.0)
+    assert ex.check_sysid_and_drive_modes(("differential", "differential"), **parameters).correct is True
+    first = ex.check_sysid_and_drive_modes(("common", "differential"), **parameters).message
+    assert first.startswith("Not yet: the second part") and "the first part (the mode this test identifies) is not" \
+        in first, first
+    second = ex.check_sysid_and_drive_modes(("differential", "common"), **parameters).message
+    assert second.startswith("Not yet: the first part") and "the second part (the mode that moves the robot) is not" \
+        in second, second
+    assert "neither part" in ex.check_sysid_and_drive_modes(("common", "common"), **parameters).message
+    one = ex.check_sysid_and_drive_modes("differential", **parameters).message
+    assert one.startswith("Not yet: the exercise asks two questions") and "answers one of them" in one, one
+    for message in (first, second, one):
+        assert "is differential" not in message.lower() and "is the differential" not in message.lower(), message
+    # a common-mode test: the two answers differ, so the parts the other way round are named as such
+    common = dict(v_top=5.0, v_bottom=5.0)
+    assert ex.check_sysid_and_drive_modes(("common", "differential"), **common).correct is True
+    swapped = ex.check_sysid_and_drive_modes(("differential", "common"), **common).message
+    assert "other way round" in swapped, swapped
+    # the notebook asks both questions and passes both to the checker
+    found = [p for notebook, name, p, _ in EXERCISES if name == "check_sysid_and_drive_modes"]
+    assert found == [parameters], found

@@ -15,13 +15,13 @@ the tests read them.
 
 The modules, by notebook: ``start_here`` (00), ``model`` (01), ``validation`` (02),
 ``responses`` (03), ``lqr`` (04), ``kalman`` (05), ``closed_loop`` (06), ``limits`` (07),
-``robustness`` (08), ``latency`` (09), ``coupled`` (10), ``sysid`` (11; 12 reuses it) and
+``robustness`` (08), ``latency`` (09), ``coupled`` (10), ``sysid`` (11) and
 ``end_to_end`` (12). Every checker is also here, as ``diffswerve_lite.exercises.check_...``.
 """
 
 from .closed_loop import check_desaturated, check_desaturated_turn_voltage, check_settling_time
 from .coupled import check_coupling_term, check_friction_speed, check_speed_without_ks_feedforward
-from .end_to_end import check_steer_voltage
+from .end_to_end import check_steer_voltage, check_sysid_and_drive_modes
 from .feedback import Feedback
 from .kalman import check_better_upgrade, check_continuous_std, check_per_sample_std, check_velocity_gain
 from .latency import check_delay_radius, check_stable_delay_periods
@@ -46,5 +46,5 @@ __all__ = [
     "check_better_upgrade", "check_continuous_std", "check_desaturated_turn_voltage", "check_hold_while_turning",
     "check_samples_to_band", "check_speed_without_ks_feedforward", "check_steady_turn_rate", "check_theta_after_step",
     "check_turn_voltages", "check_held_band_ratio", "check_robust_choice", "check_stable_delay_periods",
-    "check_steer_voltage",
+    "check_steer_voltage", "check_sysid_and_drive_modes",
 ]

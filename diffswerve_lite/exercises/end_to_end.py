@@ -1,10 +1,12 @@
-"""The "Try it" checkers of notebook 12: your module, end to end (12.2 reuses ``sysid.check_sysid_mode``)."""
+"""The "Try it" checkers of notebook 12: your module, end to end (12.2 reads each mode as 11.2 does)."""
 
 from __future__ import annotations
 
 import math
+import re
 
-from .feedback import Feedback, exercise, number_feedback, read_number
+from .feedback import Feedback, _short, exercise, number_feedback, read_number
+from .sysid import _sysid_mode, mode_named
 
 BATTERY = 12.0  # V: no steady answer can ask for more
 
@@ -68,3 +70,72 @@ def check_steer_voltage(answer, expected, steer_rate_degrees, ks, kv, gear_ratio
                            "first each motor's speed from the module's rate (the gearing, in radians), then the "
                            "volts that hold that speed, friction included.",
                            unit=" V", rel=2e-3, wrong=wrong)
+
+
+# 12.2 asks two questions: the mode a SysId test identifies, and the mode that moves the robot ---------------
+
+DRIVE_MODE = "differential"  # (v_t - v_b)/2 spins the wheel; (v_t + v_b)/2 only steers the module
+PARTS = ("the first part (the mode this test identifies)", "the second part (the mode that moves the robot)")
+TWO_WORDS = ('two words, ("common" or "differential", "common" or "differential"): the mode this test identifies, '
+             'then the mode that moves the robot on the floor')
+HINTS = ("split the two voltages into (V_t + V_b)/2 and (V_t - V_b)/2; the mode whose voltage is not zero is the one "
+         "the test moves, and so the one it identifies.",
+         "which mode spins the wheel (section 1), and which one only steers the module (the exercise above)?")
+
+
+def _sysid_and_drive_modes(v_top: float = 6.0, v_bottom: float = -6.0):
+    return _sysid_mode(v_top=v_top, v_bottom=v_bottom), DRIVE_MODE
+
+
+def _two_parts(answer: object) -> list | None:
+    """The answer's two parts: a list or tuple of two, or one string with the two split by a comma or "and"."""
+    if isinstance(answer, str):
+        parts = [part for part in re.split(r",|;|/|\band\b|\bthen\b", answer) if part.strip()]
+        return parts if len(parts) == 2 else None
+    if isinstance(answer, (list, tuple)) and len(answer) == 2:
+        return list(answer)
+    return None
+
+
+@exercise(_sysid_and_drive_modes)
+def check_sysid_and_drive_modes(answer, expected, v_top, v_bottom):
+    """Which mode a SysId test with these two motor voltages identifies, and which mode moves the robot (12.2).
+
+    Parameters
+    ----------
+    answer : tuple of str or None
+        The student's answer: (the mode the test identifies, the mode that moves the robot on the floor), each
+        "common" or "differential" (None: not answered yet).
+    v_top : float
+        The top motor's voltage, V.
+    v_bottom : float
+        The bottom motor's voltage, V.
+
+    Returns
+    -------
+    Feedback
+        The verdict; its ``str()`` is the message for the student.
+    """
+    parts = _two_parts(answer)
+    if parts is None:
+        one = " That answers one of them." if mode_named(answer) else ""
+        return Feedback(False, f"Not yet: the exercise asks two questions, so the answer is {TWO_WORDS}; you gave "
+                               f"{_short(answer)}.{one}")
+    modes = [mode_named(part) for part in parts]
+    for part, mode, where in zip(parts, modes, PARTS):
+        if mode is None:
+            return Feedback(False, f"Not yet: {where} is one of two words, \"common\" or \"differential\"; you gave "
+                                   f"{_short(part)}.")
+    right = [mode == want for mode, want in zip(modes, expected)]
+    if all(right):
+        return Feedback(True, f"Correct. V_top = {v_top:g} V and V_bottom = {v_bottom:g} V: split into (V_t + V_b)/2 "
+                              "and (V_t - V_b)/2, only one mode gets a voltage, so only it moves and the fit gives its "
+                              "K_a. On the floor the wheel's speed, (v_t - v_b)/2, drives the robot; (v_t + v_b)/2 "
+                              "only steers the module.")
+    if expected[0] != expected[1] and modes == [expected[1], expected[0]]:
+        return Feedback(False, f"Not yet: the two parts are the other way round: the answer is {TWO_WORDS}.")
+    if not any(right):
+        return Feedback(False, f"Not yet: neither part is right. Hint: {HINTS[0]} Then {HINTS[1]}")
+    wrong = right.index(False)
+    return Feedback(False, f"Not yet: {PARTS[1 - wrong]} is right; {PARTS[wrong]} is not. Hint: {HINTS[wrong]}")
+

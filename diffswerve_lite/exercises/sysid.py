@@ -1,4 +1,4 @@
-"""The "Try it" checkers of notebook 11: where the constants come from (notebook 12 reuses ``check_sysid_mode``)."""
+"""The "Try it" checkers of notebook 11: where the constants come from (12.2 reads each mode with ``mode_named``)."""
 
 from __future__ import annotations
 
