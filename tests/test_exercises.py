@@ -119,7 +119,7 @@ CASES = {
                            "common differential"]),
     # lessons-a (issue 28): exercises a step beyond the cell above, in notebooks 07, 08 and 09
     ex.check_held_band_ratio: (dict(angle_degrees=90.0, wheel_fraction=0.5, dt=0.01),
-                               [_band(0.01, 0.5, held=True) / _band(0.01, 0.0)],
+                               [_band(0.01, 0.5, held=True) / _band(0.01, 0.0), 1.7, 1.69],
                                [2.0, math.sqrt(2.0), _band(0.01, 0.5) / _band(0.01, 0.0),
                                 _band(0.01, 0.0) / _band(0.01, 0.5, held=True),
                                 _band(0.02, 0.5, held=True) / _band(0.02, 0.0)]),
@@ -208,6 +208,9 @@ def test_wrong_methods_are_not_yet_and_never_show_the_answer(check):
             assert not leaked, f"{answer!r}: {verdict.message!r} shows the expected value ({leaked})"
 
 
+TWO_DIGITS = (ex.check_held_band_ratio,)  # a ratio of whole numbers of samples: 2 significant digits are right
+
+
 @pytest.mark.parametrize("check", [c for c in CASES if isinstance(answer_key(c, **CASES[c][0]), float)
                                    and c is not ex.check_settling_time],  # a whole number of samples
                          ids=lambda c: c.__name__)
@@ -215,7 +218,9 @@ def test_rounded_too_far_is_close_not_wrong(check):
     parameters = CASES[check][0]
     expected = answer_key(check, **parameters)
     rounded = float(f"{expected:.2g}")
-    if math.isclose(rounded, expected, rel_tol=3e-3):
+    if check in TWO_DIGITS:  # its two digits are right; 0.2 % off is the right idea, not quite all the digits
+        rounded = expected * (1 + 2e-3)
+    elif math.isclose(rounded, expected, rel_tol=3e-3):
         rounded = float(f"{expected:.3g}") * (1 + 2e-3)  # a right idea, not quite all the digits
     verdict = check(rounded, **parameters)
     assert verdict.correct is False and verdict.message.startswith("Close: "), (rounded, verdict.message)
@@ -743,3 +748,34 @@ def test_both_questions_of_12_2_are_checked_and_the_wrong_part_is_named():
     # the notebook asks both questions and passes both to the checker
     found = [p for notebook, name, p, _ in EXERCISES if name == "check_sysid_and_drive_modes"]
     assert found == [parameters], found
+
+
+def test_held_band_ratio_to_two_significant_digits_is_right_and_no_wrong_method_is():
+    """07.4 (student review): 1.7 was "Close: rounded too far". The ratio is of two whole numbers of 10 ms
+    samples, so one sample more or less on either moves it in its second digit: two digits are right, as long
+    as no wrong method rounds to them too, and a wrong method rounded to two digits still gets its hint."""
+    from diffswerve_lite.exercises.feedback import number_feedback
+    parameters = dict(angle_degrees=90.0, wheel_fraction=0.5, dt=0.01)
+    held, rest = _band(0.01, 0.5, held=True), _band(0.01, 0.0)
+    ratio = held / rest
+    for answer in (ratio, float(f"{ratio:.2g}"), float(f"{ratio:.3g}"), round(ratio, 4)):
+        assert ex.check_held_band_ratio(answer, **parameters).correct is True, answer
+    samples = round(held / 0.01), round(rest / 0.01)
+    for held_samples, rest_samples in ((samples[0] - 1, samples[1]), (samples[0] + 1, samples[1]),
+                                       (samples[0], samples[1] - 1), (samples[0], samples[1] + 1)):
+        off = held_samples / rest_samples  # one sample more or less: another computation
+        for answer in (off, float(f"{off:.2g}")):
+            assert ex.check_held_band_ratio(answer, **parameters).correct is False, (held_samples, rest_samples)
+    constants = ds.ModuleConstants()
+    exact = (ds.time_optimal_turn(constants, 0.01, math.pi / 2, wheel_speed=0.5 * constants.free_speed(),
+                                  hold_wheel_speed=True).time / ds.time_optimal_turn(constants, 0.01, math.pi / 2).time)
+    for wrong, words in ((exact, "exact limits"), (math.sqrt(2.0), "acceleration alone"), (2.0, "ratio of the volts"),
+                         (1 / ratio, "upside down")):
+        for answer in (wrong, float(f"{wrong:.2g}")):
+            message = ex.check_held_band_ratio(answer, **parameters).message
+            assert message.startswith("Not yet: ") and words in message, (answer, message)
+    assert ex.check_held_band_ratio(float(f"{ratio:.1g}"), **parameters).correct is False  # 2: the volts' ratio
+    # two digits that a wrong method rounds to as well are no verdict on the method: Close, not Correct
+    verdict = number_feedback(1.7, 1.6923, "why", "hint", min_digits=2, wrong=[(1.71, "a wrong method")])
+    assert verdict.message.startswith("Close: "), verdict
+    assert number_feedback(1.7, 1.6923, "why", "hint").message.startswith("Close: ")  # elsewhere: 3 digits

@@ -298,7 +298,7 @@ def as_written(value: float, digits: int) -> str:
 
 def number_feedback(answer: object, expected: float, why: str, hint: str, *, unit: str = "", rel: float = 1e-3,
                     abs_tol: float = 0.0, digits: int = 4, slips: Sequence[tuple[float, str]] = (),
-                    wrong: Sequence[tuple[float, str]] = ()) -> Feedback:
+                    wrong: Sequence[tuple[float, str]] = (), min_digits: int = MIN_DIGITS) -> Feedback:
     """The verdict on an answer that is one number.
 
     Parameters
@@ -323,6 +323,10 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
         Unit slips: (factor from the asked unit to the slipped one, the slipped unit's name).
     wrong : sequence of (float, str)
         Known wrong methods: (the value they give, the hint for it).
+    min_digits : int
+        The fewest significant digits of a right rounding, where the quantity itself is no more precise
+        than that (a ratio of whole numbers of samples); a rounding that a wrong method rounds to as
+        well stays "Close".
 
     Returns
     -------
@@ -334,6 +338,9 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
         return refused
     if math.isclose(value, expected, rel_tol=rel, abs_tol=abs_tol) or rounds_to(value, expected):
         return Feedback(True, f"Correct. {why}")  # never the value: a stored verdict is on every slide
+    if (min_digits < MIN_DIGITS and rounds_to(value, expected, min_digits)
+            and not any(rounds_to(value, wrong_value, min_digits) for wrong_value, _ in wrong)):
+        return Feedback(True, f"Correct. {why}")
     shown = as_written(value, digits)
     if _rounded_too_far(value, expected, rel, abs_tol):
         return Feedback(False, f"Close: {shown}{unit} is the right idea, rounded too far. Give at "
@@ -343,7 +350,8 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
             return Feedback(False, f"Not yet: that looks like the answer in {slipped}; the question asks "
                                    f"for{unit or ' the unit it names'}. Convert it.")
     for wrong_value, wrong_hint in wrong:
-        if math.isclose(value, wrong_value, rel_tol=3 * rel, abs_tol=abs_tol):
+        if (math.isclose(value, wrong_value, rel_tol=3 * rel, abs_tol=abs_tol)
+                or (min_digits < MIN_DIGITS and rounds_to(value, wrong_value, min_digits))):
             return Feedback(False, f"Not yet: you gave {shown}{unit}. {wrong_hint}")
     if expected and math.isclose(value, -expected, rel_tol=3 * rel, abs_tol=abs_tol):
         return Feedback(False, f"Not yet: check the sign. Hint: {hint}")

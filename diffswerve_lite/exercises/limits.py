@@ -148,7 +148,9 @@ def check_held_band_ratio(answer, expected, angle_degrees, wheel_fraction, dt):
     """How many times longer the wheel-held band limit is than the band limit at rest (07.4).
 
     A chain of two computations: the wheel's motor speed from its share of free speed, then the
-    two band limits of the sampled model.
+    two band limits of the sampled model. Two significant digits are right (unless a wrong method
+    rounds to them too): each band limit is a whole number of samples, so one sample more or less
+    on either moves the ratio in its second digit.
 
     Parameters
     ----------
@@ -178,7 +180,7 @@ def check_held_band_ratio(answer, expected, angle_degrees, wheel_fraction, dt):
                                              "braking, both with what is left.",
                            "compute the wheel's motor speed first (the share times 12 / kv), then the two band limits "
                            "of the sampled model: one with the wheel held at that speed, one at rest.",
-                           abs_tol=1e-9,
+                           abs_tol=1e-9, min_digits=2,
                            wrong=[(12.0 / headroom, "That is the ratio of the volts, a prediction: the question asks "
                                                     "for the computed band limits."),
                                   (math.sqrt(12.0 / headroom), "That is a prediction from the acceleration alone "
