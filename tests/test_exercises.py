@@ -779,3 +779,27 @@ def test_held_band_ratio_to_two_significant_digits_is_right_and_no_wrong_method_
     verdict = number_feedback(1.7, 1.6923, "why", "hint", min_digits=2, wrong=[(1.71, "a wrong method")])
     assert verdict.message.startswith("Close: "), verdict
     assert number_feedback(1.7, 1.6923, "why", "hint").message.startswith("Close: ")  # elsewhere: 3 digits
+
+
+def test_a_zero_parameter_is_a_parameter_message_naming_it_never_a_division_by_zero():
+    """Student review: check_steer_voltage(gear_ratio=0) said "Not yet: that cannot be checked (float division by
+    zero)", blaming the answer; kv=0 and dt=0 elsewhere said "ZeroDivisionError: float division by zero"."""
+    import inspect
+    for checker in checkers():
+        answers = [1.0, *CASES[checker][1][:1]]
+        for name, parameter in inspect.signature(checker).parameters.items():
+            if name == "answer" or parameter.annotation != "float":
+                continue
+            for answer in answers:
+                message = checker(answer, **{name: 0.0}).message
+                assert "division by zero" not in message and "ZeroDivision" not in message, (checker.__name__, name,
+                                                                                              message)
+                assert not message.startswith("Not yet: that cannot be checked"), (checker.__name__, name, message)
+                if message.startswith("That cannot be checked"):
+                    assert name in message, (checker.__name__, name, message)
+    for answer in (1.0, 0.15, 0.0):
+        verdict = ex.check_steer_voltage(answer, gear_ratio=0.0)
+        assert verdict.correct is False and verdict.message.startswith("That cannot be checked: gear_ratio must not "
+                                                                       "be 0"), verdict
+    assert "v_bottom must not be 0 V" in ex.check_sysid_mode("common", v_top=5.0, v_bottom=0.0).message
+

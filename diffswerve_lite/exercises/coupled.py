@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from .feedback import RAD_PER_S, exercise, number_feedback
+from .feedback import RAD_PER_S, exercise, number_feedback, positive
 
 
 def _coupling_term(ka_common: float = 0.0005, ka_differential: float = 0.002):
@@ -34,6 +34,7 @@ def check_coupling_term(answer, expected, ka_common, ka_differential):
 
 
 def _friction_speed(voltage: float = 3.0, ks: float = 0.3, kv: float = 0.023):
+    positive(kv=kv)
     return (voltage - ks) / kv
 
 
@@ -69,6 +70,7 @@ def check_friction_speed(answer, expected, voltage, ks, kv):
 # Issue 28: an exercise that chains two computations (the second part of 10.2) ---------------
 
 def _speed_without_ks_feedforward(target: float = 100.0, ks: float = 0.3, kv: float = 0.023):
+    positive(kv=kv)
     voltage = kv * target  # the feedforward of the paper's model: no K_s
     return max(voltage - ks, 0.0) / kv  # where friction lets the motor settle under it
 

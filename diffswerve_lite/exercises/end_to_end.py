@@ -5,13 +5,15 @@ from __future__ import annotations
 import math
 import re
 
-from .feedback import Feedback, _short, exercise, number_feedback, read_number
+from .feedback import Feedback, _short, exercise, nonzero, number_feedback, positive, read_number
 from .sysid import _sysid_mode, mode_named
 
 BATTERY = 12.0  # V: no steady answer can ask for more
 
 
 def _steer_voltage(steer_rate_degrees: float = 90.0, ks: float = 0.15, kv: float = 0.0195, gear_ratio: float = 28.0):
+    positive(kv=kv)
+    nonzero("the motors would not turn at all to steer the module", gear_ratio=gear_ratio)
     motor_speed = math.radians(steer_rate_degrees) * gear_ratio  # motor rad/s: theta' = turn_ratio * v (eq. 24)
     return math.copysign(ks, motor_speed) + kv * motor_speed     # V: a steady speed needs ks + kv v, no ka term
 

@@ -122,6 +122,44 @@ class ParameterError(ValueError):
     """An exercise's parameters (the notebook's, not the student's answer) that cannot be checked."""
 
 
+def positive(**parameters: float) -> None:
+    """ParameterError naming the first of ``parameters`` that is not positive (a K_v, K_a or dt of 0).
+
+    Parameters
+    ----------
+    **parameters : float
+        The exercise's parameters, by name.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter and its value.
+    """
+    for name, value in parameters.items():
+        if not value > 0:
+            raise ParameterError(f"{name} must be positive, got {value!r}")
+
+
+def nonzero(why: str, **parameters: float) -> None:
+    """ParameterError naming the first of ``parameters`` that is 0, and ``why`` it cannot be.
+
+    Parameters
+    ----------
+    why : str
+        What a 0 would mean ("the module never turns").
+    **parameters : float
+        The exercise's parameters, by name.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter.
+    """
+    for name, value in parameters.items():
+        if value == 0:
+            raise ParameterError(f"{name} must not be 0 ({why})")
+
+
 def _short(value) -> str:
     """A parameter's value for a message: a huge integer is not spelled out."""
     if isinstance(value, int) and abs(value) >= 10**30:

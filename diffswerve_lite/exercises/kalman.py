@@ -6,10 +6,11 @@ import math
 
 from ..kalman import KalmanFilter
 from ..model import plant_model
-from .feedback import Feedback, ParameterError, exercise, number_feedback
+from .feedback import Feedback, ParameterError, exercise, number_feedback, positive
 
 
 def _per_sample_std(meas_std: float = 0.02, dt: float = 0.005):
+    positive(dt=dt)
     return meas_std / math.sqrt(dt)
 
 

@@ -10,7 +10,7 @@ from .. import _checks
 from ..model import ModuleConstants
 from ..printing import fmt
 from ..turning import continuous_turn_limit, optimize_module_state, time_optimal_turn
-from .feedback import SECONDS, VOLTS, Feedback, exercise, number_feedback
+from .feedback import SECONDS, VOLTS, Feedback, exercise, nonzero, number_feedback
 
 
 def _band_limit(angle_degrees: float = 70.0, dt: float = 0.01):
@@ -137,6 +137,7 @@ def check_optimized_state(answer, expected, goal_degrees, speed, current_degrees
 
 
 def _held_band_ratio(angle_degrees: float = 90.0, wheel_fraction: float = 0.5, dt: float = 0.01):
+    nonzero("no turn: both band limits are 0 s, and their ratio is none", angle_degrees=angle_degrees)
     constants = ModuleConstants()
     angle, w = math.radians(angle_degrees), wheel_fraction * constants.free_speed()
     held = time_optimal_turn(constants, dt, angle, wheel_speed=w, band=0.02, hold_wheel_speed=True).time

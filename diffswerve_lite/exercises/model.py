@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import ModuleConstants, plant_model
-from .feedback import RAD_PER_S, array_feedback, exercise, number_feedback
+from .feedback import RAD_PER_S, array_feedback, exercise, nonzero, number_feedback, positive
 
 
 def _free_speed(voltage: float = 9.0, kv: float = ModuleConstants().kv):
+    positive(kv=kv)
     return voltage / kv
 
 
@@ -101,6 +102,7 @@ def check_a_matrix(answer, expected, kv, ka, turn_ratio):
 
 def _steady_turn_rate(top_voltage: float = 9.0, bottom_voltage: float = 3.0,
                       kv: float = ModuleConstants().kv, turn_ratio: float = ModuleConstants().turn_ratio):
+    positive(kv=kv)
     return turn_ratio * (top_voltage / kv + bottom_voltage / kv) / 2
 
 
@@ -143,6 +145,8 @@ def check_steady_turn_rate(answer, expected, top_voltage, bottom_voltage, kv, tu
 
 def _turn_voltages(turn_rate: float = 2.0, kv: float = ModuleConstants().kv,
                    turn_ratio: float = ModuleConstants().turn_ratio):
+    positive(kv=kv)
+    nonzero("with no gearing between them the motors cannot turn the module", turn_ratio=turn_ratio)
     speed = turn_rate / turn_ratio  # eq. 12 with v_t = v_b (no differential mode): both motors at this speed
     return np.array([kv * speed, kv * speed])
 

@@ -5,7 +5,17 @@ from __future__ import annotations
 import math
 
 from ..model import ModuleConstants
-from .feedback import RAD_PER_S, RADIANS, SECONDS, Feedback, ParameterError, exercise, number_feedback, read_number
+from .feedback import (
+    RAD_PER_S,
+    RADIANS,
+    SECONDS,
+    Feedback,
+    ParameterError,
+    exercise,
+    number_feedback,
+    positive,
+    read_number,
+)
 
 
 def _theta_ramp_rate(voltage: float = 10.0):
@@ -41,6 +51,7 @@ def check_theta_ramp_rate(answer, expected, voltage):
 
 
 def _time_constant(kv: float = 0.02, ka: float = 0.003):
+    positive(kv=kv, ka=ka)
     return ka / kv
 
 
@@ -114,6 +125,7 @@ def check_theta_after_step(answer, expected, voltage, seconds):
 
 
 def _samples_to_band(kv: float = 0.02, ka: float = 0.003, dt: float = 0.02, band: float = 0.01):
+    positive(kv=kv, ka=ka, dt=dt)
     if not 0 < band < 1:
         raise ParameterError(f"band must be between 0 and 1, got {band!r}")
     return math.ceil(ka / kv * math.log(1 / band) / dt - 1e-9)  # first sample with e^(-t/tau) <= band

@@ -80,7 +80,9 @@ def mode_named(answer: object) -> str | None:
 
 def _sysid_mode(v_top: float = -5.0, v_bottom: float = -5.0):
     if v_top == 0 or v_bottom == 0:  # not the product: 1e-200 * 1e-200 is 0 too
-        raise ParameterError("with one motor at 0 V both modes move: such a test identifies neither")
+        name = "v_top" if v_top == 0 else "v_bottom"
+        raise ParameterError(f"{name} must not be 0 V: with one motor at 0 V both modes move, so such a test "
+                             "identifies neither")
     return "common" if (v_top > 0) == (v_bottom > 0) else "differential"
 
 
