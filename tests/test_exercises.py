@@ -76,7 +76,7 @@ CASES = {
                                [TURN_RATIO * 10 / KV / 2, 10 / KV, TURN_RATIO * 12 / KV, TURN_RATIO * 10 / KV * 2]),
     ex.check_time_constant: (dict(kv=0.02, ka=0.003), [0.15, 0.1500], [150.0, 0.02 / 0.003, KA / KV, 0.003 * 0.02]),
     ex.check_hold_voltage: (dict(speed=300.0), [[KV * 300, -KV * 300], (6.9, -6.9)],
-                            [[7.2, -7.2], [6.9, 6.9], [KV * 200, -KV * 200], [6.9]]),
+                            [[7.2, -7.2], [6.9, 6.9], [KV * 200, -KV * 200], [6.9], [0, 0]]),
     ex.check_faster_theta: (dict(target=0.3, max_voltage=12.0), [(1.5, 1.5, 0.01), (1.4, 1.4, 0.01), (1.7, 1.7, 0.01)],
                             [(math.inf, math.inf, 0.01), (1.0, 1.0, 0.01), (3.0, 3.0, 0.01), (0.1, 0.1, 0.01),
                              (math.inf,) * 3]),
@@ -802,4 +802,19 @@ def test_a_zero_parameter_is_a_parameter_message_naming_it_never_a_division_by_z
         assert verdict.correct is False and verdict.message.startswith("That cannot be checked: gear_ratio must not "
                                                                        "be 0"), verdict
     assert "v_bottom must not be 0 V" in ex.check_sysid_mode("common", v_top=5.0, v_bottom=0.0).message
+
+
+def test_both_motors_at_0_volts_gets_its_own_message():
+    """Student review: [0, 0] got "the first number (V_top) is off (2 numbers are off in all)"."""
+    for checker in (ex.check_hold_voltage, ex.check_turn_voltages, ex.check_hold_while_turning):
+        for answer in ([0, 0], (0.0, 0.0), np.zeros(2)):
+            message = checker(answer, **CASES[checker][0]).message
+            assert message.startswith("Not yet: 0 V on both motors is no command") and "Hint: " in message, message
+    assert "throws the command away" in ex.check_desaturated([0.0, 0.0], **CASES[ex.check_desaturated][0]).message
+    assert "no error on either motor" in ex.check_input_error_volts([0, 0], factor=0.9, wheel_speed=180.0).message
+    assert ex.check_input_error_volts([0, 0], factor=1.0, wheel_speed=180.0).correct is True  # where 0 is right
+    assert ex.check_hold_voltage([0.0, 0.0], speed=0.0).correct is True
+    assert ex.check_a_matrix(np.zeros((3, 3))).message.startswith("Not yet: every number you gave is 0.")
+    both = ex.check_hold_voltage([1.0, 1.0], speed=300.0).message  # every number off: no "first number"
+    assert both.startswith("Not yet: both numbers are off. Hint: "), both
 

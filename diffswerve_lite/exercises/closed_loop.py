@@ -131,6 +131,8 @@ def check_desaturated(answer, expected, wanted, max_voltage):
                           "so the ratio between the motors, and with it the motion, is kept.",
                           "scale the whole vector by one factor so that its largest entry (in size) is the limit.",
                           names=("V_top", "V_bottom"),
+                          zero="0 V on both motors throws the command away: desaturating keeps its direction and only "
+                               "makes it smaller.",
                           wrong=[(np.clip(wanted, -max_voltage, max_voltage),
                                   "That clips each entry on its own, which changes the ratio between the motors."),
                                  (desaturate(wanted, 12.0), "That scales to 12 V: this question allows less.")])

@@ -49,6 +49,10 @@ RADIANS = ((180 / math.pi, "degrees"),)
 DEGREES = ((math.pi / 180, "radians"),)
 VOLTS = ((1000.0, "millivolts"),)
 
+# What an answer of 0 V on both motors does, for the checkers whose answer is (V_top, V_bottom).
+ZERO_VOLTS = ("0 V on both motors is no command at all: with no volts the back-EMF brakes both motors to rest, so "
+              "nothing holds a speed or turns the module.")
+
 
 def exercise(expected: Callable[..., object]) -> Callable[[Callable[..., Feedback]], Callable[..., Feedback]]:
     """Make a checker from ``body(answer, expected_value, **parameters)``.
@@ -398,7 +402,7 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
 
 def array_feedback(answer: object, expected: np.ndarray, why: str, hint: str, *, rtol: float = 1e-3,
                    atol: float = 1e-9, names: Sequence[str] | None = None,
-                   wrong: Sequence[tuple[np.ndarray, str]] = ()) -> Feedback:
+                   wrong: Sequence[tuple[np.ndarray, str]] = (), zero: str | None = None) -> Feedback:
     """The verdict on an answer that is a list (or nested list) of numbers, in ``number_feedback``'s voice.
 
     Parameters
@@ -419,6 +423,8 @@ def array_feedback(answer: object, expected: np.ndarray, why: str, hint: str, *,
         The entries' names, for a 1-D answer ("V_top").
     wrong : sequence of (array_like, str)
         Known wrong methods: (the values they give, the hint for it).
+    zero : str, optional
+        What an answer of only zeros means (``ZERO_VOLTS`` for two motors' voltages), where it is wrong.
 
     Returns
     -------
@@ -450,14 +456,18 @@ def array_feedback(answer: object, expected: np.ndarray, why: str, hint: str, *,
     for wrong_value, wrong_hint in wrong:
         if np.allclose(given, wrong_value, rtol=3 * rtol, atol=atol):
             return Feedback(False, f"Not yet: {wrong_hint}")
+    if not given.any():  # nothing computed yet, or a command of nothing: not "the first number is off"
+        return Feedback(False, f"Not yet: {zero or 'every number you gave is 0.'} Hint: {hint}")
     if np.allclose(given, expected, rtol=0.01, atol=10 * atol):
         return Feedback(False, f"Close: every number is nearly right, but rounded too far. Give at least {MIN_DIGITS} "
                                "significant digits (or pass the computed values).")
     if np.allclose(given, -expected, rtol=rtol, atol=atol):
         return Feedback(False, f"Not yet: every sign is the wrong way round. Hint: {hint}")
     off = ~right
-    worst = tuple(int(i) for i in np.argwhere(off)[0])
     count = int(off.sum())
+    if count == off.size and count > 1:
+        return Feedback(False, f"Not yet: {'both' if count == 2 else f'all {count}'} numbers are off. Hint: {hint}")
+    worst = tuple(int(i) for i in np.argwhere(off)[0])
     others = "" if count == 1 else f" ({count} numbers are off in all)"
     return Feedback(False, f"Not yet: {_where(worst, expected.shape, names)} is off{others}. Hint: {hint}")
 

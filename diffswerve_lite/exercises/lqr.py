@@ -10,7 +10,7 @@ from ..feedforward import PlantInversionFeedforward
 from ..lqr import LQR
 from ..model import ModuleConstants, plant_model
 from ..printing import fmt
-from .feedback import NEVER, Feedback, array_feedback, exercise
+from .feedback import NEVER, ZERO_VOLTS, Feedback, array_feedback, exercise
 
 
 def _hold_voltage(speed: float = 300.0, dt: float = 0.02):
@@ -42,7 +42,7 @@ def check_hold_voltage(answer, expected, speed, dt):
     continuous = np.linalg.pinv(plant.B) @ (-np.asarray(plant.A) @ [speed, -speed, 0.0])
     return array_feedback(answer, expected, "Holding a speed only has to beat the back-EMF: V = kv v.",
                           "at a steady speed the motor does not accelerate; eq. 6 then says how many volts it needs.",
-                          names=("V_top", "V_bottom"),
+                          names=("V_top", "V_bottom"), zero=ZERO_VOLTS,
                           wrong=[(continuous, "That is eq. 29 with the continuous A and B: the one-step equation needs "
                                               "the sampled A_d and B_d (see the erratum).")])
 
@@ -132,7 +132,7 @@ def check_hold_while_turning(answer, expected, wheel_speed, turn_rate):
         "speed takes V = kv v on each motor.",
         "first the two motor speeds (the common mode s turns the module, eq. 12; the differential mode d spins "
         "the wheel), then the voltage that holds each.",
-        names=("V_top", "V_bottom"),
+        names=("V_top", "V_bottom"), zero=ZERO_VOLTS,
         wrong=[(kv * np.array([wheel_speed, -wheel_speed]),
                 "That holds the wheel but does not turn the module: add the common mode."),
                (kv * np.array([turn_rate + wheel_speed, turn_rate - wheel_speed]),

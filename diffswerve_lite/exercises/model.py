@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import ModuleConstants, plant_model
-from .feedback import RAD_PER_S, array_feedback, exercise, nonzero, number_feedback, positive
+from .feedback import RAD_PER_S, ZERO_VOLTS, array_feedback, exercise, nonzero, number_feedback, positive
 
 
 def _free_speed(voltage: float = 9.0, kv: float = ModuleConstants().kv):
@@ -175,7 +175,7 @@ def check_turn_voltages(answer, expected, turn_rate, kv, turn_ratio):
                           "turn_ratio; eq. 7 with dv/dt = 0 then gives V = kv v for each.",
                           "first the motor speeds that eq. 12 needs (the wheel still: the same speed on both), "
                           "then the voltage that holds each speed (eq. 7).",
-                          names=("V_top", "V_bottom"),
+                          names=("V_top", "V_bottom"), zero=ZERO_VOLTS,
                           wrong=[(np.array([kv * turn_rate, kv * turn_rate]),
                                   "That holds the module's turn rate on the motors: the motors spin faster, "
                                   "through the gearing (eq. 12)."),

@@ -40,6 +40,8 @@ def check_input_error_volts(answer, expected, factor, wheel_speed):
                           "write eq. 6 with the true kv and move the difference to the input side: x_dot = Ax + "
                           "B(u + e).",
                           rtol=1e-2, names=("e_top", "e_bottom"),
+                          zero=f"no error on either motor would mean the model's kv is the true one; here the true kv "
+                               f"is {factor:g} times it.",
                           wrong=[(-expected, "The signs are the wrong way round. A true kv that is "
                                   f"{'lower' if factor < 1 else 'higher'} than the model's means a "
                                   f"{'smaller' if factor < 1 else 'larger'} back-EMF: does the motor then act as if it "
