@@ -818,3 +818,14 @@ def test_both_motors_at_0_volts_gets_its_own_message():
     both = ex.check_hold_voltage([1.0, 1.0], speed=300.0).message  # every number off: no "first number"
     assert both.startswith("Not yet: both numbers are off. Hint: "), both
 
+
+def test_coupling_term_with_the_two_ka_swapped_says_so_without_the_value():
+    """10.1 (student review): common and differential K_a the other way round got only "check the sign"."""
+    for a, b in ((0.0005, 0.002), (0.003, 0.001)):
+        swapped = float(ds.coupled_plant_model(ds.CoupledConstants(ka_common=b, ka_differential=a)).A[0, 1])
+        expected = answer_key(ex.check_coupling_term, ka_common=a, ka_differential=b)
+        message = ex.check_coupling_term(swapped, ka_common=a, ka_differential=b).message
+        assert message.startswith("Not yet: ") and "K_a swapped" in message, message
+        assert not printed_matches(message, expected), message
+    assert ex.check_coupling_term(0.0, ka_common=0.001, ka_differential=0.001).correct is True  # no coupling
+

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from .feedback import RAD_PER_S, exercise, number_feedback, positive
+import math
+
+from .feedback import RAD_PER_S, Feedback, exercise, number_feedback, positive, read_number
 
 
 def _coupling_term(ka_common: float = 0.0005, ka_differential: float = 0.002):
@@ -28,6 +30,13 @@ def check_coupling_term(answer, expected, ka_common, ka_differential):
     Feedback
         The verdict; its ``str()`` is the message for the student.
     """
+    value, refused = read_number(answer)
+    swapped = _coupling_term(ka_common=ka_differential, ka_differential=ka_common)  # -expected: not shown
+    if (not refused and not math.isclose(swapped, expected, rel_tol=3e-3)
+            and math.isclose(value, swapped, rel_tol=3e-3)):
+        return Feedback(False, "Not yet: the sign is the other way round, as it is with the two K_a swapped (common "
+                               "for differential): ka_common is a, the common mode's, and ka_differential is b. If you "
+                               "had them in order, check the sign of A = -kv M^-1.")
     return number_feedback(answer, expected, "A = -kv M^-1 with M = [[a + b, a - b], [a - b, a + b]] / 2; its "
                            "off-diagonal entry is -kv (1/a - 1/b) / 2.",
                            "A = -kv M^-1: invert M (a 2x2 matrix) and read row 1, column 2.", unit=" 1/s")
