@@ -110,7 +110,7 @@ CASES = {
     ex.check_coupling_term: (dict(ka_common=0.0005, ka_differential=0.002), [-KV * (1 / 0.0005 - 1 / 0.002) / 2],
                              [KV * (1 / 0.0005 - 1 / 0.002) / 2, 0.0, -KV * (1 / 0.0005 + 1 / 0.002) / 2]),
     ex.check_friction_speed: (dict(voltage=3.0, ks=0.3, kv=0.023), [2.7 / KV, 117.4, 117.39],
-                              [3 / KV, 3.3 / KV, 2.7 * KV]),
+                              [3 / KV, 3.3 / KV, 2.7 * KV, 2.7]),
     ex.check_quasistatic_kv: (dict(team="another team"), [0.0195 * 2 * math.pi, 0.1225, 0.0195 * 2 * math.pi * 1.01],
                               [0.0195, 0.15, 0.023 * 2 * math.pi, 0.0195 * 2 * math.pi * 1.2]),
     ex.check_sysid_mode: (dict(v_top=-5.0, v_bottom=-5.0), ["common", " Common ", "common mode", "The common mode.",
@@ -152,7 +152,7 @@ CASES.update({
     ex.check_desaturated_turn_voltage: (dict(wanted=(15.0, -5.0), max_voltage=10.0), [_SENT.sum() / 2, 3.3333],
                                         [2.5, 5.0, (_SENT[0] - _SENT[1]) / 2]),
     ex.check_speed_without_ks_feedforward: (dict(target=100.0, ks=0.3, kv=0.023), [2.0 / 0.023, 86.957],
-                                            [100.0, 2.6 / 0.023]),
+                                            [100.0, 2.6 / 0.023, 99.7, 2.0]),
     # 12.1: from the module's rate to the motors' speed (the gearing), then to the volts (friction counted)
     ex.check_steer_voltage: (dict(steer_rate_degrees=90.0, ks=0.15, kv=0.0195, gear_ratio=28.0),
                              [0.15 + 0.0195 * 28 * math.pi / 2, 1.0077, 1.01,
@@ -829,3 +829,13 @@ def test_coupling_term_with_the_two_ka_swapped_says_so_without_the_value():
         assert not printed_matches(message, expected), message
     assert ex.check_coupling_term(0.0, ka_common=0.001, ka_differential=0.001).correct is True  # no coupling
 
+
+def test_speed_without_ks_feedforward_names_target_minus_ks():
+    """10.2b (student review): 99.7 rad/s is target - ks, K_s in volts taken from a speed in rad/s; it was told
+    "That is the target" (100 within the 0.3 % of a wrong method's match)."""
+    parameters = dict(target=100.0, ks=0.3, kv=0.023)
+    message = ex.check_speed_without_ks_feedforward(99.7, **parameters).message
+    assert message.startswith("Not yet: you gave 99.7 rad/s.") and "K_s, in volts, away from a speed" in message
+    assert "That is the target" in ex.check_speed_without_ks_feedforward(100.0, **parameters).message
+    assert "voltage left after friction" in ex.check_speed_without_ks_feedforward(2.0, **parameters).message
+    assert "K_s, in volts, away from the voltage" in ex.check_friction_speed(2.7, voltage=3.0, ks=0.3, kv=0.023).message

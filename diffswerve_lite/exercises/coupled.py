@@ -72,6 +72,8 @@ def check_friction_speed(answer, expected, voltage, ks, kv):
                            "volts first.",
                            unit=" rad/s", slips=RAD_PER_S,
                            wrong=[(voltage / kv, "That leaves friction out."),
+                                  (voltage - ks, "That takes K_s, in volts, away from the voltage and stops: the "
+                                                 "volts left still have to become a speed (V = kv v)."),
                                   ((voltage + ks) / kv, "Friction takes volts away from the motion, it does not "
                                                         "add them.")])
 
@@ -110,5 +112,9 @@ def check_speed_without_ks_feedforward(answer, expected, target, ks, kv):
                            "friction (the exercise above).",
                            unit=" rad/s", slips=RAD_PER_S,
                            wrong=[(target, "That is the target; friction takes part of the voltage sent for it."),
+                                  (target - ks, "That takes K_s, in volts, away from a speed in rad/s: friction "
+                                                "takes ks volts, and a volt is worth 1 / kv rad/s of speed."),
+                                  (kv * target - ks, "That is the voltage left after friction, in V: the question "
+                                                     "asks for the speed it settles at."),
                                   ((kv * target + ks) / kv, "Friction takes volts away from the motion, it does "
                                                             "not add them.")])

@@ -391,10 +391,11 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
         if math.isclose(value, expected * factor, rel_tol=3 * rel, abs_tol=abs_tol * abs(factor)):
             return Feedback(False, f"Not yet: that looks like the answer in {slipped}; the question asks "
                                    f"for{unit or ' the unit it names'}. Convert it.")
-    for wrong_value, wrong_hint in wrong:
-        if (math.isclose(value, wrong_value, rel_tol=3 * rel, abs_tol=abs_tol)
-                or (min_digits < MIN_DIGITS and rounds_to(value, wrong_value, min_digits))):
-            return Feedback(False, f"Not yet: you gave {shown}{unit}. {wrong_hint}")
+    matched = [(abs(value - wrong_value), index, wrong_hint) for index, (wrong_value, wrong_hint) in enumerate(wrong)
+               if math.isclose(value, wrong_value, rel_tol=3 * rel, abs_tol=abs_tol)
+               or (min_digits < MIN_DIGITS and rounds_to(value, wrong_value, min_digits))]
+    if matched:  # the nearest: 99.7 is target - ks (a unit slip), not the target 100 within 0.3 %
+        return Feedback(False, f"Not yet: you gave {shown}{unit}. {min(matched)[2]}")
     if expected and math.isclose(value, -expected, rel_tol=3 * rel, abs_tol=abs_tol):
         return Feedback(False, f"Not yet: check the sign. Hint: {hint}")
     return Feedback(False, f"Not yet: you gave {shown}{unit}. Hint: {hint}")
