@@ -714,7 +714,8 @@ def test_a_mode_is_named_in_any_case_with_or_without_an_article_and_the_word_mod
     Not yet where the right answer is the differential mode."""
     for parameters, right, wrong in ((dict(v_top=6.0, v_bottom=-6.0), "differential", "common"),
                                      (dict(v_top=-5.0, v_bottom=-5.0), "common", "differential")):
-        for form in ("{}", "{} mode", "the {} mode", "The {} Mode", "{}-mode", "a {} mode.", " {} "):
+        for form in ("{}", "{} mode", "the {} mode", "The {} Mode", "{}-mode", "a {} mode.", " {} ", "the '{}' mode",
+                     '"{}"', "`{}` mode's"):
             verdict = ex.check_sysid_mode(form.format(right.capitalize()), **parameters)
             assert verdict.correct is True, (form, verdict)
             verdict = ex.check_sysid_mode(form.format(wrong), **parameters)

@@ -70,10 +70,10 @@ def mode_named(answer: object) -> str | None:
     """
     if not isinstance(answer, str):
         return None
-    words = re.sub(r"[-_]", " ", answer.lower()).strip(" \t\n.!,;:'\"").split()
+    words = re.sub(r"[-_]", " ", re.sub(r"[\"'`]", "", answer.lower())).strip(" \t\n.!,;:").split()
     if words and words[0] in ("the", "a"):
         words = words[1:]
-    if words and words[-1] in ("mode", "mode's"):
+    if words and words[-1] in ("mode", "modes"):  # "mode's" without its apostrophe
         words = words[:-1]
     return words[0] if len(words) == 1 and words[0] in MODES else None
 
