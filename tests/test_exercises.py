@@ -76,7 +76,7 @@ CASES = {
                                [TURN_RATIO * 10 / KV / 2, 10 / KV, TURN_RATIO * 12 / KV, TURN_RATIO * 10 / KV * 2]),
     ex.check_time_constant: (dict(kv=0.02, ka=0.003), [0.15, 0.1500], [150.0, 0.02 / 0.003, KA / KV, 0.003 * 0.02]),
     ex.check_hold_voltage: (dict(speed=300.0), [[KV * 300, -KV * 300], (6.9, -6.9)],
-                            [[7.2, -7.2], [6.9, 6.9], [KV * 200, -KV * 200], [6.9]]),
+                            [[7.2, -7.2], [6.9, 6.9], [KV * 200, -KV * 200], [6.9], [0, 0]]),
     ex.check_faster_theta: (dict(target=0.3, max_voltage=12.0), [(1.5, 1.5, 0.01), (1.4, 1.4, 0.01), (1.7, 1.7, 0.01)],
                             [(math.inf, math.inf, 0.01), (1.0, 1.0, 0.01), (3.0, 3.0, 0.01), (0.1, 0.1, 0.01),
                              (math.inf,) * 3]),
@@ -110,14 +110,16 @@ CASES = {
     ex.check_coupling_term: (dict(ka_common=0.0005, ka_differential=0.002), [-KV * (1 / 0.0005 - 1 / 0.002) / 2],
                              [KV * (1 / 0.0005 - 1 / 0.002) / 2, 0.0, -KV * (1 / 0.0005 + 1 / 0.002) / 2]),
     ex.check_friction_speed: (dict(voltage=3.0, ks=0.3, kv=0.023), [2.7 / KV, 117.4, 117.39],
-                              [3 / KV, 3.3 / KV, 2.7 * KV]),
+                              [3 / KV, 3.3 / KV, 2.7 * KV, 2.7]),
     ex.check_quasistatic_kv: (dict(team="another team"), [0.0195 * 2 * math.pi, 0.1225, 0.0195 * 2 * math.pi * 1.01],
                               [0.0195, 0.15, 0.023 * 2 * math.pi, 0.0195 * 2 * math.pi * 1.2]),
-    ex.check_sysid_mode: (dict(v_top=-5.0, v_bottom=-5.0), ["common", " Common "],
-                          ["differential", "both", "neither"]),
+    ex.check_sysid_mode: (dict(v_top=-5.0, v_bottom=-5.0), ["common", " Common ", "common mode", "The common mode.",
+                                                             "Common-mode"],
+                          ["differential", "both", "neither", "differential mode", "the differential mode", "mode",
+                           "common differential"]),
     # lessons-a (issue 28): exercises a step beyond the cell above, in notebooks 07, 08 and 09
     ex.check_held_band_ratio: (dict(angle_degrees=90.0, wheel_fraction=0.5, dt=0.01),
-                               [_band(0.01, 0.5, held=True) / _band(0.01, 0.0)],
+                               [_band(0.01, 0.5, held=True) / _band(0.01, 0.0), 1.7, 1.69],
                                [2.0, math.sqrt(2.0), _band(0.01, 0.5) / _band(0.01, 0.0),
                                 _band(0.01, 0.0) / _band(0.01, 0.5, held=True),
                                 _band(0.02, 0.5, held=True) / _band(0.02, 0.0)]),
@@ -151,7 +153,7 @@ CASES.update({
     ex.check_desaturated_turn_voltage: (dict(wanted=(15.0, -5.0), max_voltage=10.0), [_SENT.sum() / 2, 3.3333],
                                         [2.5, 5.0, (_SENT[0] - _SENT[1]) / 2]),
     ex.check_speed_without_ks_feedforward: (dict(target=100.0, ks=0.3, kv=0.023), [2.0 / 0.023, 86.957],
-                                            [100.0, 2.6 / 0.023]),
+                                            [100.0, 2.6 / 0.023, 99.7, 2.0]),
     # 12.1: from the module's rate to the motors' speed (the gearing), then to the volts (friction counted)
     ex.check_steer_voltage: (dict(steer_rate_degrees=90.0, ks=0.15, kv=0.0195, gear_ratio=28.0),
                              [0.15 + 0.0195 * 28 * math.pi / 2, 1.0077, 1.01,
@@ -159,8 +161,23 @@ CASES.update({
                              [0.0195 * 28 * math.pi / 2, 0.0195 * 28 * math.pi / 2 - 0.15, 0.15 + 0.0195 * 28 * 90,
                               0.15 + 0.0195 * math.pi / 2 / 28, 0.15 + 0.0195 * math.pi / 2,
                               0.15 + 0.0195 * 14 * math.pi / 2, 28 * math.pi / 2, 20.0, 2.0, 0.15]),
+    # 12.2: two questions, two words: the mode the +6 V / -6 V test identifies, and the mode that moves the robot
+    ex.check_sysid_and_drive_modes: (dict(v_top=6.0, v_bottom=-6.0),
+                                     [("differential", "differential"), ["Differential mode", "the differential"],
+                                      "differential, differential"],
+                                     [("common", "differential"), ("differential", "common"), ("common", "common"),
+                                      "differential", ("differential",), ("differential", "both")]),
 })
 IDS = [check.__name__ for check in CASES]
+
+
+def words(expected) -> list[str] | None:
+    """The words of an answer that is a word (11.2's mode) or a tuple of words (12.2's two modes), else None."""
+    if isinstance(expected, str):
+        return [expected]
+    if isinstance(expected, tuple) and expected and all(isinstance(word, str) for word in expected):
+        return list(expected)
+    return None
 
 
 def test_every_checker_has_cases():
@@ -184,11 +201,15 @@ def test_wrong_methods_are_not_yet_and_never_show_the_answer(check):
     for answer in wrong:
         verdict = check(answer, **parameters)
         assert verdict.correct is False and verdict.message.startswith("Not yet: "), (answer, verdict.message)
-        if isinstance(expected, str):  # a word: the message may name both choices, never which is right
-            assert f"is {expected}" not in verdict.message.lower(), (answer, verdict.message)
+        if words(expected):  # words: the message may name both choices, never which is right
+            for word in words(expected):
+                assert f"is {word}" not in verdict.message.lower(), (answer, verdict.message)
         elif expected is not None:
             leaked = printed_matches(verdict.message, expected)
             assert not leaked, f"{answer!r}: {verdict.message!r} shows the expected value ({leaked})"
+
+
+TWO_DIGITS = (ex.check_held_band_ratio,)  # a ratio of whole numbers of samples: 2 significant digits are right
 
 
 @pytest.mark.parametrize("check", [c for c in CASES if isinstance(answer_key(c, **CASES[c][0]), float)
@@ -198,7 +219,9 @@ def test_rounded_too_far_is_close_not_wrong(check):
     parameters = CASES[check][0]
     expected = answer_key(check, **parameters)
     rounded = float(f"{expected:.2g}")
-    if math.isclose(rounded, expected, rel_tol=3e-3):
+    if check in TWO_DIGITS:  # its two digits are right; 0.2 % off is the right idea, not quite all the digits
+        rounded = expected * (1 + 2e-3)
+    elif math.isclose(rounded, expected, rel_tol=3e-3):
         rounded = float(f"{expected:.3g}") * (1 + 2e-3)  # a right idea, not quite all the digits
     verdict = check(rounded, **parameters)
     assert verdict.correct is False and verdict.message.startswith("Close: "), (rounded, verdict.message)
@@ -331,7 +354,7 @@ def test_no_answer_is_printed_before_its_exercise(notebook, name, parameters, pr
     if expected is None:  # a range of right answers: the checker judges a design, not a number
         assert name == "check_faster_theta"
         return
-    if isinstance(expected, str):
+    if words(expected):
         return  # one of two named modes: both names are printed everywhere; the question asks for a reason
     if np.ndim(expected) == 0 and float(expected).is_integer() and abs(expected) <= 10:
         return  # a small whole number (a rank) is printed everywhere; the question asks for a prediction
@@ -361,7 +384,7 @@ def test_no_printed_number_passes_its_checker(notebook, name, parameters, printe
     # exercise, tried as the answer. For 04.2's range, the tolerances its table prints.
     check = getattr(ex, name)
     expected = answer_key(check, **parameters)
-    if isinstance(expected, str):
+    if words(expected):
         return  # one of two named modes, both printed everywhere: the question asks for a reason
     if name == "check_faster_theta":
         tries = [(v, v, 0.01) for v in (0.1, 0.3, 1.0, 3.0, 10.0)]
@@ -535,8 +558,9 @@ def test_a_correct_verdict_never_shows_the_expected_value(check):
     for answer in answers:
         verdict = check(answer, **parameters)
         assert verdict.correct is True, (answer, verdict.message)
-        if isinstance(expected, str):
-            assert expected not in verdict.message.lower(), verdict.message
+        if words(expected):
+            for word in words(expected):
+                assert word not in verdict.message.lower(), verdict.message
         elif expected is not None:
             for value in {abs(float(v)) for v in np.ravel(expected)} - {0.0, 1.0}:
                 assert not shown_in(verdict.message, value), (value, verdict.message)
@@ -684,3 +708,136 @@ def test_steer_voltage_names_each_wrong_step_and_refuses_junk():
     # a rate whose right answer is beyond 12 V itself is judged, not refused by the battery's limit
     fast = dict(parameters, steer_rate_degrees=2000.0)
     assert ex.check_steer_voltage(0.15 + 0.0195 * 28 * math.radians(2000.0), **fast).correct is True
+
+
+def test_a_mode_is_named_in_any_case_with_or_without_an_article_and_the_word_mode():
+    """11.2 and 12.2 (student review): "differential mode", "the differential mode" and "Differential" were
+    Not yet where the right answer is the differential mode."""
+    for parameters, right, wrong in ((dict(v_top=6.0, v_bottom=-6.0), "differential", "common"),
+                                     (dict(v_top=-5.0, v_bottom=-5.0), "common", "differential")):
+        for form in ("{}", "{} mode", "the {} mode", "The {} Mode", "{}-mode", "a {} mode.", " {} ", "the '{}' mode",
+                     '"{}"', "`{}` mode's"):
+            verdict = ex.check_sysid_mode(form.format(right.capitalize()), **parameters)
+            assert verdict.correct is True, (form, verdict)
+            verdict = ex.check_sysid_mode(form.format(wrong), **parameters)
+            assert verdict.correct is False and verdict.message.startswith("Not yet: split"), (form, verdict)
+        for junk in ("the mode", "mode", f"{right} or {wrong}", f"not {right}", f"{right}al", "", 3):
+            verdict = ex.check_sysid_mode(junk, **parameters)
+            assert verdict.correct is False and "one of two words" in verdict.message, (junk, verdict)
+
+
+def test_both_questions_of_12_2_are_checked_and_the_wrong_part_is_named():
+    """12.2 (student review) asks which mode the +6 V / -6 V test identifies and which mode moves the robot; the
+    checker checked only the first. Now each part is checked, and a wrong one is named without its value."""
+    parameters = dict(v_top=6.0, v_bottom=-6.0)
+    assert ex.check_sysid_and_drive_modes(("differential", "differential"), **parameters).correct is True
+    first = ex.check_sysid_and_drive_modes(("common", "differential"), **parameters).message
+    assert first.startswith("Not yet: the second part") and "the first part (the mode this test identifies) is not" \
+        in first, first
+    second = ex.check_sysid_and_drive_modes(("differential", "common"), **parameters).message
+    assert second.startswith("Not yet: the first part") and "the second part (the mode that moves the robot) is not" \
+        in second, second
+    assert "neither part" in ex.check_sysid_and_drive_modes(("common", "common"), **parameters).message
+    one = ex.check_sysid_and_drive_modes("differential", **parameters).message
+    assert one.startswith("Not yet: the exercise asks two questions") and "answers one of them" in one, one
+    for message in (first, second, one):
+        assert "is differential" not in message.lower() and "is the differential" not in message.lower(), message
+    # a common-mode test: the two answers differ, so the parts the other way round are named as such
+    common = dict(v_top=5.0, v_bottom=5.0)
+    assert ex.check_sysid_and_drive_modes(("common", "differential"), **common).correct is True
+    swapped = ex.check_sysid_and_drive_modes(("differential", "common"), **common).message
+    assert "other way round" in swapped, swapped
+    # the notebook asks both questions and passes both to the checker
+    found = [p for notebook, name, p, _ in EXERCISES if name == "check_sysid_and_drive_modes"]
+    assert found == [parameters], found
+
+
+def test_held_band_ratio_to_two_significant_digits_is_right_and_no_wrong_method_is():
+    """07.4 (student review): 1.7 was "Close: rounded too far". The ratio is of two whole numbers of 10 ms
+    samples, so one sample more or less on either moves it in its second digit: two digits are right, as long
+    as no wrong method rounds to them too, and a wrong method rounded to two digits still gets its hint."""
+    from diffswerve_lite.exercises.feedback import number_feedback
+    parameters = dict(angle_degrees=90.0, wheel_fraction=0.5, dt=0.01)
+    held, rest = _band(0.01, 0.5, held=True), _band(0.01, 0.0)
+    ratio = held / rest
+    for answer in (ratio, float(f"{ratio:.2g}"), float(f"{ratio:.3g}"), round(ratio, 4)):
+        assert ex.check_held_band_ratio(answer, **parameters).correct is True, answer
+    samples = round(held / 0.01), round(rest / 0.01)
+    for held_samples, rest_samples in ((samples[0] - 1, samples[1]), (samples[0] + 1, samples[1]),
+                                       (samples[0], samples[1] - 1), (samples[0], samples[1] + 1)):
+        off = held_samples / rest_samples  # one sample more or less: another computation
+        for answer in (off, float(f"{off:.2g}")):
+            assert ex.check_held_band_ratio(answer, **parameters).correct is False, (held_samples, rest_samples)
+    constants = ds.ModuleConstants()
+    exact = (ds.time_optimal_turn(constants, 0.01, math.pi / 2, wheel_speed=0.5 * constants.free_speed(),
+                                  hold_wheel_speed=True).time / ds.time_optimal_turn(constants, 0.01, math.pi / 2).time)
+    for wrong, words in ((exact, "exact limits"), (math.sqrt(2.0), "acceleration alone"), (2.0, "ratio of the volts"),
+                         (1 / ratio, "upside down")):
+        for answer in (wrong, float(f"{wrong:.2g}")):
+            message = ex.check_held_band_ratio(answer, **parameters).message
+            assert message.startswith("Not yet: ") and words in message, (answer, message)
+    assert ex.check_held_band_ratio(float(f"{ratio:.1g}"), **parameters).correct is False  # 2: the volts' ratio
+    # two digits that a wrong method rounds to as well are no verdict on the method: Close, not Correct
+    verdict = number_feedback(1.7, 1.6923, "why", "hint", min_digits=2, wrong=[(1.71, "a wrong method")])
+    assert verdict.message.startswith("Close: "), verdict
+    assert number_feedback(1.7, 1.6923, "why", "hint").message.startswith("Close: ")  # elsewhere: 3 digits
+
+
+def test_a_zero_parameter_is_a_parameter_message_naming_it_never_a_division_by_zero():
+    """Student review: check_steer_voltage(gear_ratio=0) said "Not yet: that cannot be checked (float division by
+    zero)", blaming the answer; kv=0 and dt=0 elsewhere said "ZeroDivisionError: float division by zero"."""
+    import inspect
+    for checker in checkers():
+        answers = [1.0, *CASES[checker][1][:1]]
+        for name, parameter in inspect.signature(checker).parameters.items():
+            if name == "answer" or parameter.annotation != "float":
+                continue
+            for answer in answers:
+                message = checker(answer, **{name: 0.0}).message
+                assert "division by zero" not in message and "ZeroDivision" not in message, (checker.__name__, name,
+                                                                                              message)
+                assert not message.startswith("Not yet: that cannot be checked"), (checker.__name__, name, message)
+                if message.startswith("That cannot be checked"):
+                    assert name in message, (checker.__name__, name, message)
+    for answer in (1.0, 0.15, 0.0):
+        verdict = ex.check_steer_voltage(answer, gear_ratio=0.0)
+        assert verdict.correct is False and verdict.message.startswith("That cannot be checked: gear_ratio must not "
+                                                                       "be 0"), verdict
+    assert "v_bottom must not be 0 V" in ex.check_sysid_mode("common", v_top=5.0, v_bottom=0.0).message
+
+
+def test_both_motors_at_0_volts_gets_its_own_message():
+    """Student review: [0, 0] got "the first number (V_top) is off (2 numbers are off in all)"."""
+    for checker in (ex.check_hold_voltage, ex.check_turn_voltages, ex.check_hold_while_turning):
+        for answer in ([0, 0], (0.0, 0.0), np.zeros(2)):
+            message = checker(answer, **CASES[checker][0]).message
+            assert message.startswith("Not yet: 0 V on both motors is no command") and "Hint: " in message, message
+    assert "throws the command away" in ex.check_desaturated([0.0, 0.0], **CASES[ex.check_desaturated][0]).message
+    assert "no error on either motor" in ex.check_input_error_volts([0, 0], factor=0.9, wheel_speed=180.0).message
+    assert ex.check_input_error_volts([0, 0], factor=1.0, wheel_speed=180.0).correct is True  # where 0 is right
+    assert ex.check_hold_voltage([0.0, 0.0], speed=0.0).correct is True
+    assert ex.check_a_matrix(np.zeros((3, 3))).message.startswith("Not yet: every number you gave is 0.")
+    both = ex.check_hold_voltage([1.0, 1.0], speed=300.0).message  # every number off: no "first number"
+    assert both.startswith("Not yet: both numbers are off. Hint: "), both
+
+
+def test_coupling_term_with_the_two_ka_swapped_says_so_without_the_value():
+    """10.1 (student review): common and differential K_a the other way round got only "check the sign"."""
+    for a, b in ((0.0005, 0.002), (0.003, 0.001)):
+        swapped = float(ds.coupled_plant_model(ds.CoupledConstants(ka_common=b, ka_differential=a)).A[0, 1])
+        expected = answer_key(ex.check_coupling_term, ka_common=a, ka_differential=b)
+        message = ex.check_coupling_term(swapped, ka_common=a, ka_differential=b).message
+        assert message.startswith("Not yet: ") and "K_a swapped" in message, message
+        assert not printed_matches(message, expected), message
+    assert ex.check_coupling_term(0.0, ka_common=0.001, ka_differential=0.001).correct is True  # no coupling
+
+
+def test_speed_without_ks_feedforward_names_target_minus_ks():
+    """10.2b (student review): 99.7 rad/s is target - ks, K_s in volts taken from a speed in rad/s; it was told
+    "That is the target" (100 within the 0.3 % of a wrong method's match)."""
+    parameters = dict(target=100.0, ks=0.3, kv=0.023)
+    message = ex.check_speed_without_ks_feedforward(99.7, **parameters).message
+    assert message.startswith("Not yet: you gave 99.7 rad/s.") and "K_s, in volts, away from a speed" in message
+    assert "That is the target" in ex.check_speed_without_ks_feedforward(100.0, **parameters).message
+    assert "voltage left after friction" in ex.check_speed_without_ks_feedforward(2.0, **parameters).message
+    assert "K_s, in volts, away from the voltage" in ex.check_friction_speed(2.7, voltage=3.0, ks=0.3, kv=0.023).message

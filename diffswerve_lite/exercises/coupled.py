@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from .feedback import RAD_PER_S, exercise, number_feedback
+import math
+
+from .feedback import RAD_PER_S, Feedback, exercise, number_feedback, positive, read_number
 
 
 def _coupling_term(ka_common: float = 0.0005, ka_differential: float = 0.002):
@@ -28,12 +30,20 @@ def check_coupling_term(answer, expected, ka_common, ka_differential):
     Feedback
         The verdict; its ``str()`` is the message for the student.
     """
+    value, refused = read_number(answer)
+    swapped = _coupling_term(ka_common=ka_differential, ka_differential=ka_common)  # -expected: not shown
+    if (not refused and not math.isclose(swapped, expected, rel_tol=3e-3)
+            and math.isclose(value, swapped, rel_tol=3e-3)):
+        return Feedback(False, "Not yet: the sign is the other way round, as it is with the two K_a swapped (common "
+                               "for differential): ka_common is a, the common mode's, and ka_differential is b. If you "
+                               "had them in order, check the sign of A = -kv M^-1.")
     return number_feedback(answer, expected, "A = -kv M^-1 with M = [[a + b, a - b], [a - b, a + b]] / 2; its "
                            "off-diagonal entry is -kv (1/a - 1/b) / 2.",
                            "A = -kv M^-1: invert M (a 2x2 matrix) and read row 1, column 2.", unit=" 1/s")
 
 
 def _friction_speed(voltage: float = 3.0, ks: float = 0.3, kv: float = 0.023):
+    positive(kv=kv)
     return (voltage - ks) / kv
 
 
@@ -62,6 +72,8 @@ def check_friction_speed(answer, expected, voltage, ks, kv):
                            "volts first.",
                            unit=" rad/s", slips=RAD_PER_S,
                            wrong=[(voltage / kv, "That leaves friction out."),
+                                  (voltage - ks, "That takes K_s, in volts, away from the voltage and stops: the "
+                                                 "volts left still have to become a speed (V = kv v)."),
                                   ((voltage + ks) / kv, "Friction takes volts away from the motion, it does not "
                                                         "add them.")])
 
@@ -69,6 +81,7 @@ def check_friction_speed(answer, expected, voltage, ks, kv):
 # Issue 28: an exercise that chains two computations (the second part of 10.2) ---------------
 
 def _speed_without_ks_feedforward(target: float = 100.0, ks: float = 0.3, kv: float = 0.023):
+    positive(kv=kv)
     voltage = kv * target  # the feedforward of the paper's model: no K_s
     return max(voltage - ks, 0.0) / kv  # where friction lets the motor settle under it
 
@@ -99,5 +112,9 @@ def check_speed_without_ks_feedforward(answer, expected, target, ks, kv):
                            "friction (the exercise above).",
                            unit=" rad/s", slips=RAD_PER_S,
                            wrong=[(target, "That is the target; friction takes part of the voltage sent for it."),
+                                  (target - ks, "That takes K_s, in volts, away from a speed in rad/s: friction "
+                                                "takes ks volts, and a volt is worth 1 / kv rad/s of speed."),
+                                  (kv * target - ks, "That is the voltage left after friction, in V: the question "
+                                                     "asks for the speed it settles at."),
                                   ((kv * target + ks) / kv, "Friction takes volts away from the motion, it does "
                                                             "not add them.")])

@@ -49,6 +49,10 @@ RADIANS = ((180 / math.pi, "degrees"),)
 DEGREES = ((math.pi / 180, "radians"),)
 VOLTS = ((1000.0, "millivolts"),)
 
+# What an answer of 0 V on both motors does, for the checkers whose answer is (V_top, V_bottom).
+ZERO_VOLTS = ("0 V on both motors is no command at all: with no volts the back-EMF brakes both motors to rest, so "
+              "nothing holds a speed or turns the module.")
+
 
 def exercise(expected: Callable[..., object]) -> Callable[[Callable[..., Feedback]], Callable[..., Feedback]]:
     """Make a checker from ``body(answer, expected_value, **parameters)``.
@@ -120,6 +124,44 @@ def _expected(checker: Callable[..., Feedback], **parameters: object) -> object:
 
 class ParameterError(ValueError):
     """An exercise's parameters (the notebook's, not the student's answer) that cannot be checked."""
+
+
+def positive(**parameters: float) -> None:
+    """ParameterError naming the first of ``parameters`` that is not positive (a K_v, K_a or dt of 0).
+
+    Parameters
+    ----------
+    **parameters : float
+        The exercise's parameters, by name.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter and its value.
+    """
+    for name, value in parameters.items():
+        if not value > 0:
+            raise ParameterError(f"{name} must be positive, got {value!r}")
+
+
+def nonzero(why: str, **parameters: float) -> None:
+    """ParameterError naming the first of ``parameters`` that is 0, and ``why`` it cannot be.
+
+    Parameters
+    ----------
+    why : str
+        What a 0 would mean ("the module never turns").
+    **parameters : float
+        The exercise's parameters, by name.
+
+    Raises
+    ------
+    ParameterError
+        Naming the parameter.
+    """
+    for name, value in parameters.items():
+        if value == 0:
+            raise ParameterError(f"{name} must not be 0 ({why})")
 
 
 def _short(value) -> str:
@@ -298,7 +340,7 @@ def as_written(value: float, digits: int) -> str:
 
 def number_feedback(answer: object, expected: float, why: str, hint: str, *, unit: str = "", rel: float = 1e-3,
                     abs_tol: float = 0.0, digits: int = 4, slips: Sequence[tuple[float, str]] = (),
-                    wrong: Sequence[tuple[float, str]] = ()) -> Feedback:
+                    wrong: Sequence[tuple[float, str]] = (), min_digits: int = MIN_DIGITS) -> Feedback:
     """The verdict on an answer that is one number.
 
     Parameters
@@ -323,6 +365,10 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
         Unit slips: (factor from the asked unit to the slipped one, the slipped unit's name).
     wrong : sequence of (float, str)
         Known wrong methods: (the value they give, the hint for it).
+    min_digits : int
+        The fewest significant digits of a right rounding, where the quantity itself is no more precise
+        than that (a ratio of whole numbers of samples); a rounding that a wrong method rounds to as
+        well stays "Close".
 
     Returns
     -------
@@ -334,6 +380,9 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
         return refused
     if math.isclose(value, expected, rel_tol=rel, abs_tol=abs_tol) or rounds_to(value, expected):
         return Feedback(True, f"Correct. {why}")  # never the value: a stored verdict is on every slide
+    if (min_digits < MIN_DIGITS and rounds_to(value, expected, min_digits)
+            and not any(rounds_to(value, wrong_value, min_digits) for wrong_value, _ in wrong)):
+        return Feedback(True, f"Correct. {why}")
     shown = as_written(value, digits)
     if _rounded_too_far(value, expected, rel, abs_tol):
         return Feedback(False, f"Close: {shown}{unit} is the right idea, rounded too far. Give at "
@@ -342,9 +391,11 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
         if math.isclose(value, expected * factor, rel_tol=3 * rel, abs_tol=abs_tol * abs(factor)):
             return Feedback(False, f"Not yet: that looks like the answer in {slipped}; the question asks "
                                    f"for{unit or ' the unit it names'}. Convert it.")
-    for wrong_value, wrong_hint in wrong:
-        if math.isclose(value, wrong_value, rel_tol=3 * rel, abs_tol=abs_tol):
-            return Feedback(False, f"Not yet: you gave {shown}{unit}. {wrong_hint}")
+    matched = [(abs(value - wrong_value), index, wrong_hint) for index, (wrong_value, wrong_hint) in enumerate(wrong)
+               if math.isclose(value, wrong_value, rel_tol=3 * rel, abs_tol=abs_tol)
+               or (min_digits < MIN_DIGITS and rounds_to(value, wrong_value, min_digits))]
+    if matched:  # the nearest: 99.7 is target - ks (a unit slip), not the target 100 within 0.3 %
+        return Feedback(False, f"Not yet: you gave {shown}{unit}. {min(matched)[2]}")
     if expected and math.isclose(value, -expected, rel_tol=3 * rel, abs_tol=abs_tol):
         return Feedback(False, f"Not yet: check the sign. Hint: {hint}")
     return Feedback(False, f"Not yet: you gave {shown}{unit}. Hint: {hint}")
@@ -352,7 +403,7 @@ def number_feedback(answer: object, expected: float, why: str, hint: str, *, uni
 
 def array_feedback(answer: object, expected: np.ndarray, why: str, hint: str, *, rtol: float = 1e-3,
                    atol: float = 1e-9, names: Sequence[str] | None = None,
-                   wrong: Sequence[tuple[np.ndarray, str]] = ()) -> Feedback:
+                   wrong: Sequence[tuple[np.ndarray, str]] = (), zero: str | None = None) -> Feedback:
     """The verdict on an answer that is a list (or nested list) of numbers, in ``number_feedback``'s voice.
 
     Parameters
@@ -373,6 +424,8 @@ def array_feedback(answer: object, expected: np.ndarray, why: str, hint: str, *,
         The entries' names, for a 1-D answer ("V_top").
     wrong : sequence of (array_like, str)
         Known wrong methods: (the values they give, the hint for it).
+    zero : str, optional
+        What an answer of only zeros means (``ZERO_VOLTS`` for two motors' voltages), where it is wrong.
 
     Returns
     -------
@@ -404,14 +457,18 @@ def array_feedback(answer: object, expected: np.ndarray, why: str, hint: str, *,
     for wrong_value, wrong_hint in wrong:
         if np.allclose(given, wrong_value, rtol=3 * rtol, atol=atol):
             return Feedback(False, f"Not yet: {wrong_hint}")
+    if not given.any():  # nothing computed yet, or a command of nothing: not "the first number is off"
+        return Feedback(False, f"Not yet: {zero or 'every number you gave is 0.'} Hint: {hint}")
     if np.allclose(given, expected, rtol=0.01, atol=10 * atol):
         return Feedback(False, f"Close: every number is nearly right, but rounded too far. Give at least {MIN_DIGITS} "
                                "significant digits (or pass the computed values).")
     if np.allclose(given, -expected, rtol=rtol, atol=atol):
         return Feedback(False, f"Not yet: every sign is the wrong way round. Hint: {hint}")
     off = ~right
-    worst = tuple(int(i) for i in np.argwhere(off)[0])
     count = int(off.sum())
+    if count == off.size and count > 1:
+        return Feedback(False, f"Not yet: {'both' if count == 2 else f'all {count}'} numbers are off. Hint: {hint}")
+    worst = tuple(int(i) for i in np.argwhere(off)[0])
     others = "" if count == 1 else f" ({count} numbers are off in all)"
     return Feedback(False, f"Not yet: {_where(worst, expected.shape, names)} is off{others}. Hint: {hint}")
 

@@ -10,7 +10,7 @@ from .. import _checks
 from ..model import ModuleConstants
 from ..printing import fmt
 from ..turning import continuous_turn_limit, optimize_module_state, time_optimal_turn
-from .feedback import SECONDS, VOLTS, Feedback, exercise, number_feedback
+from .feedback import SECONDS, VOLTS, Feedback, exercise, nonzero, number_feedback
 
 
 def _band_limit(angle_degrees: float = 70.0, dt: float = 0.01):
@@ -137,6 +137,7 @@ def check_optimized_state(answer, expected, goal_degrees, speed, current_degrees
 
 
 def _held_band_ratio(angle_degrees: float = 90.0, wheel_fraction: float = 0.5, dt: float = 0.01):
+    nonzero("no turn: both band limits are 0 s, and their ratio is none", angle_degrees=angle_degrees)
     constants = ModuleConstants()
     angle, w = math.radians(angle_degrees), wheel_fraction * constants.free_speed()
     held = time_optimal_turn(constants, dt, angle, wheel_speed=w, band=0.02, hold_wheel_speed=True).time
@@ -148,7 +149,9 @@ def check_held_band_ratio(answer, expected, angle_degrees, wheel_fraction, dt):
     """How many times longer the wheel-held band limit is than the band limit at rest (07.4).
 
     A chain of two computations: the wheel's motor speed from its share of free speed, then the
-    two band limits of the sampled model.
+    two band limits of the sampled model. Two significant digits are right (unless a wrong method
+    rounds to them too): each band limit is a whole number of samples, so one sample more or less
+    on either moves the ratio in its second digit.
 
     Parameters
     ----------
@@ -178,7 +181,7 @@ def check_held_band_ratio(answer, expected, angle_degrees, wheel_fraction, dt):
                                              "braking, both with what is left.",
                            "compute the wheel's motor speed first (the share times 12 / kv), then the two band limits "
                            "of the sampled model: one with the wheel held at that speed, one at rest.",
-                           abs_tol=1e-9,
+                           abs_tol=1e-9, min_digits=2,
                            wrong=[(12.0 / headroom, "That is the ratio of the volts, a prediction: the question asks "
                                                     "for the computed band limits."),
                                   (math.sqrt(12.0 / headroom), "That is a prediction from the acceleration alone "
