@@ -522,6 +522,25 @@ def test_a_parameter_that_the_computation_refuses_names_the_parameter_not_an_int
     assert "delay_steps = a huge integer" in verdict.message, verdict
 
 
+def test_a_number_in_a_0d_array_is_one_number():
+    """Student walkthrough: ds.loop_radii returns a 0-d array, and 09.1's right answer taken from it was
+    "Not yet: the answer is one number; you gave ndarray"."""
+    right = ds.loop_radii(ds.ModuleConstants(), ds.IMPROVED_DESIGN, measurement_age_steps=4)
+    assert isinstance(right, np.ndarray) and right.shape == ()
+    assert ex.check_delay_radius(right, delay_steps=4).correct is True
+    for junk in (np.array(True), np.array("0.98"), np.array(1j), np.array([0.98])):
+        verdict = ex.check_delay_radius(junk, delay_steps=4)
+        assert verdict.correct is False and verdict.message.startswith("Not yet: the answer is"), (junk, verdict)
+
+
+def test_the_on_time_radius_is_named_as_such_not_as_one_period_late():
+    """Student walkthrough: 0.9270 (no delay) was told "That is the radius one period late" (0.9295), the
+    nearest match within 0.3 %; each now gets its own hint."""
+    on_time, late = _radius(0.0), _radius(0.02)
+    assert "on time" in ex.check_delay_radius(on_time, delay_steps=4).message
+    assert "one period late" in ex.check_delay_radius(late, delay_steps=4).message
+
+
 # --- Issue 28: the checkers' edges; issue 29: no verdict or public call hands out the answer ---------------
 
 def shown_in(message: str, value: float) -> list[str]:

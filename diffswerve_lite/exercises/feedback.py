@@ -303,6 +303,8 @@ def read_number(answer: object) -> tuple[float | None, Feedback | None]:
     tuple
         (float, None), or (None, Feedback) for what is no finite real number.
     """
+    if isinstance(answer, np.ndarray) and answer.shape == () and answer.dtype.kind in "iuf":
+        answer = answer[()]  # a 0-d array (what some numpy and package functions return) holds one number
     if isinstance(answer, (bool, np.bool_)) or not isinstance(answer, numbers.Real):
         shape = np.shape(answer) if isinstance(answer, (list, tuple, np.ndarray)) else None
         given = _shape_words(shape) if shape not in (None, ()) else type(answer).__name__

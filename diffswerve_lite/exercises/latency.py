@@ -32,11 +32,14 @@ def check_delay_radius(answer, expected, delay_steps):
         The verdict; its ``str()`` is the message for the student.
     """
     one = _delay_radius(1) if delay_steps != 1 else math.nan
+    on_time = _delay_radius(0) if delay_steps != 0 else math.nan
     return number_feedback(answer, expected, "Below 1 the loop is stable at this delay; above 1 a mode would "
                                              "grow every "
                            "period.",
                            "the delay is given in seconds: this many loop periods times dt.",
-                           wrong=[(one, "That is the radius one period late: this measurement is later.")])
+                           wrong=[(one, "That is the radius one period late: this measurement is later."),
+                                  (on_time, "That is the radius with the measurement on time: give the loop "
+                                            "its delay.")])
 
 
 MAX_DELAY_PERIODS = 24  # the longest delay check_stable_delay_periods searches, loop periods
