@@ -539,6 +539,16 @@ def test_the_on_time_radius_is_named_as_such_not_as_one_period_late():
     on_time, late = _radius(0.0), _radius(0.02)
     assert "on time" in ex.check_delay_radius(on_time, delay_steps=4).message
     assert "one period late" in ex.check_delay_radius(late, delay_steps=4).message
+    aware = ds.delayed_loop_radius(ds.plant_model(), ds.IMPROVED_DESIGN.replace(delay_aware_estimate=True), 0.08)
+    assert "delay-aware estimate" in ex.check_delay_radius(float(aware), delay_steps=4).message  # third walkthrough
+
+
+def test_the_notebooks_own_module_kv_is_named_not_blamed_on_the_friction():
+    """Third walkthrough: 11.1 given the K_v notebook 11 printed for its own module (0.1445 V/(rot/s)) was told
+    "V / v counts the friction's volts too", a method the student had not used."""
+    verdict = ex.check_quasistatic_kv(0.1445, team="another team")
+    assert verdict.correct is False and "notebook 11 fitted" in verdict.message, verdict
+    assert "friction" in ex.check_quasistatic_kv(0.1300, team="another team").message  # V / v stays its own hint
 
 
 # --- Issue 28: the checkers' edges; issue 29: no verdict or public call hands out the answer ---------------

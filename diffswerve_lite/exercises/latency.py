@@ -38,8 +38,9 @@ def check_delay_radius(answer, expected, delay_steps):
                            "period.",
                            "the delay is given in seconds: this many loop periods times dt.",
                            wrong=[(one, "That is the radius one period late: this measurement is later."),
-                                  (on_time, "That is the radius with the measurement on time: give the loop "
-                                            "its delay.")])
+                                  (on_time, "That is the radius with the measurement on time, which a "
+                                            "delay-aware estimate also gives (it hides the delay): the question "
+                                            "asks for the shipped design as it is, with the delay.")])
 
 
 MAX_DELAY_PERIODS = 24  # the longest delay check_stable_delay_periods searches, loop periods
@@ -93,7 +94,8 @@ def check_stable_delay_periods(answer, expected, dt):
     if same_time != expected:  # the guess "the same time", or the 20 ms design's delay counted in periods of dt
         wrong.append((same_time, "That is the 20 ms design's tolerated delay counted in periods of dt: a good guess, "
                                  "but the design redesigned at this dt tolerates its own delay. Redesign with "
-                                 "replace(dt=...) and compute it."))
+                                 "replace(dt=...) and compute it, with a max_delay longer than the guess "
+                                 "(max_stable_delay answers at most its max_delay)."))
     return number_feedback(answer, expected, "The shipped design tolerates about the same time, not the same count "
                                              "of periods: a faster loop must be checked for the delay in seconds "
                                              "(the robustness notebook's uncertainty set counts only up to one "

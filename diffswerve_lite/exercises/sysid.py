@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import re
 
+from ..model import ModuleConstants
 from .feedback import Feedback, ParameterError, as_written, exercise, number_feedback, read_number
 
 KV_TOLERANCE = 0.02  # of K_v: a fit of noisy data, not a formula (notebook 11's fit is within 0.03 %)
@@ -36,6 +37,13 @@ def check_quasistatic_kv(answer, expected, team):
         The verdict; its ``str()`` is the message for the student.
     """
     value, refused = read_number(answer)
+    # The notebook's own module (the paper's K_v, in V/(rot/s)), printed in notebook 11: another module's
+    own = ModuleConstants().kv * 2 * math.pi
+    if not refused and math.isclose(value, own, rel_tol=KV_TOLERANCE / 4) and not math.isclose(
+            own, expected, rel_tol=KV_TOLERANCE):
+        return Feedback(False, f"Not yet: you gave {as_written(value, 4)} V/(rot/s), the K_v of the module notebook 11 "
+                               "fitted, not this team's. Hint: fit a straight line to this team's ramp_V against "
+                               "ramp_v (np.polyfit(v, V, 1)) and take its slope.")
     # V / v at one point (6 % high in notebook 11) or mean V over mean v (12 %): K_s counted as K_v
     if not refused and expected * (1 + KV_TOLERANCE) < value < expected * 1.5:
         return Feedback(False, f"Not yet: you gave {as_written(value, 4)} V/(rot/s), more than the slope. V / v "
