@@ -43,7 +43,8 @@ def time_nbval(paths, cwd, per_notebook: dict | None = None) -> float:
                "--nbval", "--nbval-current-env", "--nbval-sanitize-with", str(NBVAL_SANITIZE),
                f"--junitxml={report}", *map(str, paths)]
     start = time.perf_counter()
-    done = subprocess.run(command, cwd=cwd, capture_output=True, text=True, env={**BLAS_THREADS, **os.environ})
+    outer = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST_")}  # no outer addopts or xdist
+    done = subprocess.run(command, cwd=cwd, capture_output=True, text=True, env={**BLAS_THREADS, **outer})
     elapsed = time.perf_counter() - start
     if done.returncode != 0:
         raise SystemExit(f"nbval failed:\n{done.stdout[-2000:]}")

@@ -90,7 +90,9 @@ class TestFresh:
 
 
 def run_nbval(notebook, package_dir, tmp_path):
-    env = dict(os.environ, PYTHONPATH=str(package_dir), MPLBACKEND="agg")
+    # No outer pytest settings: .ci/run's PYTEST_ADDOPTS (-n 2) spread this run's cells over two workers.
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST_")}
+    env.update(PYTHONPATH=str(package_dir), MPLBACKEND="agg")
     return subprocess.run(
         [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "-o", "addopts=",
          "--nbval", "--nbval-current-env", "--nbval-sanitize-with",

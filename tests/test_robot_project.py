@@ -324,7 +324,9 @@ def robotpy_test(project, report, *select):
     """``python -m robotpy test`` in the project, on TRUE_MODULE; pytest's plugins limited to pyfrc's."""
     module = write_json(project.parent / "true_module.json", {
         name: getattr(TRUE_MODULE, name) for name in ("kv", "ka_common", "ka_differential", "turn_ratio", "ks")})
-    env = dict(os.environ, DIFFSWERVE_SIM_MODULE=str(module), DIFFSWERVE_SIM_REPORT=str(report),
+    # No outer pytest settings (.ci/run's PYTEST_ADDOPTS holds -n 2, which pyfrc's pytest does not know).
+    env = {k: v for k, v in os.environ.items() if not k.startswith("PYTEST_")}
+    env.update(DIFFSWERVE_SIM_MODULE=str(module), DIFFSWERVE_SIM_REPORT=str(report),
                PYTEST_DISABLE_PLUGIN_AUTOLOAD="1")  # this environment's other pytest plugins cost 20 s to load
     done = subprocess.run([sys.executable, "-m", "robotpy", "test", "--", "-q", "-p", "pytest_reraise.reraise",
                            "-p", "no:cacheprovider", *select], capture_output=True, text=True, timeout=900,
