@@ -7,7 +7,6 @@ import math
 import pathlib
 import re
 import sys
-import sysconfig
 
 import nbformat
 import pytest
@@ -392,13 +391,12 @@ def rise_own_defaults() -> dict:
     """RISE's own theme and transition, from its installed settings schema (what an instructor gets
     without the clone's settings). pip installs the extension under the environment's data folder
     (share/jupyter/labextensions), where JupyterLab finds it."""
-    for folder in dict.fromkeys((sysconfig.get_path("data"), sys.prefix)):
-        schema = (pathlib.Path(folder) / "share" / "jupyter" / "labextensions" / "jupyterlab-rise" / "schemas"
-                  / "jupyterlab-rise" / "plugin.json")
-        if schema.is_file():
-            properties = json.loads(schema.read_text(encoding="utf-8"))["properties"]
-            return {key: properties[key]["default"] for key in ("theme", "transition")}
-    pytest.skip("jupyterlab-rise's settings schema was not found")
+    schema = (pathlib.Path(sys.prefix) / "share" / "jupyter" / "labextensions" / "jupyterlab-rise" / "schemas"
+              / "jupyterlab-rise" / "plugin.json")
+    if not schema.is_file():
+        pytest.skip("jupyterlab-rise's settings schema was not found")
+    properties = json.loads(schema.read_text(encoding="utf-8"))["properties"]
+    return {key: properties[key]["default"] for key in ("theme", "transition")}
 
 
 @pytest.mark.parametrize("settings", ["shipped", "rise_defaults"])
