@@ -68,21 +68,37 @@ def uses_the_oracle(item) -> bool:
     return any(word in source for word in ORACLE_WORDS) or "require()" in source
 
 
-# The browser tier in two worker groups. The tests in JupyterLab share one server and one run of each notebook
-# in it (tests/browser/conftest.py, ran_notebook), so they stay together; the exported decks and pages are
-# opened from files in Chromium alone and need neither, so they run beside them on the other worker. (One
-# group for the whole tier made it the run's critical path: 1874 s on one worker against 1217 s for the rest.)
-BROWSER_GROUPS = {"test_offline_exports.py": "browser-exports"}  # any other browser file: "browser-lab"
+# The browser tier in worker groups. The exported decks and pages are opened from files in Chromium alone
+# (BROWSER_GROUPS). The tests in JupyterLab share one server per worker and one run of each notebook in it
+# (tests/browser/conftest.py, ran_notebook), so every test of one notebook stays in one group: the notebooks
+# alternate between two groups by their number, and the tests of no one notebook (notebook 06's frame and
+# autosave checks, Ctrl-C, the plumbing) form a third. Each worker that takes a JupyterLab group starts its own
+# server (about 10 s). One group for the whole lab made it the run's critical path: 620 s of 870 s of browser
+# tests on one worker, quiet (before that, one group for the whole tier: 1874 s against 1217 s for the rest).
+BROWSER_GROUPS = {"test_offline_exports.py": "browser-exports"}  # any other browser file: LAB_GROUPS
+NOTEBOOK_PARAMS = ("ran_notebook", "student_copy", "path")  # the fixtures and arguments that name a notebook
+LAB_GROUPS = ("browser-lab-even", "browser-lab-odd", "browser-lab-rest")
+
+
+def lab_group(item) -> str:
+    """The group of a test in JupyterLab: by the number of the notebook it reads, else the rest."""
+    params = getattr(getattr(item, "callspec", None), "params", {})
+    for name in NOTEBOOK_PARAMS:
+        if name in params:
+            number = pathlib.PurePath(str(params[name])).name[:2]
+            if number.isdigit():
+                return LAB_GROUPS[int(number) % 2]
+    return LAB_GROUPS[2]
 
 
 def xdist_group(item) -> str:
     """The worker group of a test under ``python -m pytest -n 2`` (pytest-xdist; ``--dist loadgroup``, set in
     pyproject.toml, keeps a group on one worker): its file, so that a notebook's cells run in order in one
-    kernel and a module's fixtures are built once; the browser tier in the two groups of BROWSER_GROUPS, each
-    worker with its own Chromium (and JupyterLab, for the tests in it)."""
+    kernel and a module's fixtures are built once; the browser tier in the groups above, each worker with its
+    own Chromium (and JupyterLab, for the tests in it)."""
     path = pathlib.Path(str(item.path)).resolve()
     if TESTS / "browser" in path.parents:
-        return BROWSER_GROUPS.get(path.name, "browser-lab")
+        return BROWSER_GROUPS.get(path.name) or lab_group(item)
     return path.name if path.suffix == ".ipynb" else str(path.relative_to(TESTS.parent))
 
 

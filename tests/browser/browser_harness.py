@@ -12,6 +12,7 @@ names on PATH (Debian's ``chromium``, Chrome).
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import os
 import pathlib
@@ -63,6 +64,7 @@ def find_chromium(playwright=None) -> str | None:
     return None
 
 
+@functools.cache  # once per process: Playwright's sync API cannot start again while the session's browser runs
 def why_no_browser() -> str | None:
     """None when Playwright and a browser are there, else one line saying how to get them."""
     try:

@@ -114,6 +114,19 @@ class LabPage:
             self.page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=browser_harness.PAGE_TIMEOUT)
         self.lab.shut_down_kernels()
 
+    def close_slides(self) -> None:
+        """Close the slideshows alone (RISE's panels), and show the notebook again: its kernel and its run
+        stay for the next test that reads it (``ran_notebook``)."""
+        if "/lab" not in self.page.url:
+            return
+        self.page.evaluate("""() => {
+            for (const widget of Array.from(window.jupyterapp.shell.widgets('main')))
+                if (widget.node.querySelector("iframe[src*='/rise/']")) widget.dispose();
+            const left = Array.from(window.jupyterapp.shell.widgets('main'));
+            if (left.length) window.jupyterapp.shell.activateById(left[0].id);
+        }""")
+        self.page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=browser_harness.PAGE_TIMEOUT)
+
 
 @pytest.fixture(scope="session")
 def shared_lab_page(browser, jupyter_lab):

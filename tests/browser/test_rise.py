@@ -169,6 +169,88 @@ def widget_manager_loads_in_rise() -> str | None:
     return None
 
 
+CHECKER_CALL = re.compile(r"ds\.exercises\.check_\w+\(\s*(\w+)")
+# Each visible checker cell's output text on the shown slide: [cell index, text].
+VISIBLE_VERDICTS_JS = """(checkers) => { const cells = document.querySelectorAll('.reveal .slides .jp-Cell');
+    return checkers.map(i => [i, cells[i]]).filter(([i, c]) => c.closest('section').classList.contains('present'))
+        .map(([i, c]) => [i, [...c.querySelectorAll('.jp-OutputArea-output')]
+            .filter(o => o.checkVisibility({checkOpacity: true, checkVisibilityCSS: true})
+                         && o.getBoundingClientRect().height > 0)
+            .map(o => o.innerText).join('\\n')])
+        .filter(([i, text]) => text.trim()); }"""
+NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
+
+
+def kernel_values(page, names: list[str]) -> dict:
+    """{name: the numbers it holds (flattened), or [its text] for an answer that is a word (05's "B",
+    11's "differential")} in the kernel of the notebook shown in ``page``, read without a new execution
+    count (store_history false)."""
+    code = ("import json as _j, numpy as _np\n"
+            "def _values(x):\n"
+            "    try:\n"
+            "        return _np.asarray(x, dtype=float).ravel().tolist()\n"
+            "    except (TypeError, ValueError):\n"
+            "        return [str(x)]\n"
+            f"print(_j.dumps({{_n: _values(globals()[_n]) for _n in {names!r}}}))")
+    text = page.evaluate(f"""async (code) => {{
+        const kernel = {browser_harness.CURRENT}.sessionContext.session.kernel;
+        let out = '';
+        const future = kernel.requestExecute({{code, silent: false, store_history: false}});
+        future.onIOPub = (msg) => {{ if (msg.header.msg_type === 'stream') out += msg.content.text;
+                                     if (msg.header.msg_type === 'error') out += 'ERROR ' + msg.content.evalue; }};
+        await future.done;
+        return out; }}""", code)
+    assert not text.startswith("ERROR"), text
+    return json.loads(text)
+
+
+@pytest.fixture
+def presenter_keeping_the_run(shared_lab_page):
+    """``presenter``, except that after the test only the slideshow is closed: the notebook stays shown with
+    its run, which the next test of that notebook reads (the presenting check below) instead of running it
+    again."""
+    shared_lab_page.elsewhere.clear()
+    yield shared_lab_page
+    shared_lab_page.close_slides()
+
+
+# Before test_presenting_a_run_notebook_...: that test closes the notebook, this one leaves its run shown.
+def test_try_it_slides_show_no_answer_after_run_all(ran_notebook, presenter_keeping_the_run, shipped_settings):
+    """Issue 29: after Run All (the README asks for it before presenting; the solution cells run too),
+    no Try-it slide shows a checker's verdict, and so no number equal to an exercise's answer, at any
+    step of the slideshow (Space: every slide and fragment).
+
+    The answers are the values the notebook's solution cells computed, read from the kernel: what a
+    verdict would give away (the checkers' own expected values agree with them)."""
+    page, relative = presenter_keeping_the_run.page, ran_notebook.path
+    ran = ran_notebook.run_all()
+    checkers = [i for i, c in enumerate(ran["cells"]) if c["cell_type"] == "code"
+                and CHECKER_CALL.search("".join(c["source"]))]
+    if not checkers:
+        pytest.skip(f"{relative} has no Try-it exercise")
+    names = sorted({CHECKER_CALL.search("".join(ran["cells"][i]["source"])).group(1) for i in checkers})
+    answers = kernel_values(page, names)
+    stored = [i for i in checkers if ran["cells"][i]["outputs"]]
+    assert stored, "the run left no verdict to hide: this test could not fail"
+    seen = []
+    try:
+        frame = open_slides(page, relative)
+        walk(page, frame, "Space", lambda at: seen.extend(
+            [at, *v] for v in frame.evaluate(VISIBLE_VERDICTS_JS, checkers)))
+    finally:
+        presenter_keeping_the_run.close_slides()
+
+    def shows(text: str, value) -> bool:
+        if isinstance(value, str):  # a word answer: shown as a whole word
+            return re.search(rf"\b{re.escape(value)}\b", text) is not None
+        return bool(value) and any(math.isclose(float(n), value, rel_tol=1e-3) for n in NUMBER.findall(text))
+
+    given_away = [(at, text, name) for at, i, text in seen for name in names
+                  for value in answers[name] if shows(text, value)]
+    assert given_away == [], f"slides that show an answer: {given_away}"
+    assert seen == [], f"verdicts shown on the slides (position, cell, text): {seen}"
+
+
 def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(ran_notebook, presenter):
     """As the README says: run the notebook, present it (Alt+R saves it first), run the slider cell on
     its slide and drag the explorer's first slider with the mouse (the arrow keys belong to the
@@ -440,76 +522,6 @@ def test_right_arrow_alone_reaches_every_slide_and_fragment_in_order(presenter, 
     assert shown == sorted(shown) and len({tuple(p) for p in shown}) == len(shown), f"out of order: {shown}"
     assert (len(shown), ended) == (slide_starts(nb), True), (
         f"→ showed {len(shown)} of {slide_starts(nb)} slides, sub-slides and fragments: {shown}")
-
-
-CHECKER_CALL = re.compile(r"ds\.exercises\.check_\w+\(\s*(\w+)")
-# Each visible checker cell's output text on the shown slide: [cell index, text].
-VISIBLE_VERDICTS_JS = """(checkers) => { const cells = document.querySelectorAll('.reveal .slides .jp-Cell');
-    return checkers.map(i => [i, cells[i]]).filter(([i, c]) => c.closest('section').classList.contains('present'))
-        .map(([i, c]) => [i, [...c.querySelectorAll('.jp-OutputArea-output')]
-            .filter(o => o.checkVisibility({checkOpacity: true, checkVisibilityCSS: true})
-                         && o.getBoundingClientRect().height > 0)
-            .map(o => o.innerText).join('\\n')])
-        .filter(([i, text]) => text.trim()); }"""
-NUMBER = re.compile(r"[-+]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?")
-
-
-def kernel_values(page, names: list[str]) -> dict:
-    """{name: the numbers it holds (flattened), or [its text] for an answer that is a word (05's "B",
-    11's "differential")} in the kernel of the notebook shown in ``page``, read without a new execution
-    count (store_history false)."""
-    code = ("import json as _j, numpy as _np\n"
-            "def _values(x):\n"
-            "    try:\n"
-            "        return _np.asarray(x, dtype=float).ravel().tolist()\n"
-            "    except (TypeError, ValueError):\n"
-            "        return [str(x)]\n"
-            f"print(_j.dumps({{_n: _values(globals()[_n]) for _n in {names!r}}}))")
-    text = page.evaluate(f"""async (code) => {{
-        const kernel = {browser_harness.CURRENT}.sessionContext.session.kernel;
-        let out = '';
-        const future = kernel.requestExecute({{code, silent: false, store_history: false}});
-        future.onIOPub = (msg) => {{ if (msg.header.msg_type === 'stream') out += msg.content.text;
-                                     if (msg.header.msg_type === 'error') out += 'ERROR ' + msg.content.evalue; }};
-        await future.done;
-        return out; }}""", code)
-    assert not text.startswith("ERROR"), text
-    return json.loads(text)
-
-
-def test_try_it_slides_show_no_answer_after_run_all(ran_notebook, presenter, shipped_settings):
-    """Issue 29: after Run All (the README asks for it before presenting; the solution cells run too),
-    no Try-it slide shows a checker's verdict, and so no number equal to an exercise's answer, at any
-    step of the slideshow (Space: every slide and fragment).
-
-    The answers are the values the notebook's solution cells computed, read from the kernel: what a
-    verdict would give away (the checkers' own expected values agree with them)."""
-    page, relative = presenter.page, ran_notebook.path
-    ran = ran_notebook.run_all()
-    checkers = [i for i, c in enumerate(ran["cells"]) if c["cell_type"] == "code"
-                and CHECKER_CALL.search("".join(c["source"]))]
-    if not checkers:
-        pytest.skip(f"{relative} has no Try-it exercise")
-    names = sorted({CHECKER_CALL.search("".join(ran["cells"][i]["source"])).group(1) for i in checkers})
-    answers = kernel_values(page, names)
-    stored = [i for i in checkers if ran["cells"][i]["outputs"]]
-    assert stored, "the run left no verdict to hide: this test could not fail"
-    seen = []
-    try:
-        frame = open_slides(page, relative)
-        walk(page, frame, "Space", lambda at: seen.extend(
-            [at, *v] for v in frame.evaluate(VISIBLE_VERDICTS_JS, checkers)))
-    finally:
-        presenter.close_all()
-    def shows(text: str, value) -> bool:
-        if isinstance(value, str):  # a word answer: shown as a whole word
-            return re.search(rf"\b{re.escape(value)}\b", text) is not None
-        return bool(value) and any(math.isclose(float(n), value, rel_tol=1e-3) for n in NUMBER.findall(text))
-
-    given_away = [(at, text, name) for at, i, text in seen for name in names
-                  for value in answers[name] if shows(text, value)]
-    assert given_away == [], f"slides that show an answer: {given_away}"
-    assert seen == [], f"verdicts shown on the slides (position, cell, text): {seen}"
 
 
 def go_to_cell(page, frame, index: int, on_each=None) -> None:
