@@ -29,6 +29,16 @@ def presenter(shared_lab_page):
     shared_lab_page.close_all()
 
 
+@pytest.fixture
+def presenter_keeping_the_run(shared_lab_page):
+    """``presenter``, except that after the test only the slideshow is closed: the notebook stays shown with
+    its run, which the next test of that notebook reads (the presenting check below) instead of running it
+    again."""
+    shared_lab_page.elsewhere.clear()
+    yield shared_lab_page
+    shared_lab_page.close_slides()
+
+
 def skipped(cell) -> bool:
     return bool(SKIPPED_TAGS & set(cell.metadata.get("tags", [])))
 
@@ -49,15 +59,20 @@ HAS_SUBSLIDE_BELOW_JS = """() => { const s = document.querySelector('.reveal .sl
 RUN_IN = "01_model"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_rise_presents_the_notebook(presenter, path):
-    lab, page = presenter.lab, presenter.page
+# The checks of one shown notebook run in file order (pytest keeps it within conftest.ran_notebook's groups): this
+# one, the right arrow's and the Try-it slides' leave its run shown; the presenting check, last, closes it.
+def test_rise_presents_the_notebook(ran_notebook, presenter_keeping_the_run):
+    """The notebook shown in the session's page (conftest.ran_notebook; run there by the browser tests
+    before, as the README says: run it once, the skipped setup cell too, then present it) opens as a
+    slideshow: the setup and solution cells skipped, the right arrow moving on, every slide fitting, and in
+    RUN_IN a code cell run on its slide shows its output there."""
+    presenter = presenter_keeping_the_run
+    page, relative = presenter.page, ran_notebook.path
+    path = browser_harness.NOTEBOOKS / pathlib.PurePosixPath(relative).name
     nb = nbformat.read(path, as_version=4)
-    relative = f"notebooks/{path.name}"
-    browser_harness.open_notebook(page, lab, relative)
+    ran_notebook.shown()
     run_a_cell = path.stem == RUN_IN
-    # As the README says: run the notebook once (the skipped setup cell too), then present it.
-    ran = browser_harness.restart_and_run_all(page)["cells"] if run_a_cell else nb.cells
+    ran = ran_notebook.run_all()["cells"] if run_a_cell else nb.cells
     count = max(c["execution_count"] or 0 for c in ran if c["cell_type"] == "code")
     target = next(i for i, c in enumerate(nb.cells) if c.cell_type == "code"
                   and c.metadata["slideshow"]["slide_type"] != "skip" and ran[i]["outputs"])
@@ -119,7 +134,7 @@ def test_rise_presents_the_notebook(presenter, path):
                 assert frame.evaluate(shown_js, [target, stream]) == want
                 raise
     finally:
-        presenter.close_all()  # the slideshow and the notebook, and its kernel
+        presenter.close_slides()  # the notebook stays, with its run, for the next check of it
     assert presenter.elsewhere == [], f"requests that left the machine: {presenter.elsewhere}"
 
 
@@ -204,17 +219,25 @@ def kernel_values(page, names: list[str]) -> dict:
     return json.loads(text)
 
 
-@pytest.fixture
-def presenter_keeping_the_run(shared_lab_page):
-    """``presenter``, except that after the test only the slideshow is closed: the notebook stays shown with
-    its run, which the next test of that notebook reads (the presenting check below) instead of running it
-    again."""
-    shared_lab_page.elsewhere.clear()
-    yield shared_lab_page
-    shared_lab_page.close_slides()
+def test_right_arrow_alone_reaches_every_slide_and_fragment_in_order(ran_notebook, presenter_keeping_the_run,
+                                                                     shipped_settings):
+    """Issue 29: from the first slide, → alone shows every slide, sub-slide and fragment of the
+    notebook's slideshow metadata, each once, in order, and ends on the last (the notebook shown in the
+    session's page: conftest.ran_notebook)."""
+    presenter = presenter_keeping_the_run
+    page, relative = presenter.page, ran_notebook.shown().path
+    nb = nbformat.read(browser_harness.NOTEBOOKS / pathlib.PurePosixPath(relative).name, as_version=4)
+    try:
+        frame = open_slides(page, relative)
+        shown = walk(page, frame, "ArrowRight")
+        ended = frame.evaluate(AT_THE_END_JS)
+    finally:
+        presenter.close_slides()
+    assert shown == sorted(shown) and len({tuple(p) for p in shown}) == len(shown), f"out of order: {shown}"
+    assert (len(shown), ended) == (slide_starts(nb), True), (
+        f"→ showed {len(shown)} of {slide_starts(nb)} slides, sub-slides and fragments: {shown}")
 
 
-# Before test_presenting_a_run_notebook_...: that test closes the notebook, this one leaves its run shown.
 def test_try_it_slides_show_no_answer_after_run_all(ran_notebook, presenter_keeping_the_run, shipped_settings):
     """Issue 29: after Run All (the README asks for it before presenting; the solution cells run too),
     no Try-it slide shows a checker's verdict, and so no number equal to an exercise's answer, at any
@@ -504,24 +527,6 @@ def test_a_slideshow_with_the_shipped_settings_asks_no_other_host(presenter, shi
         assert elsewhere == [], f"requests that left the machine: {elsewhere}"
     else:
         assert any(url.startswith("https://fonts.googleapis.com/") for url in elsewhere), elsewhere
-
-
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_right_arrow_alone_reaches_every_slide_and_fragment_in_order(presenter, shipped_settings, path):
-    """Issue 29: from the first slide, → alone shows every slide, sub-slide and fragment of the
-    notebook's slideshow metadata, each once, in order, and ends on the last."""
-    page, relative = presenter.page, f"notebooks/{path.name}"
-    nb = nbformat.read(path, as_version=4)
-    browser_harness.open_notebook(page, presenter.lab, relative)
-    try:
-        frame = open_slides(page, relative)
-        shown = walk(page, frame, "ArrowRight")
-        ended = frame.evaluate(AT_THE_END_JS)
-    finally:
-        presenter.close_all()
-    assert shown == sorted(shown) and len({tuple(p) for p in shown}) == len(shown), f"out of order: {shown}"
-    assert (len(shown), ended) == (slide_starts(nb), True), (
-        f"→ showed {len(shown)} of {slide_starts(nb)} slides, sub-slides and fragments: {shown}")
 
 
 def go_to_cell(page, frame, index: int, on_each=None) -> None:
