@@ -340,6 +340,7 @@ class Opened:
     def __init__(self, page, lab: JupyterLab, path: str):
         self.page, self.lab, self.path = page, lab, path
         self.served_before = (lab.root / path).read_bytes()
+        self.runs = 0  # restarts and runs in the page (run_all)
         self._open()
         self.dirty_after_opening = page.evaluate(DIRTY_JS)
 
@@ -367,6 +368,7 @@ class Opened:
         if self.ran is None or not self.is_shown():
             self.shown()
             self.ran = restart_and_run_all(self.page)
+            self.runs += 1
         return self.ran
 
 

@@ -122,8 +122,9 @@ class LabPage:
         self.page.evaluate("""() => {
             for (const widget of Array.from(window.jupyterapp.shell.widgets('main')))
                 if (widget.node.querySelector("iframe[src*='/rise/']")) widget.dispose();
-            const left = Array.from(window.jupyterapp.shell.widgets('main'));
-            if (left.length) window.jupyterapp.shell.activateById(left[0].id);
+            // the notebook, not the Launcher JupyterLab opens once every document was closed
+            const notebooks = Array.from(window.jupyterapp.shell.widgets('main')).filter(w => w.sessionContext);
+            if (notebooks.length) window.jupyterapp.shell.activateById(notebooks[notebooks.length - 1].id);
         }""")
         self.page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=browser_harness.PAGE_TIMEOUT)
 

@@ -291,6 +291,8 @@ def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk
     if has_slider and (reason := widget_manager_loads_in_rise()):
         pytest.skip(reason)
     ran_notebook.run_all()  # the session's run, or a new one if a test closed the notebook since
+    # The checks before this one share that run (none closes the notebook): one run of it in the page.
+    assert ran_notebook.runs == 1, f"{relative} was run {ran_notebook.runs} times in the page: a check closed it"
     page.evaluate("() => { window.jupyterapp.shell.currentWidget.content.activeCellIndex = 0; }")
     try:
         browser_harness.run_command(page, "RISE:preview")  # saves the notebook, then opens the slides
