@@ -59,20 +59,15 @@ HAS_SUBSLIDE_BELOW_JS = """() => { const s = document.querySelector('.reveal .sl
 RUN_IN = "01_model"
 
 
-# The checks of one shown notebook run in file order (pytest keeps it within conftest.ran_notebook's groups): this
-# one, the right arrow's and the Try-it slides' leave its run shown; the presenting check, last, closes it.
-def test_rise_presents_the_notebook(ran_notebook, presenter_keeping_the_run):
-    """The notebook shown in the session's page (conftest.ran_notebook; run there by the browser tests
-    before, as the README says: run it once, the skipped setup cell too, then present it) opens as a
-    slideshow: the setup and solution cells skipped, the right arrow moving on, every slide fitting, and in
-    RUN_IN a code cell run on its slide shows its output there."""
-    presenter = presenter_keeping_the_run
-    page, relative = presenter.page, ran_notebook.path
-    path = browser_harness.NOTEBOOKS / pathlib.PurePosixPath(relative).name
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
+def test_rise_presents_the_notebook(presenter, path):
+    lab, page = presenter.lab, presenter.page
     nb = nbformat.read(path, as_version=4)
-    ran_notebook.shown()
+    relative = f"notebooks/{path.name}"
+    browser_harness.open_notebook(page, lab, relative)
     run_a_cell = path.stem == RUN_IN
-    ran = ran_notebook.run_all()["cells"] if run_a_cell else nb.cells
+    # As the README says: run the notebook once (the skipped setup cell too), then present it.
+    ran = browser_harness.restart_and_run_all(page)["cells"] if run_a_cell else nb.cells
     count = max(c["execution_count"] or 0 for c in ran if c["cell_type"] == "code")
     target = next(i for i, c in enumerate(nb.cells) if c.cell_type == "code"
                   and c.metadata["slideshow"]["slide_type"] != "skip" and ran[i]["outputs"])
@@ -134,7 +129,7 @@ def test_rise_presents_the_notebook(ran_notebook, presenter_keeping_the_run):
                 assert frame.evaluate(shown_js, [target, stream]) == want
                 raise
     finally:
-        presenter.close_slides()  # the notebook stays, with its run, for the next check of it
+        presenter.close_all()  # the slideshow and the notebook, and its kernel
     assert presenter.elsewhere == [], f"requests that left the machine: {presenter.elsewhere}"
 
 
@@ -219,6 +214,8 @@ def kernel_values(page, names: list[str]) -> dict:
     return json.loads(text)
 
 
+# The checks of one shown notebook run in file order (pytest keeps it within conftest.ran_notebook's groups): the
+# right arrow's and the Try-it slides' leave its run shown; the presenting check, last, closes it.
 def test_right_arrow_alone_reaches_every_slide_and_fragment_in_order(ran_notebook, presenter_keeping_the_run,
                                                                      shipped_settings):
     """Issue 29: from the first slide, → alone shows every slide, sub-slide and fragment of the
