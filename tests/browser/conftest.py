@@ -3,9 +3,9 @@
 They skip, with one line saying how to get a browser, when Playwright or Chromium is missing.
 
 One Chromium, one JupyterLab and one page showing it serve the whole test run, or each pytest-xdist
-worker's share of it (loading JupyterLab in a page costs seconds; starting a server more). A test that needs a notebook opens it in that
-page, alone, in place of the last one (``browser_harness.open_notebook``); the server serves
-temporary copies, never the repository. Each notebook is restarted and run there once
+worker's share of it (loading JupyterLab in a page costs seconds; starting a server more). A test that
+needs a notebook opens it in that page, alone, in place of the last one (``browser_harness.open_notebook``);
+the server serves temporary copies, never the repository. Each notebook is restarted and run there once
 (``ran_notebook``) and every check on a run notebook reads that run: the browser tests of
 test_notebooks_in_browser.py and the right-arrow, Try-it and presenting checks of test_rise.py.
 """
