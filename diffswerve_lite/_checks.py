@@ -9,9 +9,12 @@ from __future__ import annotations
 import argparse
 import math
 import numbers
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
+
+if TYPE_CHECKING:
+    import control
 
 
 def real_scalar(value, name: str) -> float:
@@ -272,6 +275,8 @@ def finite_result(array, what: str, cause: str) -> np.ndarray:
 
 def state_space(plant, name: str = "plant") -> control.StateSpace:
     """A control.StateSpace (continuous or discrete) with finite real matrices."""
+    import control  # here, not at the top: the classroom CLI imports this module and needs no control
+
     if not isinstance(plant, control.StateSpace):
         raise TypeError(f"{name} must be a control.StateSpace, got {type(plant).__name__}")
     for matrix in ("A", "B", "C", "D"):
@@ -297,6 +302,8 @@ def square_matrix(value, name: str, size: int | None = None) -> np.ndarray:
 
 def continuous_plant(plant, name: str = "plant") -> control.StateSpace:
     """A continuous-time control.StateSpace with finite real matrices."""
+    import control  # as in state_space
+
     if not isinstance(plant, control.StateSpace):
         raise TypeError(f"{name} must be a control.StateSpace, got {type(plant).__name__}")
     if not control.isctime(plant, strict=True):
