@@ -14,6 +14,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
@@ -52,6 +53,17 @@ class TurnPlan:
 
     def __float__(self) -> float:
         return self.time
+
+
+@functools.lru_cache(maxsize=64)
+def _sampled(constants: ModuleConstants, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The sampled plant's A and B (read-only), once per (constants, dt): a sweep asks for the same
+    pair in every time_optimal_turn and profiled_turn, and python-control's sampling takes about half a
+    millisecond a call. ModuleConstants is a frozen dataclass, so equal constants share an entry."""
+    sampled = discretize(plant_model(constants), dt)
+    A, B = np.array(sampled.A, float), np.array(sampled.B, float)
+    A.flags.writeable = B.flags.writeable = False
+    return A, B
 
 
 def _check_profile(margin, hold, dt):
@@ -338,8 +350,7 @@ def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wh
         raise ValueError(f"band must be in [0, 1), got {band}")
     if not isinstance(hold_wheel_speed, bool):
         raise TypeError(f"hold_wheel_speed must be True or False, got {type(hold_wheel_speed).__name__}")
-    sampled = discretize(plant_model(constants), dt)
-    A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
+    A, B = _sampled(constants, dt)
     # A sampled input is a continuous one too, so the exact turn needs at least the continuous limit.
     infeasible = _floor_steps(constants, dt, angle, wheel_speed, max_voltage, hold_wheel_speed, band,
                               2 if hold_wheel_speed else 3, 1 if hold_wheel_speed else 2, "time_optimal_turn")
@@ -525,8 +536,7 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     margin, hold = _check_profile(margin, hold, dt)
-    sampled = discretize(plant_model(constants), dt)
-    A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
+    A, B = _sampled(constants, dt)
     # The common mode alone: s = (v_top + v_bottom)/2 and theta, driven by c = (V_top + V_bottom)/2.
     # The difference stays at wheel_speed, held by +-kv*w, which does not touch s or theta.
     A_c, B_c = _common_mode(A, B)
