@@ -171,10 +171,15 @@ def turn_envelope(constants: Sequence[ModuleConstants] = (ModuleConstants(),), d
                 fraction_band = settling_band(angle, band, floor)
                 for m, fraction in enumerate(fractions):
                     w = fraction * c.free_speed(design.max_voltage)
-                    limits = [time_optimal_turn(c, dt, angle, wheel_speed=w, band=fraction_band,
-                                                max_voltage=design.max_voltage, hold_wheel_speed=held).time
-                              for held in (False, True)]
-                    band_limit[i, j, k, m], held_limit[i, j, k, m] = limits
+                    held_limit[i, j, k, m] = time_optimal_turn(c, dt, angle, wheel_speed=w, band=fraction_band,
+                                                               max_voltage=design.max_voltage,
+                                                               hold_wheel_speed=True).time
+                    # At w = 0 the free turn is the held one: the difference mode starts at rest and
+                    # does not touch s or theta, and its voltage box is the common mode's (the same LP
+                    # in exact arithmetic; tests/test_envelope.py checks the times agree). The bigger
+                    # free LPs are solved only where the wheel spins.
+                    band_limit[i, j, k, m] = held_limit[i, j, k, m] if w == 0.0 else time_optimal_turn(
+                        c, dt, angle, wheel_speed=w, band=fraction_band, max_voltage=design.max_voltage).time
                     reference = profiled_turn(c, dt, angle, wheel_speed=w, max_voltage=design.max_voltage,
                                               hold=hold)
                     run = simulate(plant, reference, sampled_design, x0=[w, -w, 0.0], trials=trials, seed=seed)

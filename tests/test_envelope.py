@@ -29,6 +29,20 @@ def test_no_ratio_below_one_and_every_turn_settles(envelope):
 # The shipped design since issue 17 (a slow input-error estimate, robust over the uncertainty set)
 # and a settling time that needs theta, both mode speeds and the input settled: the envelope as it
 # now is. The first improved design was within 1.25x here, on theta alone.
+def test_at_rest_the_free_limit_is_the_held_one(envelope):
+    """turn_envelope takes band_limit = held_limit at wheel speed 0 (the same LP in exact arithmetic);
+    here the free turn is solved at every such point of the sweep and must give the same time."""
+    for (i, j, k), held in np.ndenumerate(envelope.held_limit[..., 0]):
+        angle = math.radians(DEGREES[k])
+        free = ds.time_optimal_turn(SETS[i], DTS[j], angle, band=settling_band(angle)).time
+        assert free == held == envelope.band_limit[i, j, k, 0], (i, j, k)
+    for c, dt, angle, voltage in ((SETS[0], 0.02, 1.0, 12.0), (SETS[2], 0.005, -2.5, 9.0), (SETS[1], 0.01, 0.3, 12.0)):
+        for band in (0.0, 0.05):  # the exact turn too, and a wider band
+            times = [ds.time_optimal_turn(c, dt, angle, band=band, max_voltage=voltage, hold_wheel_speed=held).time
+                     for held in (False, True)]
+            assert times[0] == times[1], (c, dt, angle, band)
+
+
 def test_within_150_at_rest_for_turns_of_45_degrees_and_more(envelope):
     assert envelope.ratio[:, :, DEGREES >= 45, 0].max() <= 1.5
 
