@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
-from scipy.optimize import brentq, linprog
+from scipy.optimize import Bounds, LinearConstraint, brentq, linprog, milp
 
 from . import _checks
 from .model import ModuleConstants, discretize, plant_model
@@ -134,15 +134,28 @@ def _front_loaded(A, B, x0, target, steps, lower, upper, method="highs"):
     return np.clip(result.x, lower, upper).reshape(steps, 1)
 
 
-def _feasible(A_ub, b_ub, A_eq, b_eq, size, lower, upper):
-    """Some u in the box [lower, upper]^size with A_ub u <= b_ub and A_eq u = b_eq, or None."""
+def _feasible(A_ub, b_ub, A_eq, b_eq, size, lower, upper, *, any_vertex=False):
+    """Some u in the box [lower, upper]^size with A_ub u <= b_ub and A_eq u = b_eq, or None.
+
+    any_vertex=True: through scipy's milp (HiGHS too, no integer variables, one stacked constraint),
+    which wraps the solver more cheaply than linprog (on the 588 band LPs of notebook 07's sweep,
+    3 to 290 columns: about 13 % less time per LP) but may return another vertex of the feasible
+    set. The two agreed on feasible or not on every LP of that sweep. The band search uses it, as
+    only its horizon (the time) is shown; the exact turn's plan is plotted in notebook 07, so its
+    vertex stays linprog's.
+    """
     def scaled(M, b):  # rows of similar size for the solver
         scale = 1.0 / np.maximum(np.abs(M).max(axis=1, initial=0.0), 1e-300)
         return M * scale[:, None], b * scale
     A_ub, b_ub = scaled(A_ub, b_ub)
     A_eq, b_eq = scaled(A_eq, b_eq)
-    result = linprog(np.zeros(size), A_ub=A_ub if len(b_ub) else None, b_ub=b_ub if len(b_ub) else None,
-                     A_eq=A_eq, b_eq=b_eq, bounds=[(lower, upper)] * size, method="highs")
+    if any_vertex:
+        rows = LinearConstraint(np.vstack([A_ub, A_eq]), np.concatenate([np.full(len(b_ub), -np.inf), b_eq]),
+                                np.concatenate([b_ub, b_eq]))
+        result = milp(np.zeros(size), constraints=rows, bounds=Bounds(lower, upper))
+    else:
+        result = linprog(np.zeros(size), A_ub=A_ub if len(b_ub) else None, b_ub=b_ub if len(b_ub) else None,
+                         A_eq=A_eq, b_eq=b_eq, bounds=[(lower, upper)] * size, method="highs")
     return None if result.status != 0 else np.clip(result.x, lower, upper)
 
 
@@ -208,7 +221,7 @@ def _settle_in_band(A, B, x0, angle, band, steps, tail, lower, upper):
     b_ub = np.concatenate([angle + width - offset, -(angle - width) + offset])
     A_eq = forced[horizon, :theta]  # the velocities at the end: back to x0's, at rest
     b_eq = x0[:theta] - free[horizon, :theta]
-    u = _feasible(A_ub, b_ub, A_eq, b_eq, horizon * m, lower, upper)
+    u = _feasible(A_ub, b_ub, A_eq, b_eq, horizon * m, lower, upper, any_vertex=True)
     return None if u is None else u.reshape(horizon, m)
 
 
