@@ -122,15 +122,16 @@ def _front_loaded(A, B, x0, target, steps, lower, upper, method="highs"):
     this second stage, with strictly decreasing weights, has one, and it is bang-bang: full
     voltage from the first sample, one switch, at most two samples off the limit (the two
     equations x_N = target fix two unknowns; tests/test_turning.py checks the shape and that
-    the plan does not depend on the solver's method).
+    the plan does not depend on the solver's method). None if no plan of ``steps`` samples
+    reaches the target, so that profiled_turn's horizon search probes with this LP itself.
     """
     M, b = _reach_equations(A, B, x0, target, steps)
     sign = 1.0 if (target - x0)[-1] >= 0 else -1.0
     scale = 1.0 / np.maximum(np.abs(M).max(axis=1), 1e-300)
     result = linprog(-sign * np.arange(steps, 0, -1, dtype=float), A_eq=M * scale[:, None], b_eq=b * scale,
                      bounds=[(lower, upper)] * steps, method=method)
-    if result.status != 0:  # cannot happen: the horizon was found feasible
-        raise RuntimeError(f"profiled_turn: the second stage failed ({result.message}); please report")
+    if result.status != 0:  # as _reach: no plan (or none found) at this horizon
+        return None
     return np.clip(result.x, lower, upper).reshape(steps, 1)
 
 
@@ -178,28 +179,29 @@ def _run(A, B, x0, u):
     return np.array(x)
 
 
-def _shortest(A, B, x0, target, lower, upper, dt, infeasible=0):
+def _shortest(A, B, x0, target, lower, upper, dt, infeasible=0, reach=_reach):
     """Bisection on the horizon: feasibility is monotone because the target can be held.
 
     ``infeasible``: a horizon known to be too short (the continuous limit gives one: a sampled
-    input is also a continuous one), where the search starts.
+    input is also a continuous one), where the search starts. ``reach``: the probe, _reach's
+    signature; the plan returned is the probe's at the shortest horizon.
     """
     if np.allclose(x0, target, rtol=0.0, atol=1e-12):
         return TurnPlan(0.0, 0, np.zeros((0, B.shape[1])), x0[None, :].copy())
     step = 1
     hi = infeasible + step
-    u_hi = _reach(A, B, x0, target, hi, lower, upper)
+    u_hi = reach(A, B, x0, target, hi, lower, upper)
     while u_hi is None:
         infeasible, step = hi, 2 * step
         hi = infeasible + step
         if hi > MAX_STEPS:
             raise ValueError("the turn cannot be reached within MAX_STEPS samples under max_voltage "
                              "(is turn_ratio 0, or dt very small?)")
-        u_hi = _reach(A, B, x0, target, hi, lower, upper)
+        u_hi = reach(A, B, x0, target, hi, lower, upper)
     lo = infeasible
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        u_mid = _reach(A, B, x0, target, mid, lower, upper)
+        u_mid = reach(A, B, x0, target, mid, lower, upper)
         if u_mid is None:
             lo = mid
         else:
@@ -557,10 +559,9 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     # The continuous limit with the same common-mode voltage is a floor, as in time_optimal_turn.
     infeasible = _floor_steps(constants, dt, angle, 0.0, headroom, False, 0.0, 2, 1, "profiled_turn")
     target = np.array([0.0, angle])
-    plan = _shortest(A_c, B_c, np.zeros(2), target, -headroom, headroom, dt, infeasible)
-    if plan.steps:
-        u = _front_loaded(A_c, B_c, np.zeros(2), target, plan.steps, -headroom, headroom)
-        plan = TurnPlan(plan.time, plan.steps, u, _run(A_c, B_c, np.zeros(2), u))
+    # The horizon search probes with the front-loaded LP itself: its plan at the shortest horizon
+    # is the one wanted, and a feasibility LP first would solve that horizon twice.
+    plan = _shortest(A_c, B_c, np.zeros(2), target, -headroom, headroom, dt, infeasible, reach=_front_loaded)
     s, theta = plan.x[1:, 0], plan.x[1:, 1]
     turn = np.column_stack([wheel_speed + s, -wheel_speed + s, theta])
     tail = np.tile([wheel_speed, -wheel_speed, angle], (int(round(hold / dt)), 1))
