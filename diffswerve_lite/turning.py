@@ -93,14 +93,15 @@ def _check_turn(constants, dt, angle, wheel_speed, max_voltage):
     return dt, angle, wheel_speed, max_voltage
 
 
-def _reach(A, B, x0, target, steps, lower, upper):
+def _reach(A, B, x0, target, steps, lower, upper, any_vertex=False):
     """Inputs u_0..u_{steps-1} within [lower, upper] that take x0 exactly to target, or None.
 
     x_N = A^N x0 + sum_k A^(N-1-k) B u_k is linear in u, so this is an LP with no cost.
+    any_vertex: as _feasible's.
     """
     M, b = _reach_equations(A, B, x0, target, steps)
     m = B.shape[1]
-    u = _feasible(np.zeros((0, steps * m)), np.zeros(0), M, b, steps * m, lower, upper)
+    u = _feasible(np.zeros((0, steps * m)), np.zeros(0), M, b, steps * m, lower, upper, any_vertex=any_vertex)
     return None if u is None else u.reshape(steps, m)
 
 
@@ -140,10 +141,10 @@ def _feasible(A_ub, b_ub, A_eq, b_eq, size, lower, upper, *, any_vertex=False):
 
     any_vertex=True: through scipy's milp (HiGHS too, no integer variables, one stacked constraint),
     which wraps the solver more cheaply than linprog (on the 588 band LPs of notebook 07's sweep,
-    3 to 290 columns: about 13 % less time per LP) but may return another vertex of the feasible
-    set. The two agreed on feasible or not on every LP of that sweep. The band search uses it, as
-    only its horizon (the time) is shown; the exact turn's plan is plotted in notebook 07, so its
-    vertex stays linprog's.
+    3 to 290 columns: about 13 % less time per LP; on its 604 exact LPs, 1 to 155 columns, about
+    30 %) but may return another vertex of the feasible set. The two agreed on feasible or not on
+    every LP of that sweep. The band search uses it (its exact stage too), as only its horizon (the
+    time) is shown; the exact turn's plan is plotted in notebook 07, so its vertex stays linprog's.
     """
     def scaled(M, b):  # rows of similar size for the solver
         scale = 1.0 / np.maximum(np.abs(M).max(axis=1, initial=0.0), 1e-300)
@@ -228,7 +229,8 @@ def _settle_in_band(A, B, x0, angle, band, steps, tail, lower, upper):
 
 
 def _shortest_in_band(A, B, x0, angle, band, lower, upper, dt, infeasible=0, reach_floor=0):
-    exact = _shortest(A, B, x0, x0 + np.eye(len(x0))[-1] * angle, lower, upper, dt, infeasible)
+    exact = _shortest(A, B, x0, x0 + np.eye(len(x0))[-1] * angle, lower, upper, dt, infeasible,
+                      reach=functools.partial(_reach, any_vertex=True))
     if exact.steps == 0:
         return exact
     tail = exact.steps  # samples allowed for coming to rest inside the band (see time_optimal_turn)
