@@ -115,7 +115,7 @@ def _reach_equations(A, B, x0, target, steps):
     return np.hstack(columns[::-1]), target - power @ x0
 
 
-def _front_loaded(A, B, x0, target, steps, lower, upper, method="highs"):
+def _front_loaded(A, B, x0, target, steps, lower, upper, method="milp"):
     """The one plan among the ``steps``-sample ones that pushes earliest: it maximizes
     sum_k (steps - k) u_k sign(turn), a moment that rewards voltage in the first samples.
 
@@ -123,14 +123,20 @@ def _front_loaded(A, B, x0, target, steps, lower, upper, method="highs"):
     this second stage, with strictly decreasing weights, has one, and it is bang-bang: full
     voltage from the first sample, one switch, at most two samples off the limit (the two
     equations x_N = target fix two unknowns; tests/test_turning.py checks the shape and that
-    the plan does not depend on the solver's method). None if no plan of ``steps`` samples
-    reaches the target, so that profiled_turn's horizon search probes with this LP itself.
+    the plan does not depend on the solver's method). ``method``: "milp" (HiGHS through scipy's
+    milp, the cheaper wrapping; profiled_turn's references came out the same floats as with
+    linprog's "highs" on the 480 cases checked) or a linprog method. None if no plan of
+    ``steps`` samples reaches the target, so that profiled_turn's search probes with this LP.
     """
     M, b = _reach_equations(A, B, x0, target, steps)
     sign = 1.0 if (target - x0)[-1] >= 0 else -1.0
     scale = 1.0 / np.maximum(np.abs(M).max(axis=1), 1e-300)
-    result = linprog(-sign * np.arange(steps, 0, -1, dtype=float), A_eq=M * scale[:, None], b_eq=b * scale,
-                     bounds=[(lower, upper)] * steps, method=method)
+    cost = -sign * np.arange(steps, 0, -1, dtype=float)
+    if method == "milp":
+        result = milp(cost, constraints=LinearConstraint(M * scale[:, None], b * scale, b * scale),
+                      bounds=Bounds(lower, upper))
+    else:
+        result = linprog(cost, A_eq=M * scale[:, None], b_eq=b * scale, bounds=[(lower, upper)] * steps, method=method)
     if result.status != 0:  # as _reach: no plan (or none found) at this horizon
         return None
     return np.clip(result.x, lower, upper).reshape(steps, 1)

@@ -466,8 +466,9 @@ def test_profiled_turn_is_one_bang_bang_plan(dt, w):
     sampled = ds.discretize(ds.plant_model(PAPER), dt)
     A_c, B_c = turning._common_mode(np.asarray(sampled.A), np.asarray(sampled.B))
     plans = [turning._front_loaded(A_c, B_c, np.zeros(2), np.array([0.0, math.pi / 2]), len(r), -headroom, headroom,
-                                   method=method) for method in ("highs-ds", "highs-ipm")]
+                                   method=method) for method in ("highs-ds", "highs-ipm", "milp")]
     np.testing.assert_allclose(plans[0], plans[1], atol=1e-6 * headroom)
+    np.testing.assert_allclose(plans[2], plans[0], atol=1e-6 * headroom)  # profiled_turn's default
     np.testing.assert_allclose(plans[0][:, 0], common, atol=1e-6 * headroom)
 
 
