@@ -14,12 +14,13 @@
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from fractions import Fraction
 
 import numpy as np
-from scipy.optimize import brentq, linprog
+from scipy.optimize import Bounds, LinearConstraint, brentq, linprog, milp
 
 from . import _checks
 from .model import ModuleConstants, discretize, plant_model
@@ -54,6 +55,17 @@ class TurnPlan:
         return self.time
 
 
+@functools.lru_cache(maxsize=64)
+def _sampled(constants: ModuleConstants, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """The sampled plant's A and B (read-only), once per (constants, dt): a sweep asks for the same
+    pair in every time_optimal_turn and profiled_turn, and python-control's sampling takes about half a
+    millisecond a call. ModuleConstants is a frozen dataclass, so equal constants share an entry."""
+    sampled = discretize(plant_model(constants), dt)
+    A, B = np.array(sampled.A, float), np.array(sampled.B, float)
+    A.flags.writeable = B.flags.writeable = False
+    return A, B
+
+
 def _check_profile(margin, hold, dt):
     """A reference's share of the spare voltage, in (0, 1], and its hold time, s: at least 0 and
     at most MAX_STEPS samples of dt (the rows of the reference are allocated)."""
@@ -81,14 +93,15 @@ def _check_turn(constants, dt, angle, wheel_speed, max_voltage):
     return dt, angle, wheel_speed, max_voltage
 
 
-def _reach(A, B, x0, target, steps, lower, upper):
+def _reach(A, B, x0, target, steps, lower, upper, any_vertex=False):
     """Inputs u_0..u_{steps-1} within [lower, upper] that take x0 exactly to target, or None.
 
     x_N = A^N x0 + sum_k A^(N-1-k) B u_k is linear in u, so this is an LP with no cost.
+    any_vertex: as _feasible's.
     """
     M, b = _reach_equations(A, B, x0, target, steps)
     m = B.shape[1]
-    u = _feasible(np.zeros((0, steps * m)), np.zeros(0), M, b, steps * m, lower, upper)
+    u = _feasible(np.zeros((0, steps * m)), np.zeros(0), M, b, steps * m, lower, upper, any_vertex=any_vertex)
     return None if u is None else u.reshape(steps, m)
 
 
@@ -102,7 +115,7 @@ def _reach_equations(A, B, x0, target, steps):
     return np.hstack(columns[::-1]), target - power @ x0
 
 
-def _front_loaded(A, B, x0, target, steps, lower, upper, method="highs"):
+def _front_loaded(A, B, x0, target, steps, lower, upper, method="milp"):
     """The one plan among the ``steps``-sample ones that pushes earliest: it maximizes
     sum_k (steps - k) u_k sign(turn), a moment that rewards voltage in the first samples.
 
@@ -110,27 +123,47 @@ def _front_loaded(A, B, x0, target, steps, lower, upper, method="highs"):
     this second stage, with strictly decreasing weights, has one, and it is bang-bang: full
     voltage from the first sample, one switch, at most two samples off the limit (the two
     equations x_N = target fix two unknowns; tests/test_turning.py checks the shape and that
-    the plan does not depend on the solver's method).
+    the plan does not depend on the solver's method). ``method``: "milp" (HiGHS through scipy's
+    milp, the cheaper wrapping; profiled_turn's references came out the same floats as with
+    linprog's "highs" on the 480 cases checked) or a linprog method. None if no plan of
+    ``steps`` samples reaches the target, so that profiled_turn's search probes with this LP.
     """
     M, b = _reach_equations(A, B, x0, target, steps)
     sign = 1.0 if (target - x0)[-1] >= 0 else -1.0
     scale = 1.0 / np.maximum(np.abs(M).max(axis=1), 1e-300)
-    result = linprog(-sign * np.arange(steps, 0, -1, dtype=float), A_eq=M * scale[:, None], b_eq=b * scale,
-                     bounds=[(lower, upper)] * steps, method=method)
-    if result.status != 0:  # cannot happen: the horizon was found feasible
-        raise RuntimeError(f"profiled_turn: the second stage failed ({result.message}); please report")
+    cost = -sign * np.arange(steps, 0, -1, dtype=float)
+    if method == "milp":
+        result = milp(cost, constraints=LinearConstraint(M * scale[:, None], b * scale, b * scale),
+                      bounds=Bounds(lower, upper))
+    else:
+        result = linprog(cost, A_eq=M * scale[:, None], b_eq=b * scale, bounds=[(lower, upper)] * steps, method=method)
+    if result.status != 0:  # as _reach: no plan (or none found) at this horizon
+        return None
     return np.clip(result.x, lower, upper).reshape(steps, 1)
 
 
-def _feasible(A_ub, b_ub, A_eq, b_eq, size, lower, upper):
-    """Some u in the box [lower, upper]^size with A_ub u <= b_ub and A_eq u = b_eq, or None."""
+def _feasible(A_ub, b_ub, A_eq, b_eq, size, lower, upper, *, any_vertex=False):
+    """Some u in the box [lower, upper]^size with A_ub u <= b_ub and A_eq u = b_eq, or None.
+
+    any_vertex=True: through scipy's milp (HiGHS too, no integer variables, one stacked constraint),
+    which wraps the solver more cheaply than linprog (on the 588 band LPs of notebook 07's sweep,
+    3 to 290 columns: about 13 % less time per LP; on its 604 exact LPs, 1 to 155 columns, about
+    30 %) but may return another vertex of the feasible set. The two agreed on feasible or not on
+    every LP of that sweep. The band search uses it (its exact stage too), as only its horizon (the
+    time) is shown; the exact turn's plan is plotted in notebook 07, so its vertex stays linprog's.
+    """
     def scaled(M, b):  # rows of similar size for the solver
         scale = 1.0 / np.maximum(np.abs(M).max(axis=1, initial=0.0), 1e-300)
         return M * scale[:, None], b * scale
     A_ub, b_ub = scaled(A_ub, b_ub)
     A_eq, b_eq = scaled(A_eq, b_eq)
-    result = linprog(np.zeros(size), A_ub=A_ub if len(b_ub) else None, b_ub=b_ub if len(b_ub) else None,
-                     A_eq=A_eq, b_eq=b_eq, bounds=[(lower, upper)] * size, method="highs")
+    if any_vertex:
+        rows = LinearConstraint(np.vstack([A_ub, A_eq]), np.concatenate([np.full(len(b_ub), -np.inf), b_eq]),
+                                np.concatenate([b_ub, b_eq]))
+        result = milp(np.zeros(size), constraints=rows, bounds=Bounds(lower, upper))
+    else:
+        result = linprog(np.zeros(size), A_ub=A_ub if len(b_ub) else None, b_ub=b_ub if len(b_ub) else None,
+                         A_eq=A_eq, b_eq=b_eq, bounds=[(lower, upper)] * size, method="highs")
     return None if result.status != 0 else np.clip(result.x, lower, upper)
 
 
@@ -153,28 +186,29 @@ def _run(A, B, x0, u):
     return np.array(x)
 
 
-def _shortest(A, B, x0, target, lower, upper, dt, infeasible=0):
+def _shortest(A, B, x0, target, lower, upper, dt, infeasible=0, reach=_reach):
     """Bisection on the horizon: feasibility is monotone because the target can be held.
 
     ``infeasible``: a horizon known to be too short (the continuous limit gives one: a sampled
-    input is also a continuous one), where the search starts.
+    input is also a continuous one), where the search starts. ``reach``: the probe, _reach's
+    signature; the plan returned is the probe's at the shortest horizon.
     """
     if np.allclose(x0, target, rtol=0.0, atol=1e-12):
         return TurnPlan(0.0, 0, np.zeros((0, B.shape[1])), x0[None, :].copy())
     step = 1
     hi = infeasible + step
-    u_hi = _reach(A, B, x0, target, hi, lower, upper)
+    u_hi = reach(A, B, x0, target, hi, lower, upper)
     while u_hi is None:
         infeasible, step = hi, 2 * step
         hi = infeasible + step
         if hi > MAX_STEPS:
             raise ValueError("the turn cannot be reached within MAX_STEPS samples under max_voltage "
                              "(is turn_ratio 0, or dt very small?)")
-        u_hi = _reach(A, B, x0, target, hi, lower, upper)
+        u_hi = reach(A, B, x0, target, hi, lower, upper)
     lo = infeasible
     while hi - lo > 1:
         mid = (lo + hi) // 2
-        u_mid = _reach(A, B, x0, target, mid, lower, upper)
+        u_mid = reach(A, B, x0, target, mid, lower, upper)
         if u_mid is None:
             lo = mid
         else:
@@ -196,12 +230,13 @@ def _settle_in_band(A, B, x0, angle, band, steps, tail, lower, upper):
     b_ub = np.concatenate([angle + width - offset, -(angle - width) + offset])
     A_eq = forced[horizon, :theta]  # the velocities at the end: back to x0's, at rest
     b_eq = x0[:theta] - free[horizon, :theta]
-    u = _feasible(A_ub, b_ub, A_eq, b_eq, horizon * m, lower, upper)
+    u = _feasible(A_ub, b_ub, A_eq, b_eq, horizon * m, lower, upper, any_vertex=True)
     return None if u is None else u.reshape(horizon, m)
 
 
 def _shortest_in_band(A, B, x0, angle, band, lower, upper, dt, infeasible=0, reach_floor=0):
-    exact = _shortest(A, B, x0, x0 + np.eye(len(x0))[-1] * angle, lower, upper, dt, infeasible)
+    exact = _shortest(A, B, x0, x0 + np.eye(len(x0))[-1] * angle, lower, upper, dt, infeasible,
+                      reach=functools.partial(_reach, any_vertex=True))
     if exact.steps == 0:
         return exact
     tail = exact.steps  # samples allowed for coming to rest inside the band (see time_optimal_turn)
@@ -338,8 +373,7 @@ def time_optimal_turn(constants: ModuleConstants, dt: float, angle: float, *, wh
         raise ValueError(f"band must be in [0, 1), got {band}")
     if not isinstance(hold_wheel_speed, bool):
         raise TypeError(f"hold_wheel_speed must be True or False, got {type(hold_wheel_speed).__name__}")
-    sampled = discretize(plant_model(constants), dt)
-    A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
+    A, B = _sampled(constants, dt)
     # A sampled input is a continuous one too, so the exact turn needs at least the continuous limit.
     infeasible = _floor_steps(constants, dt, angle, wheel_speed, max_voltage, hold_wheel_speed, band,
                               2 if hold_wheel_speed else 3, 1 if hold_wheel_speed else 2, "time_optimal_turn")
@@ -525,8 +559,7 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     """
     dt, angle, wheel_speed, max_voltage = _check_turn(constants, dt, angle, wheel_speed, max_voltage)
     margin, hold = _check_profile(margin, hold, dt)
-    sampled = discretize(plant_model(constants), dt)
-    A, B = np.asarray(sampled.A, float), np.asarray(sampled.B, float)
+    A, B = _sampled(constants, dt)
     # The common mode alone: s = (v_top + v_bottom)/2 and theta, driven by c = (V_top + V_bottom)/2.
     # The difference stays at wheel_speed, held by +-kv*w, which does not touch s or theta.
     A_c, B_c = _common_mode(A, B)
@@ -534,10 +567,9 @@ def profiled_turn(constants: ModuleConstants, dt: float, angle: float, *, wheel_
     # The continuous limit with the same common-mode voltage is a floor, as in time_optimal_turn.
     infeasible = _floor_steps(constants, dt, angle, 0.0, headroom, False, 0.0, 2, 1, "profiled_turn")
     target = np.array([0.0, angle])
-    plan = _shortest(A_c, B_c, np.zeros(2), target, -headroom, headroom, dt, infeasible)
-    if plan.steps:
-        u = _front_loaded(A_c, B_c, np.zeros(2), target, plan.steps, -headroom, headroom)
-        plan = TurnPlan(plan.time, plan.steps, u, _run(A_c, B_c, np.zeros(2), u))
+    # The horizon search probes with the front-loaded LP itself: its plan at the shortest horizon
+    # is the one wanted, and a feasibility LP first would solve that horizon twice.
+    plan = _shortest(A_c, B_c, np.zeros(2), target, -headroom, headroom, dt, infeasible, reach=_front_loaded)
     s, theta = plan.x[1:, 0], plan.x[1:, 1]
     turn = np.column_stack([wheel_speed + s, -wheel_speed + s, theta])
     tail = np.tile([wheel_speed, -wheel_speed, angle], (int(round(hold / dt)), 1))
