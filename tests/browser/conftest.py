@@ -7,7 +7,8 @@ worker's share of it (loading JupyterLab in a page costs seconds; starting a ser
 needs a notebook opens it in that page, alone, in place of the last one (``browser_harness.open_notebook``);
 the server serves temporary copies, never the repository. Each notebook is restarted and run there once
 (``ran_notebook``) and every check on a run notebook reads that run: the browser tests of
-test_notebooks_in_browser.py and the right-arrow, Try-it and presenting checks of test_rise.py.
+test_notebooks_in_browser.py and the right-arrow, Try-it and presenting checks of test_rise.py (which also
+share one opening of its slideshow: test_rise.Slideshow).
 """
 
 import json
@@ -122,11 +123,26 @@ class LabPage:
         self.page.evaluate("""() => {
             for (const widget of Array.from(window.jupyterapp.shell.widgets('main')))
                 if (widget.node.querySelector("iframe[src*='/rise/']")) widget.dispose();
-            // the notebook, not the Launcher JupyterLab opens once every document was closed
-            const notebooks = Array.from(window.jupyterapp.shell.widgets('main')).filter(w => w.sessionContext);
-            if (notebooks.length) window.jupyterapp.shell.activateById(notebooks[notebooks.length - 1].id);
         }""")
         self.page.wait_for_selector("iframe[src*='/rise/']", state="detached", timeout=browser_harness.PAGE_TIMEOUT)
+        self.show_the_notebook()  # not the Launcher JupyterLab opens once every document was closed
+
+    def show_the_notebook(self) -> None:
+        """Make the notebook the current panel again, a slideshow left open beside it: a slideshow's panel is
+        current once opened or clicked, and ``ran_notebook`` reads the current panel (a notebook not current
+        counts as closed, and would be opened and run again)."""
+        if "/lab" not in self.page.url:
+            return
+        shown = self.page.evaluate("""() => {
+            const notebooks = Array.from(window.jupyterapp.shell.widgets('main')).filter(w => w.sessionContext);
+            if (!notebooks.length) return null;
+            window.jupyterapp.shell.activateById(notebooks[notebooks.length - 1].id);
+            return notebooks[notebooks.length - 1].id;
+        }""")
+        if shown:
+            self.page.wait_for_function("(id) => window.jupyterapp.shell.currentWidget"
+                                        " && window.jupyterapp.shell.currentWidget.id === id",
+                                        arg=shown, timeout=browser_harness.PAGE_TIMEOUT)
 
 
 @pytest.fixture(scope="session")

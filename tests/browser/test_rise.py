@@ -29,14 +29,68 @@ def presenter(shared_lab_page):
     shared_lab_page.close_all()
 
 
-@pytest.fixture
-def presenter_keeping_the_run(shared_lab_page):
-    """``presenter``, except that after the test only the slideshow is closed: the notebook stays shown with
-    its run, which the next test of that notebook reads (the presenting check below) instead of running it
-    again."""
-    shared_lab_page.elsewhere.clear()
-    yield shared_lab_page
+class Slideshow:
+    """The slideshow of a notebook the session's page shows with its run (conftest.ran_notebook), opened
+    once beside it for every check that walks it (the right-arrow, Try-it and presenting checks below):
+    opening one costs Chromium seconds of CPU time, and a check sends it back to where it opened instead.
+    ``from_the_start()`` gives its frame."""
+
+    def __init__(self, lab_page, notebook):
+        self.lab_page, self.notebook = lab_page, notebook
+        self.frame = self.opened = None  # the slideshow's frame and its state on opening (DECK_STATE_JS)
+
+    def is_open(self) -> bool:
+        return self.frame is not None and not self.frame.is_detached()
+
+    def from_the_start(self):
+        """The slideshow's frame, focused, as Alt+R opens it on the notebook's run: on its first slide, no
+        fragment shown, no cell being edited (the state waited for is the one it opened in). The first time,
+        the notebook is run (``Opened.run_all``: once in the page) and presented (``open_slides``); then
+        Shift+← (reveal.js: the first slide) sends it back, and when that does not restore it (a fragment on
+        the first slide), it is opened again.
+
+        The cell selected may differ from a new slideshow's: RISE selects the first code cell of a slide it
+        moved to, the first slide's too. A selected checker would show its verdict, which the Try-it check
+        reports; a selection never hides one."""
+        from playwright.sync_api import TimeoutError as PlaywrightTimeoutError
+        page = self.lab_page.page
+        if self.is_open():
+            self.frame.locator(".reveal").click(position={"x": 5, "y": 5})  # focus the slideshow, in command mode
+            page.keyboard.press("Shift+ArrowLeft")
+            try:
+                self.frame.wait_for_function(f"(opened) => JSON.stringify(({DECK_STATE_JS})())"
+                                             " === JSON.stringify(opened)", arg=self.opened, timeout=STEP_TIMEOUT)
+            except PlaywrightTimeoutError:
+                self.lab_page.close_slides()
+            else:
+                # as open_slides leaves it, its click on the first slide (the one above was on the slide left shown)
+                self.frame.locator(".reveal").click(position={"x": 5, "y": 5})
+                return self.frame
+        self.lab_page.show_the_notebook()
+        self.notebook.run_all()
+        self.frame = open_slides(page, self.notebook.path)
+        self.opened = self.frame.evaluate(DECK_STATE_JS)
+        return self.frame
+
+
+@pytest.fixture(scope="session")
+def notebook_slideshow(shared_lab_page, ran_notebook):
+    """ran_notebook's ``Slideshow``, one per notebook, shared by its checks; closed (the notebook stays) once
+    they are done, before the next notebook's tests."""
+    slideshow = Slideshow(shared_lab_page, ran_notebook)
+    yield slideshow
     shared_lab_page.close_slides()
+
+
+@pytest.fixture
+def slideshow(shared_lab_page, notebook_slideshow):
+    """``notebook_slideshow``, with the session's page's record of requests elsewhere emptied; before and after
+    the test the notebook is the current panel again (conftest.LabPage.show_the_notebook), its run and its
+    slideshow left open beside it for the next check of that notebook."""
+    shared_lab_page.elsewhere.clear()
+    shared_lab_page.show_the_notebook()
+    yield notebook_slideshow
+    shared_lab_page.show_the_notebook()
 
 
 def skipped(cell) -> bool:
@@ -215,34 +269,30 @@ def kernel_values(page, names: list[str]) -> dict:
 
 
 # The checks of one shown notebook run in file order (pytest keeps it within conftest.ran_notebook's groups): the
-# right arrow's and the Try-it slides' leave its run shown; the presenting check, last, closes it.
-def test_right_arrow_alone_reaches_every_slide_and_fragment_in_order(ran_notebook, presenter_keeping_the_run,
-                                                                     shipped_settings):
+# right arrow's and the Try-it slides' leave its run shown and its slideshow open (``Slideshow``); the presenting
+# check, last, presents it there too and closes both.
+def test_right_arrow_alone_reaches_every_slide_and_fragment_in_order(ran_notebook, slideshow, shipped_settings):
     """Issue 29: from the first slide, → alone shows every slide, sub-slide and fragment of the
     notebook's slideshow metadata, each once, in order, and ends on the last (the notebook shown in the
-    session's page: conftest.ran_notebook)."""
-    presenter = presenter_keeping_the_run
-    page, relative = presenter.page, ran_notebook.shown().path
+    session's page with its run, conftest.ran_notebook, presented: ``Slideshow``)."""
+    page, relative = slideshow.lab_page.page, ran_notebook.shown().path
     nb = nbformat.read(browser_harness.NOTEBOOKS / pathlib.PurePosixPath(relative).name, as_version=4)
-    try:
-        frame = open_slides(page, relative)
-        shown = walk(page, frame, "ArrowRight")
-        ended = frame.evaluate(AT_THE_END_JS)
-    finally:
-        presenter.close_slides()
+    frame = slideshow.from_the_start()
+    shown = walk(page, frame, "ArrowRight")
+    ended = frame.evaluate(AT_THE_END_JS)
     assert shown == sorted(shown) and len({tuple(p) for p in shown}) == len(shown), f"out of order: {shown}"
     assert (len(shown), ended) == (slide_starts(nb), True), (
         f"→ showed {len(shown)} of {slide_starts(nb)} slides, sub-slides and fragments: {shown}")
 
 
-def test_try_it_slides_show_no_answer_after_run_all(ran_notebook, presenter_keeping_the_run, shipped_settings):
+def test_try_it_slides_show_no_answer_after_run_all(ran_notebook, slideshow, shipped_settings):
     """Issue 29: after Run All (the README asks for it before presenting; the solution cells run too),
     no Try-it slide shows a checker's verdict, and so no number equal to an exercise's answer, at any
     step of the slideshow (Space: every slide and fragment).
 
     The answers are the values the notebook's solution cells computed, read from the kernel: what a
     verdict would give away (the checkers' own expected values agree with them)."""
-    page, relative = presenter_keeping_the_run.page, ran_notebook.path
+    page, relative = slideshow.lab_page.page, ran_notebook.path
     ran = ran_notebook.run_all()
     checkers = [i for i, c in enumerate(ran["cells"]) if c["cell_type"] == "code"
                 and CHECKER_CALL.search("".join(c["source"]))]
@@ -253,12 +303,8 @@ def test_try_it_slides_show_no_answer_after_run_all(ran_notebook, presenter_keep
     stored = [i for i in checkers if ran["cells"][i]["outputs"]]
     assert stored, "the run left no verdict to hide: this test could not fail"
     seen = []
-    try:
-        frame = open_slides(page, relative)
-        walk(page, frame, "Space", lambda at: seen.extend(
-            [at, *v] for v in frame.evaluate(VISIBLE_VERDICTS_JS, checkers)))
-    finally:
-        presenter_keeping_the_run.close_slides()
+    frame = slideshow.from_the_start()
+    walk(page, frame, "Space", lambda at: seen.extend([at, *v] for v in frame.evaluate(VISIBLE_VERDICTS_JS, checkers)))
 
     def shows(text: str, value) -> bool:
         if isinstance(value, str):  # a word answer: shown as a whole word
@@ -271,7 +317,7 @@ def test_try_it_slides_show_no_answer_after_run_all(ran_notebook, presenter_keep
     assert seen == [], f"verdicts shown on the slides (position, cell, text): {seen}"
 
 
-def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(ran_notebook, presenter):
+def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk(ran_notebook, presenter, slideshow):
     """As the README says: run the notebook, present it (Alt+R saves it first), run the slider cell on
     its slide and drag the explorer's first slider with the mouse (the arrow keys belong to the
     slideshow): the figure, the numbers and the readout change. The notebook on disk is then the one
@@ -279,7 +325,8 @@ def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk
     reopened in a fresh kernel, shows no broken widget.
 
     The run is the one the browser tests read (conftest.ran_notebook: restarted and run once in the
-    session's page); ``before`` is the served file as it was before that page first opened it."""
+    session's page), and the slideshow the one the checks above walked (``Slideshow``: presented once on
+    that run); ``before`` is the served file as it was before that page first opened it."""
     lab, page, relative = presenter.lab, presenter.page, ran_notebook.path
     path = browser_harness.NOTEBOOKS / pathlib.PurePosixPath(relative).name
     served = lab.root / relative
@@ -290,12 +337,8 @@ def test_presenting_a_run_notebook_moves_its_sliders_and_changes_nothing_on_disk
     ran_notebook.run_all()  # the session's run, or a new one if a test closed the notebook since
     # The checks before this one share that run (none closes the notebook): one run of it in the page.
     assert ran_notebook.runs == 1, f"{relative} was run {ran_notebook.runs} times in the page: a check closed it"
-    page.evaluate("() => { window.jupyterapp.shell.currentWidget.content.activeCellIndex = 0; }")
     try:
-        browser_harness.run_command(page, "RISE:preview")  # saves the notebook, then opens the slides
-        iframe = f"iframe[src*='/rise/{relative}']"
-        page.wait_for_selector(iframe, timeout=TIMEOUT)
-        frame = page.locator(iframe).element_handle().content_frame()
+        frame = slideshow.from_the_start()  # Alt+R saved the notebook, then opened the slides
         frame.wait_for_selector(".reveal .slides section.present .jp-Cell", timeout=TIMEOUT)
         if has_slider:
             # The slider cell's widget lives in the kernel only (the saved notebook holds no widget view):
@@ -419,6 +462,14 @@ POSITION_JS = """() => { const s = document.querySelector('.reveal .slides secti
 AT_THE_END_JS = """() => { const s = document.querySelector('.reveal .slides section.present:not(.stack)');
     const all = [...document.querySelectorAll('.reveal .slides section:not(.stack)')];
     return all[all.length - 1] === s && !s.querySelector('.fragment:not(.visible)'); }"""
+# What going back to the first slide must restore of a slideshow as it opened (``Slideshow``): the slides shown,
+# the fragments shown and current, the sub-slide each stack of slides returns to, and no cell being edited.
+DECK_STATE_JS = """() => ({present: [...document.querySelectorAll('.reveal .slides section.present')].map(s => s.id),
+    editing: !!document.querySelector('.jp-Notebook.jp-mod-editMode'),
+    visible: document.querySelectorAll('.reveal .slides .fragment.visible').length,
+    current: document.querySelectorAll('.reveal .slides .fragment.current-fragment').length,
+    indexv: [...document.querySelectorAll('.reveal .slides > section.stack')]
+        .map(s => s.getAttribute('data-previous-indexv') || '0')})"""
 
 
 @pytest.fixture(scope="module")
