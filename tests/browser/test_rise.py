@@ -753,7 +753,9 @@ def test_nothing_below_or_beyond_the_frame_before_and_after_the_sliders_run(brow
         if mode == "side_panel":
             frame, keys = open_slides(page, relative), page
         else:
-            open_slides(page, relative)  # saves the run notebook; the kernel stays with it
+            # As RISE's "Open as Reveal Slideshow" (a new tab): save the run notebook, then open its slideshow's
+            # page, on the kernel the notebook keeps (no slideshow beside it: one more would cost CPU time alone).
+            page.evaluate(f"async () => {{ await {browser_harness.CURRENT}.context.save(); }}")
             full = context.new_page()
             full.goto(f"{lab.url}/rise/{relative}?token={lab.token}")
             full.wait_for_selector(".reveal .slides section.present .jp-Cell", timeout=TIMEOUT)
