@@ -318,6 +318,21 @@ class SampledFrictionPlant:
                           if solve is not None and len(solve[0]) == 1]  # (case, held, moving, 1/B_hh, B_hm)
         self._both_held = next(index for index, solve in enumerate(self._solves)
                                if solve is not None and len(solve[0]) == 2)
+        # One trial (_friction_one), the cases in _CASES order as Python floats: per case its kind, the signs and
+        # what it needs. The product B_d[:2] @ f of a case whose motors both move is a constant, computed here
+        # with the reference's shapes ((2, 2) @ (2, 1), tests/test_coupled.py); a case with a held motor keeps
+        # its matmul at every step (numpy's BLAS fuses a multiply-add there: Python's a*b + c*d differs in the
+        # last bit about one time in three, measured), so the chosen voltages are the batched solve's bit for bit.
+        one_held = {entry[0]: entry[1:] for entry in self._one_held}
+        self._one_trial = []
+        for index, case in enumerate(self._CASES):
+            if index == self._both_held:
+                self._one_trial.append(("both held", case, None))
+            elif index in one_held:
+                self._one_trial.append(("one held", case, one_held[index]))
+            else:
+                pushed = (self.B_d[:2] @ self._case_columns[index])[:, 0].tolist()
+                self._one_trial.append(("moving", case, (case[0] * self.ks, case[1] * self.ks, *pushed)))
         self.ks_feedforward, self.max_voltage = plant.ks_feedforward, plant.max_voltage
 
     @staticmethod
@@ -388,6 +403,8 @@ class SampledFrictionPlant:
         w = self.A_d[:2] @ x + self.B_d[:2] @ u  # the motor speeds at the end without friction
         if self.ks == 0.0:
             return np.zeros_like(u)
+        if w.size == 2:  # one trial: the cases one at a time, stopping at the first that holds
+            return np.array(self._friction_one(w)).reshape(w.shape)
         Bv, ks = self.B_d[:2], self.ks
         shape = w.shape
         w = w.reshape(2, -1)  # (2, trials)
@@ -406,6 +423,35 @@ class SampledFrictionPlant:
         first = ok.argmax(axis=0)  # the first case that holds, per trial
         chosen = f[first, :, np.arange(w.shape[1])].T
         return np.clip(chosen, -ks, ks).reshape(shape)
+
+    def _friction_one(self, w) -> tuple[float, float]:
+        """``_friction`` for one trial, from the frictionless end speeds w (2 values): the cases tried in
+        ``_CASES`` order with the batched solve's operations (Python floats where it multiplies or adds one
+        pair of numbers, the same numpy matmuls where it sums products), the first that holds taken. Most
+        steps stop at the first or second case: about 10 times faster than the nine-case arrays (measured)."""
+        w0, w1 = w.ravel().tolist()
+        ks = self.ks
+        tol = 1e-12 * (1.0 + max(abs(w0), abs(w1)))
+        Bv = self.B_d[:2]
+        for kind, case, data in self._one_trial:
+            if kind == "moving":  # both moving: v_next = w - B_d f with f = (+-ks, +-ks), B_d f precomputed
+                f0, f1, pushed0, pushed1 = data
+                if case[0] * (w0 - pushed0) >= -tol and case[1] * (w1 - pushed1) >= -tol:
+                    return f0, f1
+            elif kind == "one held":  # the held motor's v_next = 0 fixes its friction; the other moves
+                held, moving, inverse, coupling = data
+                f = [0.0, 0.0]
+                f[moving] = case[moving] * ks
+                f[held] = inverse * ((w0, w1)[held] - coupling * f[moving])
+                if abs(f[held]) <= ks + tol:  # within the box (tested first: the matmul only when it is)
+                    v_moving = (w0, w1)[moving] - (Bv @ np.array(f)[:, None])[moving, 0]
+                    if case[moving] * v_moving >= -tol:
+                        return tuple(min(max(v, -ks), ks) for v in f)  # np.clip's values
+            else:  # both held at rest: no motor moves, only the box to test
+                f0, f1 = (self._solves[self._both_held][2] @ np.array([[w0], [w1]]))[:, 0].tolist()
+                if abs(f0) <= ks + tol and abs(f1) <= ks + tol:
+                    return min(max(f0, -ks), ks), min(max(f1, -ks), ks)
+        raise RuntimeError("friction step: no consistent friction voltage (please report)")
 
     def step(self, x: ArrayLike, u: ArrayLike) -> np.ndarray:
         """The state one dt later, from x under u.
@@ -428,6 +474,11 @@ class SampledFrictionPlant:
             return self.A_d @ x + self.B_d @ u
         f = self._friction(x, u)
         x_next = self.A_d @ x + self.B_d @ (u - f)
-        held = np.abs(f) < self.ks * (1 - 1e-12)  # strictly inside the box: held at rest
-        x_next[:2] = np.where(held, 0.0, x_next[:2])
+        limit = self.ks * (1 - 1e-12)  # strictly inside the box: held at rest
+        if f.shape == (2,):  # one trial (simulate's vectors): the same test on two floats, without arrays
+            for i, value in enumerate(f.tolist()):
+                if abs(value) < limit:
+                    x_next[i] = 0.0
+            return x_next
+        x_next[:2] = np.where(np.abs(f) < limit, 0.0, x_next[:2])
         return x_next

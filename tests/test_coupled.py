@@ -203,6 +203,47 @@ def test_batched_friction_equals_the_case_by_case_solve_bit_for_bit(ratio, ks, d
     assert one.shape == (2,) and np.array_equal(one, reference_friction(sampled, x[:, :1], u[:, :1])[:, 0])
 
 
+@pytest.mark.parametrize("ratio, ks, dt", [(1.0, 0.3, 0.02), (3.0, 0.1, 0.02), (0.3, 0.3, 0.005), (0.5, 0.3, 0.01)])
+def test_one_trial_friction_equals_the_case_by_case_solve_bit_for_bit(ratio, ks, dt):
+    # One trial takes its own path (the cases one at a time, Python floats): random states as (3,) vectors and
+    # (3, 1) columns, every case of the nine reached, each equal to the one-column reference with tolerance 0
+    # and so is the step (with the held motors' zero speeds), to the sign of a zero.
+    sampled = FrictionPlant(CoupledConstants.from_mode_ratio(ratio, ks=ks)).sampled(dt)
+    rng = np.random.default_rng(8)
+    cases_met = set()
+    for scale in (0.0, 1e-3, 1.0, 100.0):
+        for _ in range(60):
+            x = rng.normal(size=3) * scale
+            x[:2][rng.random(2) < 0.4] = 0.0
+            u = rng.normal(size=2) * rng.choice([0.05, 0.3, 1.0, 12.0], size=2)
+            expected = reference_friction(sampled, x[:, None], u[:, None])
+            f, column = sampled.friction(x, u), sampled.friction(x[:, None], u[:, None])
+            assert f.shape == (2,) and column.shape == (2, 1)
+            assert np.array_equal(f, expected[:, 0]) and np.array_equal(column, expected)
+            assert np.array_equal(np.signbit(f), np.signbit(expected[:, 0]))
+            x_next = sampled.A_d @ x + sampled.B_d @ (u - expected[:, 0])
+            x_next[:2][np.abs(expected[:, 0]) < ks * (1 - 1e-12)] = 0.0
+            step = sampled.step(x, u)
+            assert np.array_equal(step, x_next) and np.array_equal(np.signbit(step), np.signbit(x_next))
+            cases_met.add(tuple(np.where(np.abs(f) < ks * (1 - 1e-12), 0.0, np.sign(f))))
+    assert len(cases_met) == 9, f"cases not reached: {cases_met}"
+    # On the cases' boundaries, where the tolerance, the order of the cases and the clip decide: end speeds
+    # w = B_d f (no friction) for a friction f on the box's edges and corners (several cases hold there), moved
+    # by a few times the tolerance. x = A_d^-1 w with u = 0 gives that w to about 1e-16 of it.
+    A_speeds = sampled.A_d[:2, :2]
+    edges = [(a * ks, b * ks) for a in (1.0, -1.0) for b in (1.0, -1.0)]
+    edges += [(a * ks, t * ks) for a in (1.0, -1.0) for t in rng.uniform(-1, 1, 6)]
+    edges += [(t * ks, b * ks) for b in (1.0, -1.0) for t in rng.uniform(-1, 1, 6)]
+    for edge in edges:
+        for _ in range(12):
+            w = sampled.B_d[:2] @ np.array(edge)
+            w = w + rng.choice([-3.0, -1.0, -0.3, 0.0, 0.3, 1.0, 3.0], size=2) * 1e-12 * (1.0 + np.abs(w).max())
+            x, u = np.append(np.linalg.solve(A_speeds, w), 0.0), np.zeros(2)
+            expected = reference_friction(sampled, x[:, None], u[:, None])[:, 0]
+            f = sampled.friction(x, u)
+            assert np.array_equal(f, expected) and np.array_equal(np.signbit(f), np.signbit(expected)), (edge, x)
+
+
 def test_batched_friction_equals_the_reference_along_notebook_10s_runs():
     # Each step of the runs (ratio 0.5 and 3, K_s 0.3 V, 5 noisy trials): the friction the step used equals the
     # reference, and the step from x_k under u_k is x_k+1 exactly, so the whole run is the reference's.
