@@ -308,14 +308,17 @@ class SampledFrictionPlant:
         self._case_columns = [np.array(case, float)[:, None] * self.ks for case in self._CASES]
         self._couplings = [self.B_d[:2][np.ix_(solve[0], solve[1])] if solve is not None and solve[1] else None
                            for solve in self._solves]
-        # The nine cases at once (_friction): which motors each case holds, the sign of each
-        # moving motor's friction, and the scalars of the one-held-motor cases.
-        self._held_mask = np.array([[c == 0.0 for c in case] for case in self._CASES])[:, :, None]  # (9, 2, 1)
+        # The nine cases at once (_friction): the sign of each moving motor's friction (0 where held)
+        # and the scalars of the one-held-motor cases.
         self._signs = np.array(self._CASES)[:, :, None]  # (9, 2, 1)
         self._case_volts = self._signs * self.ks  # V, each case's +-ks per moving motor (0 where held)
         self._one_held = [(index, solve[0][0], solve[1][0], float(solve[2][0, 0]), float(coupling[0, 0]))
                           for index, (solve, coupling) in enumerate(zip(self._solves, self._couplings))
                           if solve is not None and len(solve[0]) == 1]  # (case, held, moving, 1/B_hh, B_hm)
+        # Per one-held case, the held motor's row, 1/B_hh and what the moving motor's +-ks pushes on it,
+        # B_hm * (+-ks), V: the product _friction formed at every step (the same float: one multiplication).
+        self._one_held_pushes = [(index, held, inverse, coupling * (self._CASES[index][moving] * self.ks))
+                                 for index, held, moving, inverse, coupling in self._one_held]
         self._both_held = next(index for index, solve in enumerate(self._solves)
                                if solve is not None and len(solve[0]) == 2)
         # One trial (_friction_one), the cases in _CASES order as Python floats: per case its kind, the signs and
@@ -411,18 +414,22 @@ class SampledFrictionPlant:
         tol = 1e-12 * (1.0 + np.abs(w).max())
         f = np.empty((9,) + w.shape)  # V, each case's friction per motor and trial
         f[...] = self._case_volts
-        for index, held, moving, inverse, coupling in self._one_held:  # v_next = 0 for the held motor
-            f[index, held] = inverse * (w[held] - coupling * f[index, moving])
+        for index, held, inverse, push in self._one_held_pushes:  # v_next = 0 for the held motor
+            f[index, held] = inverse * (w[held] - push)
         _, _, both = self._solves[self._both_held]
         f[self._both_held] = both @ w  # both held at rest
         v_next = w - Bv @ f  # (9, 2, trials)
-        # held: within the box; moving: still moving the way friction opposes
-        ok = np.where(self._held_mask, np.abs(f) <= ks + tol, self._signs * v_next >= -tol).all(axis=1)
-        if not ok.any(axis=0).all():  # cannot happen for a positive definite B_d block
-            raise RuntimeError("friction step: no consistent friction voltage (please report)")
+        # Held: within the box; moving: still moving the way friction opposes. Both tests on every entry, no
+        # np.where (a third of the solve's time, measured): a held motor's sign is 0, so its motion test passes
+        # (0 >= -tol), and a moving motor's |f| is ks, so its box test passes.
+        ok = (self._signs * v_next >= -tol) & (np.abs(f) <= ks + tol)
+        ok = ok[:, 0] & ok[:, 1]  # (9, trials)
         first = ok.argmax(axis=0)  # the first case that holds, per trial
-        chosen = f[first, :, np.arange(w.shape[1])].T
-        return np.clip(chosen, -ks, ks).reshape(shape)
+        columns = np.arange(w.shape[1])
+        if not ok[first, columns].all():  # cannot happen for a positive definite B_d block
+            raise RuntimeError("friction step: no consistent friction voltage (please report)")
+        chosen = f[first, :, columns].T
+        return np.minimum(np.maximum(chosen, -ks), ks).reshape(shape)  # np.clip's values, without its wrapper
 
     def _friction_one(self, w) -> tuple[float, float]:
         """``_friction`` for one trial, from the frictionless end speeds w (2 values): the cases tried in

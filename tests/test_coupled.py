@@ -199,6 +199,16 @@ def test_batched_friction_equals_the_case_by_case_solve_bit_for_bit(ratio, ks, d
             assert np.array_equal(f, reference_friction(sampled, x, u))
             cases_met |= {tuple(c) for c in np.where(np.abs(f) < ks * (1 - 1e-12), 0.0, np.sign(f)).T}
     assert len(cases_met) == 9, f"cases not reached: {cases_met}"
+    # The cases' boundaries, as in the one-trial test below: w = B_d f for f on the box's corners and edges, moved
+    # by a few times the tolerance (several cases hold there: the order, the tolerance and the clip decide).
+    for trials in (5, 64):
+        f = rng.choice([-1.0, 1.0], size=(2, trials)) * ks
+        free = rng.random(trials) < 0.6
+        f[rng.integers(0, 2, trials)[free], np.nonzero(free)[0]] = rng.uniform(-ks, ks, free.sum())
+        w = sampled.B_d[:2] @ f
+        w = w + rng.choice([-3.0, -1.0, -0.3, 0.0, 0.3, 1.0, 3.0], size=w.shape) * 1e-12 * (1.0 + np.abs(w).max())
+        x, u = np.vstack([np.linalg.solve(sampled.A_d[:2, :2], w), np.zeros((1, trials))]), np.zeros((2, trials))
+        assert np.array_equal(sampled.friction(x, u), reference_friction(sampled, x, u))
     one = sampled.friction(x[:, 0], u[:, 0])  # a (3,) state gives a (2,) voltage
     assert one.shape == (2,) and np.array_equal(one, reference_friction(sampled, x[:, :1], u[:, :1])[:, 0])
 
