@@ -12,11 +12,11 @@ from ..coupled import CoupledConstants, FrictionPlant
 from .data import DEFAULT_MAX_VOLTAGE, TESTS, Recording, Run
 
 # The cost of a synthetic log, measured on a 2-core laptop-class machine: the plant is stepped once per
-# log row in a Python loop (all runs side by side), and about 12 arrays of (rows, 2 motors, runs) floats
+# log row in a Python loop (all runs side by side), and about 14 arrays of (rows, 2 motors, runs) floats
 # are held.
 SECONDS_PER_STEP = 4e-5
 SECONDS_PER_SAMPLE = 2e-7
-BYTES_PER_SAMPLE = 12 * 8 * 2
+BYTES_PER_SAMPLE = 14 * 8 * 2
 
 
 def _pair(value, name: str) -> tuple[float, float]:
@@ -158,12 +158,14 @@ def synthetic_recordings(constants: CoupledConstants, modes: str | Sequence[str]
     commanded = direction * np.where(quasistatic, ramp_rate * moving, np.where(moving > 0, step_voltage, 0.0))
     commanded = np.where(t[:, None] >= rest_seconds, commanded, 0.0)  # (steps, columns), top motor
     other = np.repeat([1.0 if mode == "common" else -1.0 for mode in modes], repeats * len(TESTS))  # V_bottom/V_top
+    # Every row's voltages at once (elementwise, so the same floats as row by row): the loop below only steps.
+    applied = np.clip(np.stack([commanded, other * commanded], axis=1), -max_voltage, max_voltage)  # (rows, 2, runs)
+    steppers = [sampled[dt].step for dt in dts]
     x = np.zeros((3, len(columns)))
     speeds = np.zeros((steps, 2, len(columns)))  # motor rad/s
     for k in range(steps - 1):
         speeds[k] = x[:2]
-        u = np.clip(np.stack([commanded[k], other * commanded[k]]), -max_voltage, max_voltage)
-        x = sampled[dts[k]].step(x, u)
+        x = steppers[k](x, applied[k])
     speeds[-1] = x[:2]
     positions = np.concatenate([np.zeros((1, 2, len(columns))),
                                 np.cumsum((speeds[1:] + speeds[:-1]) / 2 * dts[:, None, None], axis=0)])
