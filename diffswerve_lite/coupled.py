@@ -479,13 +479,16 @@ class SampledFrictionPlant:
         u = self._compensated(x, u)
         if self.ks == 0.0:
             return self.A_d @ x + self.B_d @ u
+        limit = self.ks * (1 - 1e-12)  # strictly inside the box: held at rest
+        if x.shape == (3,):  # one trial (simulate's vectors): _friction's products, its floats kept for the test
+            f0, f1 = self._friction_one(self.A_d[:2] @ x + self.B_d[:2] @ u)
+            x_next = self.A_d @ x + self.B_d @ (u - np.array((f0, f1)))
+            if abs(f0) < limit:
+                x_next[0] = 0.0
+            if abs(f1) < limit:
+                x_next[1] = 0.0
+            return x_next
         f = self._friction(x, u)
         x_next = self.A_d @ x + self.B_d @ (u - f)
-        limit = self.ks * (1 - 1e-12)  # strictly inside the box: held at rest
-        if f.shape == (2,):  # one trial (simulate's vectors): the same test on two floats, without arrays
-            for i, value in enumerate(f.tolist()):
-                if abs(value) < limit:
-                    x_next[i] = 0.0
-            return x_next
         x_next[:2] = np.where(np.abs(f) < limit, 0.0, x_next[:2])
         return x_next
