@@ -434,8 +434,9 @@ class SampledFrictionPlant:
     def _friction_one(self, w) -> tuple[float, float]:
         """``_friction`` for one trial, from the frictionless end speeds w (2 values): the cases tried in
         ``_CASES`` order with the batched solve's operations (Python floats where it multiplies or adds one
-        pair of numbers, the same numpy matmuls where it sums products), the first that holds taken. Most
-        steps stop at the first or second case: about 10 times faster than the nine-case arrays (measured)."""
+        pair of numbers, the same numpy matmuls where it sums products), the first that holds taken. A moving
+        module stops at the first or second case: its step is about 5 times faster than with the nine-case
+        arrays, one at rest (all nine tried) about 2 times (measured, one trial)."""
         w0, w1 = w.ravel().tolist()
         ks = self.ks
         tol = 1e-12 * (1.0 + max(abs(w0), abs(w1)))
