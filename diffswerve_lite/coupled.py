@@ -317,8 +317,11 @@ class SampledFrictionPlant:
                           if solve is not None and len(solve[0]) == 1]  # (case, held, moving, 1/B_hh, B_hm)
         # Per one-held case, the held motor's row, 1/B_hh and what the moving motor's +-ks pushes on it,
         # B_hm * (+-ks), V: the product _friction formed at every step (the same float: one multiplication).
-        self._one_held_pushes = [(index, held, inverse, coupling * (self._CASES[index][moving] * self.ks))
-                                 for index, held, moving, inverse, coupling in self._one_held]
+        pushes = [(index, held, inverse, coupling * (self._CASES[index][moving] * self.ks))
+                  for index, held, moving, inverse, coupling in self._one_held]
+        # As arrays, so that _friction solves the four cases in one expression (the same products, elementwise).
+        self._one_held_cases, self._one_held_motors = (np.array([entry[i] for entry in pushes]) for i in (0, 1))
+        self._one_held_inverses, self._one_held_pushes = (np.array([[entry[i]] for entry in pushes]) for i in (2, 3))
         self._both_held = next(index for index, solve in enumerate(self._solves)
                                if solve is not None and len(solve[0]) == 2)
         # One trial (_friction_one), the cases in _CASES order as Python floats: per case its kind, the signs and
@@ -414,8 +417,8 @@ class SampledFrictionPlant:
         tol = 1e-12 * (1.0 + np.abs(w).max())
         f = np.empty((9,) + w.shape)  # V, each case's friction per motor and trial
         f[...] = self._case_volts
-        for index, held, inverse, push in self._one_held_pushes:  # v_next = 0 for the held motor
-            f[index, held] = inverse * (w[held] - push)
+        held = self._one_held_motors  # v_next = 0 for the held motor of each one-held case
+        f[self._one_held_cases, held] = self._one_held_inverses * (w[held] - self._one_held_pushes)
         _, _, both = self._solves[self._both_held]
         f[self._both_held] = both @ w  # both held at rest
         v_next = w - Bv @ f  # (9, 2, trials)
