@@ -308,16 +308,37 @@ class SampledFrictionPlant:
         self._case_columns = [np.array(case, float)[:, None] * self.ks for case in self._CASES]
         self._couplings = [self.B_d[:2][np.ix_(solve[0], solve[1])] if solve is not None and solve[1] else None
                            for solve in self._solves]
-        # The nine cases at once (_friction): which motors each case holds, the sign of each
-        # moving motor's friction, and the scalars of the one-held-motor cases.
-        self._held_mask = np.array([[c == 0.0 for c in case] for case in self._CASES])[:, :, None]  # (9, 2, 1)
+        # The nine cases at once (_friction): the sign of each moving motor's friction (0 where held)
+        # and the scalars of the one-held-motor cases.
         self._signs = np.array(self._CASES)[:, :, None]  # (9, 2, 1)
         self._case_volts = self._signs * self.ks  # V, each case's +-ks per moving motor (0 where held)
         self._one_held = [(index, solve[0][0], solve[1][0], float(solve[2][0, 0]), float(coupling[0, 0]))
                           for index, (solve, coupling) in enumerate(zip(self._solves, self._couplings))
                           if solve is not None and len(solve[0]) == 1]  # (case, held, moving, 1/B_hh, B_hm)
+        # Per one-held case, the held motor's row, 1/B_hh and what the moving motor's +-ks pushes on it,
+        # B_hm * (+-ks), V: the product _friction formed at every step (the same float: one multiplication).
+        pushes = [(index, held, inverse, coupling * (self._CASES[index][moving] * self.ks))
+                  for index, held, moving, inverse, coupling in self._one_held]
+        # As arrays, so that _friction solves the four cases in one expression (the same products, elementwise).
+        self._one_held_cases, self._one_held_motors = (np.array([entry[i] for entry in pushes]) for i in (0, 1))
+        self._one_held_inverses, self._one_held_pushes = (np.array([[entry[i]] for entry in pushes]) for i in (2, 3))
         self._both_held = next(index for index, solve in enumerate(self._solves)
                                if solve is not None and len(solve[0]) == 2)
+        # One trial (_friction_one), the cases in _CASES order as Python floats: per case its kind, the signs and
+        # what it needs. The product B_d[:2] @ f of a case whose motors both move is a constant, computed here
+        # with the reference's shapes ((2, 2) @ (2, 1), tests/test_coupled.py); a case with a held motor keeps
+        # its matmul at every step (numpy's BLAS fuses a multiply-add there: Python's a*b + c*d differs in the
+        # last bit about one time in three, measured), so the chosen voltages are the batched solve's bit for bit.
+        one_held = {entry[0]: entry[1:] for entry in self._one_held}
+        self._one_trial = []
+        for index, case in enumerate(self._CASES):
+            if index == self._both_held:
+                self._one_trial.append(("both held", case, None))
+            elif index in one_held:
+                self._one_trial.append(("one held", case, one_held[index]))
+            else:
+                pushed = (self.B_d[:2] @ self._case_columns[index])[:, 0].tolist()
+                self._one_trial.append(("moving", case, (case[0] * self.ks, case[1] * self.ks, *pushed)))
         self.ks_feedforward, self.max_voltage = plant.ks_feedforward, plant.max_voltage
 
     @staticmethod
@@ -388,24 +409,60 @@ class SampledFrictionPlant:
         w = self.A_d[:2] @ x + self.B_d[:2] @ u  # the motor speeds at the end without friction
         if self.ks == 0.0:
             return np.zeros_like(u)
+        if w.size == 2:  # one trial: the cases one at a time, stopping at the first that holds
+            return np.array(self._friction_one(w)).reshape(w.shape)
         Bv, ks = self.B_d[:2], self.ks
         shape = w.shape
         w = w.reshape(2, -1)  # (2, trials)
         tol = 1e-12 * (1.0 + np.abs(w).max())
         f = np.empty((9,) + w.shape)  # V, each case's friction per motor and trial
         f[...] = self._case_volts
-        for index, held, moving, inverse, coupling in self._one_held:  # v_next = 0 for the held motor
-            f[index, held] = inverse * (w[held] - coupling * f[index, moving])
+        held = self._one_held_motors  # v_next = 0 for the held motor of each one-held case
+        f[self._one_held_cases, held] = self._one_held_inverses * (w[held] - self._one_held_pushes)
         _, _, both = self._solves[self._both_held]
         f[self._both_held] = both @ w  # both held at rest
         v_next = w - Bv @ f  # (9, 2, trials)
-        # held: within the box; moving: still moving the way friction opposes
-        ok = np.where(self._held_mask, np.abs(f) <= ks + tol, self._signs * v_next >= -tol).all(axis=1)
-        if not ok.any(axis=0).all():  # cannot happen for a positive definite B_d block
-            raise RuntimeError("friction step: no consistent friction voltage (please report)")
+        # Held: within the box; moving: still moving the way friction opposes. Both tests on every entry, no
+        # np.where (a third of the solve's time, measured): a held motor's sign is 0, so its motion test passes
+        # (0 >= -tol), and a moving motor's |f| is ks, so its box test passes.
+        ok = (self._signs * v_next >= -tol) & (np.abs(f) <= ks + tol)
+        ok = ok[:, 0] & ok[:, 1]  # (9, trials)
         first = ok.argmax(axis=0)  # the first case that holds, per trial
-        chosen = f[first, :, np.arange(w.shape[1])].T
-        return np.clip(chosen, -ks, ks).reshape(shape)
+        columns = np.arange(w.shape[1])
+        if not ok[first, columns].all():  # cannot happen for a positive definite B_d block
+            raise RuntimeError("friction step: no consistent friction voltage (please report)")
+        chosen = f[first, :, columns].T
+        return np.minimum(np.maximum(chosen, -ks), ks).reshape(shape)  # np.clip's values, without its wrapper
+
+    def _friction_one(self, w) -> tuple[float, float]:
+        """``_friction`` for one trial, from the frictionless end speeds w (2 values): the cases tried in
+        ``_CASES`` order with the batched solve's operations (Python floats where it multiplies or adds one
+        pair of numbers, the same numpy matmuls where it sums products), the first that holds taken. A moving
+        module stops at the first or second case: its step is about 5 times faster than with the nine-case
+        arrays, one at rest (all nine tried) about 2 times (measured, one trial)."""
+        w0, w1 = w.ravel().tolist()
+        ks = self.ks
+        tol = 1e-12 * (1.0 + max(abs(w0), abs(w1)))
+        Bv = self.B_d[:2]
+        for kind, case, data in self._one_trial:
+            if kind == "moving":  # both moving: v_next = w - B_d f with f = (+-ks, +-ks), B_d f precomputed
+                f0, f1, pushed0, pushed1 = data
+                if case[0] * (w0 - pushed0) >= -tol and case[1] * (w1 - pushed1) >= -tol:
+                    return f0, f1
+            elif kind == "one held":  # the held motor's v_next = 0 fixes its friction; the other moves
+                held, moving, inverse, coupling = data
+                f = [0.0, 0.0]
+                f[moving] = case[moving] * ks
+                f[held] = inverse * ((w0, w1)[held] - coupling * f[moving])
+                if abs(f[held]) <= ks + tol:  # within the box (tested first: the matmul only when it is)
+                    v_moving = (w0, w1)[moving] - (Bv @ np.array(f)[:, None])[moving, 0]
+                    if case[moving] * v_moving >= -tol:
+                        return tuple(min(max(v, -ks), ks) for v in f)  # np.clip's values
+            else:  # both held at rest: no motor moves, only the box to test
+                f0, f1 = (self._solves[self._both_held][2] @ np.array([[w0], [w1]]))[:, 0].tolist()
+                if abs(f0) <= ks + tol and abs(f1) <= ks + tol:
+                    return min(max(f0, -ks), ks), min(max(f1, -ks), ks)
+        raise RuntimeError("friction step: no consistent friction voltage (please report)")
 
     def step(self, x: ArrayLike, u: ArrayLike) -> np.ndarray:
         """The state one dt later, from x under u.
@@ -426,8 +483,16 @@ class SampledFrictionPlant:
         u = self._compensated(x, u)
         if self.ks == 0.0:
             return self.A_d @ x + self.B_d @ u
+        limit = self.ks * (1 - 1e-12)  # strictly inside the box: held at rest
+        if x.shape == (3,):  # one trial (simulate's vectors): _friction's products, its floats kept for the test
+            f0, f1 = self._friction_one(self.A_d[:2] @ x + self.B_d[:2] @ u)
+            x_next = self.A_d @ x + self.B_d @ (u - np.array((f0, f1)))
+            if abs(f0) < limit:
+                x_next[0] = 0.0
+            if abs(f1) < limit:
+                x_next[1] = 0.0
+            return x_next
         f = self._friction(x, u)
         x_next = self.A_d @ x + self.B_d @ (u - f)
-        held = np.abs(f) < self.ks * (1 - 1e-12)  # strictly inside the box: held at rest
-        x_next[:2] = np.where(held, 0.0, x_next[:2])
+        x_next[:2] = np.where(np.abs(f) < limit, 0.0, x_next[:2])
         return x_next
