@@ -118,6 +118,85 @@ def offline(browser, outdir):
     offline.context.close()
 
 
+# The state a deck is in once loaded, which a test starting on a shared deck must find: at the first slide,
+# no fragment shown anywhere, the slides as fitSlides left them, the transitions the deck was exported with,
+# and reveal.js laid out for the window's size.
+START_JS = """() => {
+    const leaves = [...document.querySelectorAll('.reveal .slides section')].filter(s => !s.querySelector('section'));
+    const size = Reveal.getComputedSlideSize(), config = Reveal.getConfig();
+    const scale = Math.min(Math.max(Math.min(size.presentationWidth / size.width,
+        size.presentationHeight / size.height), config.minScale), config.maxScale);
+    return {at: Reveal.getIndices(), first: Reveal.getCurrentSlide() === leaves[0],
+            fragments: document.querySelectorAll('.reveal .fragment.visible, .reveal .current-fragment').length,
+            slides: leaves.length, zoomed: leaves.filter(s => [...s.children].some(c => c.style.zoom)).length,
+            config: [config.transition, config.backgroundTransition],
+            laid_out: Math.abs(Reveal.getScale() - scale) < 1e-9};
+}"""
+
+
+class Decks:
+    """Each notebook's deck loaded once, in its own page, for every deck test of the module (a load typesets
+    every equation and fits every slide: most of a deck test's time).
+
+    ``shown(path, screen)`` gives the deck back as a load leaves it (START_JS), in a window of that size,
+    after moving reveal.js back to the first slide with every fragment hidden. A deck whose page is not in
+    that state then, or that recorded a request elsewhere, a failed load or a script error (an earlier
+    test's failure), is loaded again, so no test reads what another one left. The layout does not depend on
+    the window's size at load: measured for every notebook, a deck loaded at 1280x800, walked, reset and
+    resized lays out each element as one loaded at 1280x720 or 1920x1080."""
+
+    def __init__(self, browser, outdir: pathlib.Path):
+        self.browser, self.outdir, self.loaded = browser, outdir, {}
+
+    def shown(self, path: pathlib.Path, screen: tuple[int, int] = (1280, 800)) -> Offline:
+        offline = self.loaded.pop(path.stem, None)
+        if offline is not None and not self._back_to_start(offline, screen):
+            offline.context.close()
+            offline = None
+        if offline is None:
+            offline = Offline(self.browser, self.outdir, screen)
+            offline.open(f"{path.stem}.slides.html")
+            offline.page.wait_for_function("() => window.Reveal && Reveal.isReady()", timeout=TIMEOUT)
+            offline.at_load = offline.page.evaluate(START_JS)
+        self.loaded[path.stem] = offline
+        return offline
+
+    @staticmethod
+    def _back_to_start(offline: Offline, screen: tuple[int, int]) -> bool:
+        page = offline.page
+        if page.is_closed() or offline.blocked or offline.failed or offline.errors or \
+                [url for url in offline.files if not url.startswith(offline.outdir)]:
+            return False
+        try:
+            # Back with no slide transition (the style is computed before the deck's transitions are set
+            # again: the slides do not move), then the transitions the deck had at load (a test may change them).
+            page.evaluate("""config => { Reveal.configure({transition: 'none', backgroundTransition: 'none'});
+                Reveal.slide(0, 0, -1);
+                void document.body.offsetHeight;
+                Reveal.configure({transition: config[0], backgroundTransition: config[1]}); }""",
+                          offline.at_load["config"])
+            if page.viewport_size != {"width": screen[0], "height": screen[1]}:
+                page.set_viewport_size({"width": screen[0], "height": screen[1]})
+            # At rest: the window at its size, reveal.js laid out for it, no fragment still fading out.
+            page.wait_for_function(f"""() => innerWidth === {screen[0]} && innerHeight === {screen[1]}
+                && document.getAnimations().every(a => !(a instanceof CSSTransition))
+                && ({START_JS})().laid_out""", timeout=TIMEOUT)
+            return page.evaluate(START_JS) == offline.at_load
+        except Exception:  # a page that no longer answers (crashed, or stuck in a failed test's wait)
+            return False
+
+    def close(self) -> None:
+        for offline in self.loaded.values():
+            offline.context.close()
+
+
+@pytest.fixture(scope="module")
+def decks(browser, outdir):
+    decks = Decks(browser, outdir)
+    yield decks
+    decks.close()
+
+
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
 def test_page_renders_offline(offline, outdir, path):
     offline.open(f"{path.stem}.html")
@@ -130,9 +209,9 @@ def test_page_renders_offline(offline, outdir, path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_deck_renders_offline_and_moves_on_the_arrow_key(offline, path):
+def test_deck_renders_offline_and_moves_on_the_arrow_key(decks, path):
+    offline = decks.shown(path)  # the page is 1280x800
     page = offline.page
-    offline.open(f"{path.stem}.slides.html")
     page.wait_for_function("() => window.Reveal && Reveal.isReady()", timeout=TIMEOUT)
     slides = page.evaluate(SLIDES_JS)
     assert len(slides) >= 2, "the deck is one slide: reveal.js did not split it"
@@ -186,8 +265,8 @@ FIT_JS = """() => {
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_every_slide_fits_the_frame_at_1280x800(offline, path):
-    offline.open(f"{path.stem}.slides.html")  # the page is 1280x800
+def test_every_slide_fits_the_frame_at_1280x800(decks, path):
+    offline = decks.shown(path)  # the page is 1280x800
     report = offline.page.evaluate(FIT_JS)
     assert report["tall"] == [], f"slides taller than the {report['frame']} px frame: {report['tall']}"
     assert report["cut"] == [], f"code lines cut off at the right edge: {report['cut'][:5]}"
@@ -281,36 +360,32 @@ STEPS_JS = """() => [...document.querySelectorAll('.reveal .slides section')].fi
 
 @pytest.mark.parametrize("screen", SCREENS, ids=[f"{w}x{h}" for w, h in SCREENS])
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=[p.stem for p in NOTEBOOKS])
-def test_the_right_arrow_alone_shows_every_step_inside_the_frame(browser, outdir, path, screen):
-    offline = Offline(browser, outdir, screen)
-    try:
-        page = offline.page
-        offline.open(f"{path.stem}.slides.html")
-        page.wait_for_function("() => window.Reveal && Reveal.isReady()", timeout=TIMEOUT)
-        # Measured at rest: with no transition, the slide is in place as soon as reveal.js has moved on.
-        page.evaluate("() => Reveal.configure({transition: 'none', backgroundTransition: 'none'})")
-        steps = page.evaluate(STEPS_JS)
-        seen, problems = [], []
-        for _ in range(len(steps) + 5):  # a few presses past the end: the last step must stay the last
-            shown = page.evaluate(SHOWN_JS)
-            if not seen or shown["at"] != seen[-1]:
-                seen.append(shown["at"])
-                for kind in ("outside", "overlap", "cut"):
-                    problems += [f"{kind} at {shown['at']}: {item}" for item in shown[kind]]
-                if shown["verdict"]:
-                    problems.append(f"a checker's verdict at {shown['at']}")
-            if page.evaluate("() => Reveal.isLastSlide() && !Reveal.availableFragments().next"):
-                break
-            page.keyboard.press("ArrowRight")
-            page.wait_for_function(f"""() => {{ const i = Reveal.getIndices(), was = {json.dumps(shown["at"])};
-                return i.h !== was[0] || (i.v || 0) !== was[1] || (i.f === undefined ? -1 : i.f) !== was[2]; }}""",
-                                   timeout=TIMEOUT)
-        assert seen == steps, (f"the right arrow showed {len(seen)} of {len(steps)} steps; "
-                               f"missed {[s for s in steps if s not in seen][:5]}")
-        assert problems == [], f"{len(problems)} problems at {screen}: {problems[:8]}"
-        offline.assert_self_contained()
-    finally:
-        offline.context.close()
+def test_the_right_arrow_alone_shows_every_step_inside_the_frame(decks, path, screen):
+    offline = decks.shown(path, screen)
+    page = offline.page
+    page.wait_for_function("() => window.Reveal && Reveal.isReady()", timeout=TIMEOUT)
+    # Measured at rest: with no transition, the slide is in place as soon as reveal.js has moved on.
+    page.evaluate("() => Reveal.configure({transition: 'none', backgroundTransition: 'none'})")
+    steps = page.evaluate(STEPS_JS)
+    seen, problems = [], []
+    for _ in range(len(steps) + 5):  # a few presses past the end: the last step must stay the last
+        shown = page.evaluate(SHOWN_JS)
+        if not seen or shown["at"] != seen[-1]:
+            seen.append(shown["at"])
+            for kind in ("outside", "overlap", "cut"):
+                problems += [f"{kind} at {shown['at']}: {item}" for item in shown[kind]]
+            if shown["verdict"]:
+                problems.append(f"a checker's verdict at {shown['at']}")
+        if page.evaluate("() => Reveal.isLastSlide() && !Reveal.availableFragments().next"):
+            break
+        page.keyboard.press("ArrowRight")
+        page.wait_for_function(f"""() => {{ const i = Reveal.getIndices(), was = {json.dumps(shown["at"])};
+            return i.h !== was[0] || (i.v || 0) !== was[1] || (i.f === undefined ? -1 : i.f) !== was[2]; }}""",
+                               timeout=TIMEOUT)
+    assert seen == steps, (f"the right arrow showed {len(seen)} of {len(steps)} steps; "
+                           f"missed {[s for s in steps if s not in seen][:5]}")
+    assert problems == [], f"{len(problems)} problems at {screen}: {problems[:8]}"
+    offline.assert_self_contained()
 
 
 def test_index_typesets_dollar_maths_and_leaves_parentheses_in_prose_alone(offline):
