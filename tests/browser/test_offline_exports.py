@@ -120,7 +120,7 @@ def offline(browser, outdir):
 
 # The state a deck is in once loaded, which a test starting on a shared deck must find: at the first slide,
 # no fragment shown anywhere, the slides as fitSlides left them, the transitions the deck was exported with,
-# and reveal.js laid out for the window's size.
+# not in the overview nor paused, and reveal.js laid out for the window's size.
 START_JS = """() => {
     const leaves = [...document.querySelectorAll('.reveal .slides section')].filter(s => !s.querySelector('section'));
     const size = Reveal.getComputedSlideSize(), config = Reveal.getConfig();
@@ -130,6 +130,7 @@ START_JS = """() => {
             fragments: document.querySelectorAll('.reveal .fragment.visible, .reveal .current-fragment').length,
             slides: leaves.length, zoomed: leaves.filter(s => [...s.children].some(c => c.style.zoom)).length,
             config: [config.transition, config.backgroundTransition],
+            overview: Reveal.isOverview(), paused: Reveal.isPaused(),
             laid_out: Math.abs(Reveal.getScale() - scale) < 1e-9};
 }"""
 
